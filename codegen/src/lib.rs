@@ -5,6 +5,7 @@
 //! expression DAG), [`derive`] (kinematics, direct and recursive dynamics),
 //! [`emit`] (Rust, text, LaTeX).
 
+pub mod joint;
 pub mod model;
 #[cfg(feature = "cli")]
 pub mod cli;

@@ -6,9 +6,9 @@
 //! Counts, not timings. The full scaling study is
 //! `cargo run --release -p eomgen --example scaling`.
 
-use eomgen::derive::recursive::derive_recursive;
+use eomgen::derive::derive;
 use eomgen::model::{BodySpec, JointSpec, Model};
-use eomgen::symbolic::{Ctx, Program};
+use eomgen::symbolic::Program;
 
 /// Same family as the scaling example's `arm`: bus on a free joint, n revolute
 /// links with axes cycling z, y, y, x.
@@ -34,10 +34,9 @@ fn arm_on_free_bus(n: usize) -> Model {
 
 fn recursive_forward_ops(n: usize) -> usize {
     let model = arm_on_free_bus(n);
-    let mut ctx = Ctx::new();
-    let r = derive_recursive(&mut ctx, &model);
-    assert_eq!(r.forward_dynamics.len(), model.nv());
-    Program::new(&ctx, &r.forward_dynamics).op_counts(&ctx).total()
+    let d = derive(&model);
+    assert_eq!(d.forward_dynamics_recursive.len(), model.nv());
+    Program::new(&d.ctx, &d.forward_dynamics_recursive).op_counts(&d.ctx).total()
 }
 
 #[test]

@@ -12,17 +12,15 @@
 //! `beta`, `sigma`, the gyroscopic terms and gravity, and `Q` the applied
 //! forces through their points' Jacobians (thesis eq. 2.21-2.22).
 //!
-//! Translational columns are kept in two parts (see `kinematics`): constant
+//! Translational columns are kept in two parts (see `direct_kinematics`): constant
 //! columns `a_c` of the root joint's translation in `JI` axes and columns `b_c`
 //! in root-body axes, the true column being `a_c + R_J b_c`. Products are
 //! formed part by part so that `R_J^T R_J = 1` is used exactly, not computed.
 
 use std::collections::BTreeMap;
 
-use super::Derived;
-use super::kinematics::{Kinematics, ParamTable, PointMotion};
-use super::ltdl::Ltdl;
-use crate::model::{JointKind, LoadKind, Model, ParamRef};
+use super::direct_kinematics::{Kinematics, ParamTable};
+use crate::model::{LoadKind, Model, ParamRef};
 use crate::symbolic::{Ctx, Expr, Sym, V3};
 
 /// Terms of a sum, collected before one `Ctx::sum` per entry.
@@ -49,11 +47,19 @@ struct TreeSums {
     beta: [Terms; 3],
 }
 
-pub fn derive_direct(model: &Model) -> Derived {
-    let mut ctx = Ctx::new();
-    let ctx = &mut ctx;
-    let params = ParamTable::new(ctx, model);
-    let kin = Kinematics::new(ctx, model, &params);
+/// The thesis's direct model: `M`, `h` and `Q` by partial velocities.
+pub struct DirectModel {
+    /// `M(q)`, nv x nv, symmetric (both triangles share nodes).
+    pub mass_matrix: Vec<Vec<Expr>>,
+    /// `h(q, v)`.
+    pub bias: Vec<Expr>,
+    /// `Q(q, v, u)`.
+    pub generalized_forces: Vec<Expr>,
+}
+
+/// Derive the direct model into `ctx` (O(n^2..3): derive it only when asked).
+pub fn derive_direct(ctx: &mut Ctx, model: &Model, params: &ParamTable) -> DirectModel {
+    let kin = Kinematics::new(ctx, model, params);
     let nv = model.nv();
 
     let mut mass_terms: BTreeMap<(usize, usize), Terms> = BTreeMap::new();
@@ -66,8 +72,7 @@ pub fn derive_direct(model: &Model) -> Derived {
     let gravity_root: Vec<V3> =
         kin.trees.iter().zip(&gravity_inner).map(|(t, g)| ctx.mat_t_vec(&t.r_joint, *g)).collect();
 
-    let mut com_motion: Vec<PointMotion> = Vec::with_capacity(model.bodies.len());
-    for b in 0..model.bodies.len() {
+        for b in 0..model.bodies.len() {
         let m = params.get(ctx, model, ParamRef::Mass(b));
         let inertia = params.inertia(ctx, model, b);
         let com = params.vec3(ctx, model, |k| ParamRef::Com(b, k));
@@ -118,7 +123,6 @@ pub fn derive_direct(model: &Model) -> Derived {
             let e = ctx.dot(*col, torque);
             bias_terms[*c].push(e);
         }
-        com_motion.push(pm);
     }
 
     // Tree sums: the root joint's constant columns a_c against everything.
@@ -157,7 +161,7 @@ pub fn derive_direct(model: &Model) -> Derived {
     let mut mass_matrix = vec![vec![zero; nv]; nv];
     for ((r, c), terms) in &mass_terms {
         let e = terms.finish(ctx);
-        let e = ctx.name(e, format!("m_{r}_{c}"));
+        let e = ctx.name(e, format!("m_direct_{r}_{c}"));
         mass_matrix[*r][*c] = e;
         mass_matrix[*c][*r] = e;
     }
@@ -166,34 +170,11 @@ pub fn derive_direct(model: &Model) -> Derived {
         .enumerate()
         .map(|(i, t)| {
             let e = t.finish(ctx);
-            ctx.name(e, format!("h_{i}"))
+            ctx.name(e, format!("h_direct_{i}"))
         })
         .collect();
-    let generalized_forces = generalized_forces(ctx, model, &params, &kin);
-    let rhs: Vec<Expr> = generalized_forces.iter().zip(&bias).map(|(q, h)| ctx.sub(*q, *h)).collect();
-    let forward_dynamics = solve_ltdl(ctx, &mass_matrix, &rhs);
-
-    let energy = Energies::new(ctx, model, &params, &kin, &com_motion, gravity);
-    let bodies = (0..model.bodies.len()).map(|b| kin.body_outputs(ctx, b, nv)).collect();
-    Derived {
-        model: model.clone(),
-        params: model.parameters(),
-        mass_matrix,
-        bias,
-        generalized_forces,
-        forward_dynamics,
-        forward_dynamics_recursive: Vec::new(),
-        inverse_dynamics: Vec::new(),
-        joint_reactions: Vec::new(),
-        qdot: kin.qdot.clone(),
-        kinetic_energy: energy.kinetic,
-        potential_energy: energy.potential,
-        linear_momentum: energy.linear_momentum,
-        angular_momentum: energy.angular_momentum,
-        com: energy.com,
-        bodies,
-        ctx: std::mem::take(ctx),
-    }
+    let generalized_forces = generalized_forces(ctx, model, params, &kin);
+    DirectModel { mass_matrix, bias, generalized_forces }
 }
 
 /// `Q(q, v, u)`: joint inputs, springs and dampers, and loads projected on
@@ -202,7 +183,7 @@ fn generalized_forces(ctx: &mut Ctx, model: &Model, params: &ParamTable, kin: &K
     let nv = model.nv();
     let mut q_terms: Vec<Terms> = (0..nv).map(|_| Terms::default()).collect();
     // Inputs, springs and dampers act on their own coordinates.
-    for (terms, tau) in q_terms.iter_mut().zip(super::recursive::joint_forces(ctx, model, params)) {
+    for (terms, tau) in q_terms.iter_mut().zip(super::forces::joint_forces(ctx, model, params)) {
         if !ctx.is_zero(tau) {
             terms.push(tau);
         }
@@ -244,107 +225,8 @@ fn generalized_forces(ctx: &mut Ctx, model: &Model, params: &ParamTable, kin: &K
         .enumerate()
         .map(|(i, t)| {
             let e = t.finish(ctx);
-            ctx.name(e, format!("q_{i}"))
+            ctx.name(e, format!("q_direct_{i}"))
         })
         .collect()
 }
 
-/// Solve `M x = b` symbolically by the sparse `L^T D L` factorisation.
-pub fn solve_ltdl(ctx: &mut Ctx, m: &[Vec<Expr>], b: &[Expr]) -> Vec<Expr> {
-    let x = Ltdl::factor(ctx, m, "").solve(ctx, b);
-    x.iter().enumerate().map(|(i, e)| ctx.name(*e, format!("vdot_{i}"))).collect()
-}
-
-/// Energy, momentum and centre of mass of the system.
-struct Energies {
-    kinetic: Expr,
-    potential: Expr,
-    linear_momentum: V3,
-    angular_momentum: V3,
-    com: V3,
-}
-
-impl Energies {
-    fn new(
-        ctx: &mut Ctx,
-        model: &Model,
-        params: &ParamTable,
-        kin: &Kinematics,
-        com_motion: &[PointMotion],
-        gravity: V3,
-    ) -> Energies {
-        let mut kinetic = Terms::default();
-        let mut potential = Terms::default();
-        let mut momentum = [Terms::default(), Terms::default(), Terms::default()];
-        let mut angular = [Terms::default(), Terms::default(), Terms::default()];
-        let mut first_moment = [Terms::default(), Terms::default(), Terms::default()];
-        let mut total_mass = Terms::default();
-        let half = ctx.num(0.5);
-        for (b, pm) in com_motion.iter().enumerate() {
-            let m = params.get(ctx, model, ParamRef::Mass(b));
-            let inertia = params.inertia(ctx, model, b);
-            let bk = &kin.bodies[b];
-            // T = 1/2 m |v_S|^2 + 1/2 omega . I omega, with |d' + R_J w|^2 = |d'|^2 + 2 d'.R_J w + |w|^2
-            let tree = &kin.trees[pm.tree];
-            let mut d_dot = ctx.v3_zero();
-            for (c, col) in &tree.d_cols {
-                let vc = ctx.sym(Sym::V(*c as u32));
-                let term = ctx.v_scale(vc, *col);
-                d_dot = ctx.v_add(d_dot, term);
-            }
-            let turned_w = ctx.mat_vec(&tree.r_joint, pm.w);
-            let dd = ctx.dot(d_dot, d_dot);
-            let dw = ctx.dot(d_dot, turned_w);
-            let dw2 = ctx.scale(2.0, dw);
-            let ww = ctx.dot(pm.w, pm.w);
-            let v2 = ctx.sum(&[dd, dw2, ww]);
-            let i_omega = ctx.mat_vec(&inertia, bk.omega);
-            let spin = ctx.dot(bk.omega, i_omega);
-            let mv2 = ctx.mul(m, v2);
-            let twice = ctx.add(mv2, spin);
-            kinetic.push(ctx.mul(half, twice));
-
-            let r = kin.world_position(ctx, pm);
-            let v = kin.world_velocity(ctx, pm);
-            let gr = ctx.dot(gravity, r);
-            let mgr = ctx.mul(m, gr);
-            potential.push(ctx.neg(mgr));
-            let p = ctx.v_scale(m, v);
-            // L_O = r_S x m v_S + R_{I,B} I omega
-            let orbital = ctx.cross(r, p);
-            let own = ctx.mat_vec(&bk.rot_world, i_omega);
-            for k in 0..3 {
-                momentum[k].push(p[k]);
-                angular[k].push(orbital[k]);
-                angular[k].push(own[k]);
-                let mr = ctx.mul(m, r[k]);
-                first_moment[k].push(mr);
-            }
-            total_mass.push(m);
-        }
-        for (j, (joint, s)) in model.joints.iter().zip(model.joint_slots()).enumerate() {
-            if joint.spring.is_some() && matches!(joint.kind, JointKind::Revolute | JointKind::Prismatic) {
-                let k = params.get(ctx, model, ParamRef::Stiffness(j));
-                let rest = params.get(ctx, model, ParamRef::Rest(j));
-                let q = ctx.sym(Sym::Q(s.q as u32));
-                let stretch = ctx.sub(q, rest);
-                let sq = ctx.powi(stretch, 2);
-                let e = ctx.product(&[half, k, sq]);
-                potential.push(e);
-            }
-        }
-        let total = total_mass.finish(ctx);
-        let inv_total = ctx.powi(total, -1);
-        let com = [0, 1, 2].map(|k| {
-            let s = first_moment[k].finish(ctx);
-            ctx.mul(s, inv_total)
-        });
-        Energies {
-            kinetic: kinetic.finish(ctx),
-            potential: potential.finish(ctx),
-            linear_momentum: [0, 1, 2].map(|k| momentum[k].finish(ctx)),
-            angular_momentum: [0, 1, 2].map(|k| angular[k].finish(ctx)),
-            com,
-        }
-    }
-}

@@ -1,20 +1,45 @@
-//! Derivations from a validated [`Model`] to symbolic equations of motion.
+//! Derivations from a validated [`Model`] to symbolic equations of motion,
+//! one algorithm per file, all on the shared kinematics of [`motion`]:
 //!
-//! - [`kinematics`]: rotations, positions, velocities, Jacobians `J_T`, `J_R`
-//!   and velocity-product accelerations of every body (thesis eq. 2.14-2.15);
-//! - [`direct`]: the closed-form model `M(q) vdot + h(q, v) = Q(q, v, u)`
-//!   (thesis eq. 2.16-2.28, §4.4-4.5) and forward dynamics by an unrolled
-//!   LDL^T that skips the structural zeros of `M`.
+//! - [`motion`]: joint models (`crate::joint`), transforms, velocities and
+//!   poses of every link, once; [`coords`]: contract vs local velocities;
+//! - [`crba`]: `M` by the composite-rigid-body algorithm (RBDA table 6.2);
+//! - [`rnea`]: `h = ID(q, v, 0)` and inverse dynamics (RBDA table 5.1);
+//! - [`aba`]: forward dynamics by the articulated-body algorithm (RBDA table 7.1);
+//! - [`reactions`]: joint reactions (thesis §2.4); [`energy`], [`bodies`];
+//! - [`direct`]: the thesis's partial-velocity model (ch. 4), only when asked
+//!   ([`DeriveOptions::direct`]), for display and as a cross-check.
 
+pub mod aba;
+pub mod bodies;
+mod coords;
+pub mod crba;
 pub mod direct;
-pub mod kinematics;
+pub mod direct_kinematics;
+pub mod energy;
+pub mod forces;
 pub mod linearize;
 mod ltdl;
-pub mod recursive;
-mod spatial;
+pub mod motion;
+pub mod params;
+pub mod reactions;
+pub mod rnea;
+pub mod spatial;
 
 use crate::model::{Model, Parameter};
-use crate::symbolic::{Ctx, Expr};
+use crate::symbolic::{Ctx, Expr, Sym};
+pub use bodies::BodyOutputs;
+pub use direct::DirectModel;
+use ltdl::Ltdl;
+use motion::Motion;
+use params::ParamTable;
+
+/// What to derive beyond the default set.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct DeriveOptions {
+    /// Also derive the thesis's direct (partial-velocity) model, O(n^2..3).
+    pub direct: bool,
+}
 
 /// Everything derived for one model, as expressions in one [`Ctx`].
 ///
@@ -26,13 +51,13 @@ pub struct Derived {
     pub model: Model,
     /// Symbolic parameters (fields of the generated `Params`), in `Sym::P` order.
     pub params: Vec<Parameter>,
-    /// `M(q)`, nv x nv, symmetric (both triangles filled with the same nodes).
+    /// `M(q)` by CRBA, nv x nv, symmetric (both triangles share nodes).
     pub mass_matrix: Vec<Vec<Expr>>,
-    /// `h(q, v)`: Coriolis, centrifugal, gyroscopic and gravity terms (nv).
+    /// `h(q, v) = ID(q, v, 0)` by RNEA: Coriolis, centrifugal, gyroscopic and gravity terms (nv).
     pub bias: Vec<Expr>,
     /// `Q(q, v, u)`: joint inputs, springs, dampers and loads (nv).
     pub generalized_forces: Vec<Expr>,
-    /// `vdot = M^-1 (Q - h)` by the unrolled sparse LDL^T (nv).
+    /// `vdot` by CRBA and the sparse `L^T D L` of `M` that follows the tree (RBDA §6.5) (nv).
     pub forward_dynamics: Vec<Expr>,
     /// `vdot` by the articulated-body algorithm (nv), thesis ch. 5.
     pub forward_dynamics_recursive: Vec<Expr>,
@@ -56,17 +81,117 @@ pub struct Derived {
     pub com: [Expr; 3],
     /// Per body: mechanical-frame pose in the inertial frame and its 6 x nv
     /// geometric Jacobian (rows `[omega; v_origin]`, inertial axes).
-    pub bodies: Vec<kinematics::BodyOutputs>,
+    pub bodies: Vec<BodyOutputs>,
+    /// The thesis's direct model, when [`DeriveOptions::direct`] asked for it.
+    pub direct: Option<DirectModel>,
 }
 
-/// Derive the direct and the recursive models of `model` in one DAG.
+/// Derive the default set (CRBA, RNEA, ABA, reactions, energies, poses).
 pub fn derive(model: &Model) -> Derived {
-    let mut d = direct::derive_direct(model);
-    let r = recursive::derive_recursive(&mut d.ctx, model);
-    d.forward_dynamics_recursive = r.forward_dynamics;
-    d.inverse_dynamics = r.inverse_dynamics;
-    d.joint_reactions = r.joint_reactions;
-    d
+    derive_with(model, &DeriveOptions::default())
+}
+
+/// Derive every output of `model` in one DAG.
+pub fn derive_with(model: &Model, opts: &DeriveOptions) -> Derived {
+    let mut ctx = Ctx::new();
+    let ctx = &mut ctx;
+    let params = ParamTable::new(ctx, model);
+    let motion = Motion::new(ctx, model, &params);
+    let nv = model.nv();
+    let f_ext = forces::external_forces(ctx, model, &motion);
+    let tau_joint = forces::joint_forces(ctx, model, &params);
+
+    // M = Phi^T M_nu Phi (CRBA); h = Phi^T ID_nu(Phi' v); Q = tau + Phi^T J^T f_ext
+    let m_local = crba::crba(ctx, &motion, nv);
+    let mass_matrix = {
+        let m = motion.contract_mass_matrix(ctx, &m_local);
+        named_matrix(ctx, m, "m")
+    };
+    let (h_local, _) = rnea::rnea(ctx, &motion, &local_bias(&motion, nv, ctx), None);
+    let bias = {
+        let h = motion.contract_force(ctx, &h_local);
+        named(ctx, h, "h")
+    };
+    let loads_local = forces::projected_loads(ctx, &motion, &f_ext, nv);
+    let loads = motion.contract_force(ctx, &loads_local);
+    let q_terms: Vec<Expr> = tau_joint.iter().zip(&loads).map(|(a, b)| ctx.add(*a, *b)).collect();
+    let generalized_forces = named(ctx, q_terms, "q");
+
+    let vdot_syms: Vec<Expr> = (0..nv).map(|i| ctx.sym(Sym::A(i as u32))).collect();
+    let nu_dot = motion.local_acceleration(ctx, &vdot_syms);
+    let (id_local, _) = rnea::rnea(ctx, &motion, &nu_dot, None);
+    let inverse_dynamics = {
+        let t = motion.contract_force(ctx, &id_local);
+        named(ctx, t, "tau")
+    };
+    let joint_reactions = reactions::joint_reactions(ctx, model, &motion, &vdot_syms, &f_ext);
+
+    let tau_local = motion.local_force(ctx, &tau_joint);
+    let forward_dynamics = crba_forward(ctx, &motion, &m_local, &tau_local, &f_ext);
+    let nu_dot_aba = aba::aba(ctx, &motion, &tau_local, &f_ext);
+    let forward_dynamics_recursive = {
+        let a = motion.contract_acceleration(ctx, &nu_dot_aba);
+        named(ctx, a, "vdot_aba")
+    };
+
+    let energy = energy::Energies::new(ctx, model, &params, &motion);
+    let bodies = (0..model.bodies.len()).map(|b| motion.body_outputs(ctx, b, nv)).collect();
+    let direct = opts.direct.then(|| direct::derive_direct(ctx, model, &params));
+    Derived {
+        model: model.clone(),
+        params: model.parameters(),
+        mass_matrix,
+        bias,
+        generalized_forces,
+        forward_dynamics,
+        forward_dynamics_recursive,
+        inverse_dynamics,
+        joint_reactions,
+        qdot: motion.qdot.clone(),
+        kinetic_energy: energy.kinetic,
+        potential_energy: energy.potential,
+        linear_momentum: energy.linear_momentum,
+        angular_momentum: energy.angular_momentum,
+        com: energy.com,
+        bodies,
+        direct,
+        ctx: std::mem::take(ctx),
+    }
+}
+
+/// `Phi' v` of every joint, indexed like `v`.
+fn local_bias(motion: &Motion, nv: usize, ctx: &Ctx) -> Vec<Expr> {
+    let mut out = vec![ctx.zero(); nv];
+    for link in &motion.links {
+        for (&k, b) in link.v_index.iter().zip(&link.nu_bias) {
+            out[k] = *b;
+        }
+    }
+    out
+}
+
+/// `vdot` by CRBA: `nu' = M_nu^-1 (tau_nu - ID_nu(q, v, 0; f_ext))` with the
+/// sparse `L^T D L` (RBDA §6.5), then back to contract coordinates.
+fn crba_forward(ctx: &mut Ctx, motion: &Motion, m_local: &[Vec<Expr>], tau: &[Expr], f_ext: &[spatial::SV]) -> Vec<Expr> {
+    let zero = vec![ctx.zero(); tau.len()];
+    let (c, _) = rnea::rnea(ctx, motion, &zero, Some(f_ext));
+    let rhs: Vec<Expr> = tau.iter().zip(&c).map(|(t, c)| ctx.sub(*t, *c)).collect();
+    let nu_dot = Ltdl::factor(ctx, m_local, "").solve(ctx, &rhs);
+    let vdot = motion.contract_acceleration(ctx, &nu_dot);
+    named(ctx, vdot, "vdot")
+}
+
+fn named(ctx: &mut Ctx, xs: Vec<Expr>, prefix: &str) -> Vec<Expr> {
+    xs.into_iter().enumerate().map(|(i, e)| ctx.name(e, format!("{prefix}_{i}"))).collect()
+}
+
+fn named_matrix(ctx: &mut Ctx, m: Vec<Vec<Expr>>, prefix: &str) -> Vec<Vec<Expr>> {
+    for (r, row) in m.iter().enumerate() {
+        for (c, e) in row.iter().enumerate().skip(r) {
+            ctx.name(*e, format!("{prefix}_{r}_{c}"));
+        }
+    }
+    m
 }
 
 #[cfg(test)]

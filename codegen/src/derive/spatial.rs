@@ -135,4 +135,167 @@ impl Ctx {
     pub fn sm_add(&mut self, a: &SM, b: &SM) -> SM {
         [0, 1, 2, 3, 4, 5].map(|r| [0, 1, 2, 3, 4, 5].map(|c| self.add(a[r][c], b[r][c])))
     }
+
+    /// `X m` for a joint transform `X = X_J X_T` (RBDA §4.4: `X_i = X_J(q) X_T`).
+    pub fn jx_motion(&mut self, x: &JointXform, m: SV) -> SV {
+        let inner = self.x_motion(&x.tree, m);
+        self.x_motion(&x.joint, inner)
+    }
+
+    /// `X^T f` for a joint transform: child coordinates back to parent coordinates.
+    pub fn jx_force_back(&mut self, x: &JointXform, f: SV) -> SV {
+        let inner = self.x_force_back(&x.joint, f);
+        self.x_force_back(&x.tree, inner)
+    }
+
+    /// `X^T I X` of a symmetric spatial matrix by blocks `[[A, B], [B^T, C]]`:
+    /// rotate (`E^T A E`, `E^T B E`, `E^T C E`), then shift by `r`:
+    /// `A + [r]x B^T + B [r]x^T - [r]x C [r]x`, `B + [r]x C`, `C` (RBDA §2.13).
+    /// Only the upper triangle is computed; the lower one shares its nodes.
+    pub fn x_sym_back(&mut self, x: &Xform, i: &SM) -> SM {
+        let blk = |r0: usize, c0: usize| [0, 1, 2].map(|r| [0, 1, 2].map(|c| i[r0 + r][c0 + c]));
+        let (a, b, c) = (blk(0, 0), blk(0, 3), blk(3, 3));
+        let et = self.transpose(&x.e);
+        let a1 = self.congruence(&et, &a);
+        let c1 = self.congruence(&et, &c);
+        let be = self.mat_mul(&b, &x.e);
+        let b1 = self.mat_mul(&et, &be);
+        let rx = self.skew(x.r);
+        let t = self.mat_mul(&rx, &self.transpose(&b1));
+        let rc = self.mat_mul(&rx, &c1);
+        let rcr = self.mat_mul(&rc, &rx);
+        let mut out = [[self.zero(); 6]; 6];
+        for r in 0..3 {
+            for col in 0..3 {
+                if col >= r {
+                    let e = self.sum(&[a1[r][col], t[r][col], t[col][r]]);
+                    out[r][col] = self.sub(e, rcr[r][col]);
+                    out[col][r] = out[r][col];
+                    out[r + 3][col + 3] = c1[r][col];
+                    out[col + 3][r + 3] = c1[r][col];
+                }
+                out[r][col + 3] = self.add(b1[r][col], rc[r][col]);
+                out[col + 3][r] = out[r][col + 3];
+            }
+        }
+        out
+    }
+
+    /// `X^T I X` for a joint transform, symmetric spatial matrix.
+    pub fn jx_sym_back(&mut self, x: &JointXform, i: &SM) -> SM {
+        let inner = self.x_sym_back(&x.joint, i);
+        self.x_sym_back(&x.tree, &inner)
+    }
+
+    /// `M^T S M` for symmetric `S`: upper triangle computed, lower shared.
+    pub fn congruence(&mut self, m_t: &M3, s: &M3) -> M3 {
+        let m = self.transpose(m_t);
+        let sm = self.mat_mul(s, &m);
+        let mut out = [[self.zero(); 3]; 3];
+        for r in 0..3 {
+            for c in r..3 {
+                let col = [sm[0][c], sm[1][c], sm[2][c]];
+                out[r][c] = self.dot(m_t[r], col);
+                out[c][r] = out[r][c];
+            }
+        }
+        out
+    }
+
+    /// `[a]x`, the cross-product matrix.
+    pub fn skew(&mut self, a: V3) -> M3 {
+        let z = self.zero();
+        let n = a.map(|x| self.neg(x));
+        [[z, n[2], a[1]], [a[2], z, n[0]], [n[1], a[0], z]]
+    }
+
+    /// `X^T I X` for a rigid-body inertia (RBDA eq. 2.66 in `(m, h, I)` form):
+    /// `h' = E^T h`, `I' = E^T I E`, then `h = h' + m r` and
+    /// `I = I' + 2 (h'.r) 1 - (r h'^T + h' r^T) + m (|r|^2 1 - r r^T)`.
+    pub fn rbi_back(&mut self, x: &Xform, b: &Rbi) -> Rbi {
+        let et = self.transpose(&x.e);
+        let h1 = self.mat_vec(&et, b.h);
+        let i1 = self.congruence(&et, &b.i);
+        let r = x.r;
+        let mr = self.v_scale(b.m, r);
+        let h = self.v_add(h1, mr);
+        let hr = self.dot(h1, r);
+        let hr2 = self.scale(2.0, hr);
+        let rr = self.dot(r, r);
+        let mrr = self.mul(b.m, rr);
+        let mut i = [[self.zero(); 3]; 3];
+        for row in 0..3 {
+            for col in row..3 {
+                let outer = self.mul(r[row], h1[col]);
+                let outer_t = self.mul(h1[row], r[col]);
+                let rrt = self.mul(r[row], r[col]);
+                let m_rrt = self.mul(b.m, rrt);
+                let mut terms = vec![i1[row][col], self.neg(outer), self.neg(outer_t), self.neg(m_rrt)];
+                if row == col {
+                    terms.push(hr2);
+                    terms.push(mrr);
+                }
+                i[row][col] = self.sum(&terms);
+                i[col][row] = i[row][col];
+            }
+        }
+        Rbi { m: b.m, h, i }
+    }
+
+    /// Rigid-body inertia through a joint transform.
+    pub fn jx_rbi_back(&mut self, x: &JointXform, b: &Rbi) -> Rbi {
+        let inner = self.rbi_back(&x.joint, b);
+        self.rbi_back(&x.tree, &inner)
+    }
+
+    pub fn rbi_add(&mut self, a: &Rbi, b: &Rbi) -> Rbi {
+        let i = [0, 1, 2].map(|r| [0, 1, 2].map(|c| self.add(a.i[r][c], b.i[r][c])));
+        Rbi { m: self.add(a.m, b.m), h: self.v_add(a.h, b.h), i }
+    }
+
+    /// `I [w; v] = [I w + h x v; m v - h x w]` (RBDA eq. 2.63 with `h = m c`).
+    pub fn rbi_mul(&mut self, b: &Rbi, x: SV) -> SV {
+        let (w, v) = split(x);
+        let iw = self.mat_vec(&b.i, w);
+        let hv = self.cross(b.h, v);
+        let ang = self.v_add(iw, hv);
+        let mv = self.v_scale(b.m, v);
+        let hw = self.cross(b.h, w);
+        let lin = self.v_sub(mv, hw);
+        join(ang, lin)
+    }
+
+    /// The 6x6 matrix `[[I, [h]x], [[h]x^T, m 1]]` (symmetric, shared nodes).
+    pub fn rbi_matrix(&mut self, b: &Rbi) -> SM {
+        let hx = self.skew(b.h);
+        let z = self.zero();
+        let mut out = [[z; 6]; 6];
+        for r in 0..3 {
+            for c in 0..3 {
+                out[r][c] = b.i[r][c];
+                out[r][c + 3] = hx[r][c];
+                out[c + 3][r] = hx[r][c];
+            }
+            out[r + 3][r + 3] = b.m;
+        }
+        out
+    }
+}
+
+/// A joint's Plücker transform from its parent's frame to its child's
+/// `F_JO`, in two stages: the constant `X_T` to `F_JI`, then the joint's
+/// motion `X_J(q)` (RBDA §4.4: `X = X_J X_T`); constants fold in `X_T`.
+#[derive(Clone, Copy)]
+pub struct JointXform {
+    pub tree: Xform,
+    pub joint: Xform,
+}
+
+/// A rigid-body spatial inertia at a frame's origin: mass, first moment
+/// `h = m c` and the rotational inertia `I` about the origin (symmetric).
+#[derive(Clone, Copy)]
+pub struct Rbi {
+    pub m: Expr,
+    pub h: V3,
+    pub i: M3,
 }

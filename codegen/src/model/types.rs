@@ -110,22 +110,6 @@ pub enum JointKind {
 }
 
 impl JointKind {
-    pub fn nq(self) -> usize {
-        match self {
-            JointKind::Free => 7,
-            JointKind::Revolute | JointKind::Prismatic => 1,
-            JointKind::Spherical => 4,
-            JointKind::Fixed => 0,
-        }
-    }
-    pub fn nv(self) -> usize {
-        match self {
-            JointKind::Free => 6,
-            JointKind::Revolute | JointKind::Prismatic => 1,
-            JointKind::Spherical => 3,
-            JointKind::Fixed => 0,
-        }
-    }
     pub fn as_str(self) -> &'static str {
         match self {
             JointKind::Free => "free",
@@ -133,25 +117,6 @@ impl JointKind {
             JointKind::Prismatic => "prismatic",
             JointKind::Spherical => "spherical",
             JointKind::Fixed => "fixed",
-        }
-    }
-    /// Names of the position coordinates, in state order (`<joint>.<name>`).
-    pub fn q_names(self) -> &'static [&'static str] {
-        match self {
-            JointKind::Free => &["x", "y", "z", "qx", "qy", "qz", "qs"],
-            JointKind::Revolute => &["angle"],
-            JointKind::Prismatic => &["displacement"],
-            JointKind::Spherical => &["qx", "qy", "qz", "qs"],
-            JointKind::Fixed => &[],
-        }
-    }
-    /// Names of the velocity coordinates, in state order (`<joint>.<name>`).
-    pub fn v_names(self) -> &'static [&'static str] {
-        match self {
-            JointKind::Free => &["vx", "vy", "vz", "wx", "wy", "wz"],
-            JointKind::Revolute | JointKind::Prismatic => &["rate"],
-            JointKind::Spherical => &["wx", "wy", "wz"],
-            JointKind::Fixed => &[],
         }
     }
 }

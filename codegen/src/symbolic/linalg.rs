@@ -106,24 +106,36 @@ impl Ctx {
         ]
     }
 
-    /// Rotation by `angle` about the constant unit `axis` (Rodrigues):
-    /// `R = I + sin(a) [k]x + (1 - cos(a)) [k]x^2`, entries folded where the axis has zeros.
+    /// Rotation by `angle` about the constant unit `axis` (Rodrigues), as
+    /// `R_ij = k_i k_j + cos(a) (δ_ij - k_i k_j) + sin(a) [k]x_ij`: linear in
+    /// `cos` and `sin` with numeric coefficients, so an axis with zeros gives
+    /// exact 0, 1, `c`, `±s` entries (no `1 - (1 - c)`).
     pub fn axis_angle_matrix(&mut self, axis: [f64; 3], angle: Expr) -> M3 {
         let s = self.sin(angle);
         let c = self.cos(angle);
-        let one = self.one();
-        let vers = self.sub(one, c);
         let k = axis;
         let skew = [[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]];
         [0, 1, 2].map(|i| {
             [0, 1, 2].map(|j| {
-                let kk = k[i] * k[j] - if i == j { 1.0 } else { 0.0 }; // ([k]x^2)_ij = k_i k_j - δ_ij
+                // Snap residues of a normalised axis (relative 1e-15) to exact 0 or 1.
+                let kk = snap_unit(k[i] * k[j]);
                 let delta = if i == j { 1.0 } else { 0.0 };
-                let a = self.num(delta);
-                let b = self.scale(skew[i][j], s);
-                let cterm = self.scale(kk, vers);
-                self.sum(&[a, b, cterm])
+                let a = self.num(kk);
+                let cterm = self.scale(snap_unit(delta - kk), c);
+                let sterm = self.scale(skew[i][j], s);
+                self.sum(&[a, cterm, sterm])
             })
         })
+    }
+}
+
+/// `x` snapped to exact 0 or ±1 when within 1e-15 of them.
+pub fn snap_unit(x: f64) -> f64 {
+    if x.abs() < 1e-15 {
+        0.0
+    } else if (x.abs() - 1.0).abs() < 1e-15 {
+        x.signum()
+    } else {
+        x
     }
 }

@@ -1,4 +1,5 @@
-//! Kinematics of every body as expressions: rotations, positions, angular
+//! Kinematics of the direct (partial-velocity) model, thesis ch. 2 and 4:
+//! every body as expressions: rotations, positions, angular
 //! velocities, the Jacobians (partial velocities) `J_T = d v / d v_gen`,
 //! `J_R = d omega / d v_gen` (thesis eq. 2.14-2.15) and the velocity-product
 //! ("bias") accelerations that `M vdot` leaves out.
@@ -22,53 +23,10 @@
 //! Structural zeros come from the topology: a body's Jacobian columns are
 //! formed only for the joints on its chain to `world` (its ancestry).
 
-use std::collections::HashMap;
 
-use crate::model::{BodyId, JointKind, Model, ParamRef, Parent};
+pub use super::params::ParamTable;
+use crate::model::{BodyId, Model, ParamRef, Parent};
 use crate::symbolic::{Ctx, Expr, M3, Sym, V3};
-
-/// Expressions of the model's parameters: symbols for the symbolic ones,
-/// numbers for the rest.
-pub struct ParamTable {
-    symbolic: HashMap<ParamRef, Expr>,
-}
-
-impl ParamTable {
-    pub fn new(ctx: &mut Ctx, model: &Model) -> ParamTable {
-        let symbolic = model
-            .parameters()
-            .iter()
-            .enumerate()
-            .map(|(i, p)| (p.target, ctx.sym(Sym::P(i as u32))))
-            .collect();
-        ParamTable { symbolic }
-    }
-
-    pub fn get(&self, ctx: &mut Ctx, model: &Model, p: ParamRef) -> Expr {
-        match self.symbolic.get(&p) {
-            Some(&e) => e,
-            None => ctx.num(model.param_value(p)),
-        }
-    }
-
-    pub fn vec3(&self, ctx: &mut Ctx, model: &Model, f: impl Fn(usize) -> ParamRef) -> V3 {
-        [0, 1, 2].map(|k| self.get(ctx, model, f(k)))
-    }
-
-    /// Inertia tensor of a body about its CoM, mechanical axes.
-    pub fn inertia(&self, ctx: &mut Ctx, model: &Model, b: BodyId) -> M3 {
-        let principal = model.bodies[b].inertia.principal;
-        let mut entry = |r: usize, c: usize| {
-            let (r, c) = (r.min(c), r.max(c));
-            if principal && r != c {
-                ctx.zero()
-            } else {
-                self.get(ctx, model, ParamRef::Inertia(b, r, c))
-            }
-        };
-        [0, 1, 2].map(|r| [0, 1, 2].map(|c| entry(r, c)))
-    }
-}
 
 /// One tree hanging from `world` by its root joint.
 pub struct Tree {
@@ -129,11 +87,13 @@ pub struct Kinematics {
     pub qdot: Vec<Expr>,
 }
 
-/// `R_{JI,JO}`, `d` and the relative angular velocity (in `JO` axes) of a joint.
+/// `R_{JI,JO}`, `d`, `qdot` and the relative angular velocity (in `JO` axes)
+/// of a joint, from its joint model.
 struct JointMotion {
     rotation: M3,
     translation: V3,
     omega_rel: V3,
+    qdot: Vec<Expr>,
 }
 
 fn q_sym(ctx: &mut Ctx, i: usize) -> Expr {
@@ -146,68 +106,31 @@ fn v_sym(ctx: &mut Ctx, i: usize) -> Expr {
 
 fn joint_motion(ctx: &mut Ctx, model: &Model, j: usize, q0: usize, v0: usize) -> JointMotion {
     let joint = &model.joints[j];
-    let zero = ctx.v3_zero();
-    let axis = joint.axis;
-    match joint.kind {
-        JointKind::Fixed => JointMotion { rotation: ctx.m3_identity(), translation: zero, omega_rel: zero },
-        JointKind::Revolute => {
-            let angle = q_sym(ctx, q0);
-            let rate = v_sym(ctx, v0);
-            let axis_e = ctx.v3(axis);
-            JointMotion {
-                rotation: ctx.axis_angle_matrix(axis, angle),
-                translation: zero,
-                omega_rel: ctx.v_scale(rate, axis_e),
-            }
-        }
-        JointKind::Prismatic => {
-            let s = q_sym(ctx, q0);
-            let axis_e = ctx.v3(axis);
-            JointMotion { rotation: ctx.m3_identity(), translation: ctx.v_scale(s, axis_e), omega_rel: zero }
-        }
-        JointKind::Spherical => {
-            let quat = [0, 1, 2, 3].map(|k| q_sym(ctx, q0 + k));
-            JointMotion {
-                rotation: ctx.quat_matrix(quat),
-                translation: zero,
-                omega_rel: [0, 1, 2].map(|k| v_sym(ctx, v0 + k)),
-            }
-        }
-        JointKind::Free => {
-            let quat = [3, 4, 5, 6].map(|k| q_sym(ctx, q0 + k));
-            JointMotion {
-                rotation: ctx.quat_matrix(quat),
-                translation: [0, 1, 2].map(|k| q_sym(ctx, q0 + k)),
-                omega_rel: [3, 4, 5].map(|k| v_sym(ctx, v0 + k)),
-            }
-        }
+    let jm = joint.kind.model();
+    let q: Vec<Expr> = (0..jm.q_names().len()).map(|k| q_sym(ctx, q0 + k)).collect();
+    let v: Vec<Expr> = (0..jm.v_names().len()).map(|k| v_sym(ctx, v0 + k)).collect();
+    let calc = jm.calc(ctx, joint.axis, &q, &v);
+    // The angular part of S nu (Phi leaves angular rates alone).
+    let mut omega_rel = ctx.v3_zero();
+    for (col, vk) in calc.s.iter().zip(&v) {
+        let term = ctx.v_scale(*vk, [col[0], col[1], col[2]]);
+        omega_rel = ctx.v_add(omega_rel, term);
     }
-}
-
-/// `dq/dt = 1/2 q ⊗ [omega, 0]` (thesis eq. 3.42-3.43, scalar-last, Hamilton).
-pub fn quaternion_rate(ctx: &mut Ctx, quat: [Expr; 4], omega: V3) -> [Expr; 4] {
-    let qv = [quat[0], quat[1], quat[2]];
-    let qs = quat[3];
-    let half = ctx.num(0.5);
-    let s_w = ctx.v_scale(qs, omega);
-    let cross = ctx.cross(qv, omega);
-    let vec = ctx.v_add(s_w, cross);
-    let vec = ctx.v_scale(half, vec);
-    let dot = ctx.dot(qv, omega);
-    let scalar = ctx.scale(-0.5, dot);
-    [vec[0], vec[1], vec[2], scalar]
+    JointMotion { rotation: calc.rotation, translation: calc.translation, omega_rel, qdot: calc.qdot }
 }
 
 impl Kinematics {
     pub fn new(ctx: &mut Ctx, model: &Model, params: &ParamTable) -> Kinematics {
         let slots = model.joint_slots();
-        let qdot = Self::joint_rates(ctx, model);
+        let motions: Vec<JointMotion> =
+            (0..model.joints.len()).map(|j| joint_motion(ctx, model, j, slots[j].q, slots[j].v)).collect();
+        let qdot: Vec<Expr> = motions.iter().flat_map(|m| m.qdot.iter().copied()).collect();
         let mut trees: Vec<Tree> = Vec::new();
         let mut partial: Vec<Option<BodyKinematics>> = (0..model.bodies.len()).map(|_| None).collect();
 
         for (j, joint) in model.joints.iter().enumerate() {
             let s = slots[j];
-            let motion = joint_motion(ctx, model, j, s.q, s.v);
+            let motion = &motions[j];
             let r_inner = ctx.m3(crate::model::quat_to_matrix(joint.orientation));
             let parent_point = params.vec3(ctx, model, |k| ParamRef::ParentPoint(j, k));
             let child_point = params.vec3(ctx, model, |k| ParamRef::ChildPoint(j, k));
@@ -216,19 +139,11 @@ impl Kinematics {
             let name = &model.bodies[joint.child].name;
             let body = match joint.parent {
                 Parent::World => {
-                    let d_cols = match joint.kind {
-                        JointKind::Free => (0..3)
-                            .map(|k| {
-                                let mut e = [0.0; 3];
-                                e[k] = 1.0;
-                                (s.v + k, ctx.v3(e))
-                            })
-                            .collect(),
-                        JointKind::Prismatic => vec![(s.v, ctx.v3(joint.axis))],
-                        _ => Vec::new(),
-                    };
+                    // d' = sum_c d_cols[c] v_c, from the joint's own translation
+                    let d_dot = time_derivative_q(ctx, motion.translation, &own_q, &qdot);
+                    let d_cols = columns(ctx, d_dot, &own_v);
                     let rot_world = ctx.mat_mul(&r_inner, &motion.rotation);
-                    let rot_world = name_matrix(ctx, rot_world, &format!("r_{name}"));
+                    let rot_world = named(ctx, rot_world, &format!("r_{name}"));
                     trees.push(Tree {
                         root_joint: j,
                         root_body: joint.child,
@@ -258,7 +173,7 @@ impl Kinematics {
                     let r_rel = ctx.mat_mul(&r_inner, &motion.rotation);
                     let rot_tree = ctx.mat_mul(&parent.rot_tree, &r_rel);
                     let rot_world = ctx.mat_mul(&parent.rot_world, &r_rel);
-                    let rot_world = name_matrix(ctx, rot_world, &format!("r_{name}"));
+                    let rot_world = named(ctx, rot_world, &format!("r_{name}"));
                     // origin_B = origin_p + R_{c,p} (s + R_o d) - R_{c,B} c
                     let inner_d = ctx.mat_vec(&r_inner, motion.translation);
                     let jo = ctx.v_add(parent_point, inner_d);
@@ -300,29 +215,6 @@ impl Kinematics {
             body.omega_bias = ctx.name_v3(bias, &format!("alpha_bias_{}", model.bodies[b].name));
         }
         Kinematics { trees, bodies, qdot }
-    }
-
-    /// `qdot(q, v)` for every joint.
-    fn joint_rates(ctx: &mut Ctx, model: &Model) -> Vec<Expr> {
-        let mut qdot = Vec::with_capacity(model.nq());
-        for (joint, s) in model.joints.iter().zip(model.joint_slots()) {
-            match joint.kind {
-                JointKind::Fixed => {}
-                JointKind::Revolute | JointKind::Prismatic => qdot.push(v_sym(ctx, s.v)),
-                JointKind::Spherical => {
-                    let quat = [0, 1, 2, 3].map(|k| q_sym(ctx, s.q + k));
-                    let omega = [0, 1, 2].map(|k| v_sym(ctx, s.v + k));
-                    qdot.extend(quaternion_rate(ctx, quat, omega));
-                }
-                JointKind::Free => {
-                    qdot.extend((0..3).map(|k| v_sym(ctx, s.v + k)));
-                    let quat = [3, 4, 5, 6].map(|k| q_sym(ctx, s.q + k));
-                    let omega = [3, 4, 5].map(|k| v_sym(ctx, s.v + k));
-                    qdot.extend(quaternion_rate(ctx, quat, omega));
-                }
-            }
-        }
-        qdot
     }
 
     /// Motion of the body point `point` (mechanical frame of `body`).
@@ -394,56 +286,7 @@ fn time_derivative_q(ctx: &mut Ctx, x: V3, coords: &[usize], qdot: &[Expr]) -> V
     out
 }
 
-/// Name the entries of a matrix `<name>_<row><col>`.
-fn name_matrix(ctx: &mut Ctx, m: M3, name: &str) -> M3 {
-    for (i, row) in m.iter().enumerate() {
-        for (j, e) in row.iter().enumerate() {
-            ctx.name(*e, format!("{name}_{i}{j}"));
-        }
-    }
+fn named(ctx: &mut Ctx, m: M3, name: &str) -> M3 {
+    super::motion::name_matrix(ctx, &m, name);
     m
-}
-
-/// Pose and geometric Jacobian of one body's mechanical frame.
-pub struct BodyOutputs {
-    /// Origin of the mechanical frame, inertial frame.
-    pub position: V3,
-    /// `R_{I,B}`.
-    pub rotation: M3,
-    /// 6 x nv, rows `[omega; v_origin]` in inertial axes: `[omega; v_O] = J v`.
-    /// The Jacobian of a body point `p` is `[J_w; J_v - [R p]x J_w]`.
-    pub jacobian: Vec<Vec<Expr>>,
-}
-
-impl Kinematics {
-    pub fn body_outputs(&self, ctx: &mut Ctx, body: BodyId, nv: usize) -> BodyOutputs {
-        let origin = ctx.v3_zero();
-        let pm = self.point_motion(ctx, body, origin);
-        let position = self.world_position(ctx, &pm);
-        let bk = &self.bodies[body];
-        let tree = &self.trees[pm.tree];
-        let mut jacobian = vec![vec![ctx.zero(); nv]; 6];
-        for (c, col) in &bk.jac_rot {
-            let w = ctx.mat_vec(&bk.rot_world, *col);
-            for k in 0..3 {
-                jacobian[k][*c] = w[k];
-            }
-        }
-        // linear rows: R_o (a_c + R_J b_c)
-        let mut lin: Vec<V3> = vec![ctx.v3_zero(); nv];
-        for (c, a) in &tree.d_cols {
-            lin[*c] = ctx.v_add(lin[*c], *a);
-        }
-        for (c, b) in &pm.cols {
-            let turned = ctx.mat_vec(&tree.r_joint, *b);
-            lin[*c] = ctx.v_add(lin[*c], turned);
-        }
-        for (c, l) in lin.iter().enumerate() {
-            let world = ctx.mat_vec(&tree.r_inner, *l);
-            for k in 0..3 {
-                jacobian[3 + k][c] = world[k];
-            }
-        }
-        BodyOutputs { position, rotation: bk.rot_world, jacobian }
-    }
 }

@@ -1,0 +1,47 @@
+//! Inverse dynamics by the recursive Newton-Euler algorithm (RBDA table 5.1),
+//! in local coordinates: `tau_nu = S^T f` for local accelerations `nu'`.
+
+use super::motion::Motion;
+use super::spatial::SV;
+use crate::symbolic::{Ctx, Expr};
+
+/// Local generalized forces `S^T f` (nv) and the spatial force each joint
+/// transmits to its child (per link, `F_JO` coordinates), for local
+/// accelerations `nu_dot` and external forces `f_ext` (per link, or none).
+pub fn rnea(ctx: &mut Ctx, motion: &Motion, nu_dot: &[Expr], f_ext: Option<&[SV]>) -> (Vec<Expr>, Vec<SV>) {
+    let n = motion.links.len();
+    let mut acc: Vec<SV> = Vec::with_capacity(n);
+    let mut force: Vec<SV> = Vec::with_capacity(n);
+    for (i, link) in motion.links.iter().enumerate() {
+        let a_p = link.parent.map_or(motion.a0, |p| acc[p]);
+        // a_i = X_i a_p + S_i nu'_i + v_i x v_J            (RBDA table 5.1)
+        let mut a = ctx.jx_motion(&link.x, a_p);
+        for (col, &k) in link.s.iter().zip(&link.v_index) {
+            let term = ctx.sv_scale(nu_dot[k], *col);
+            a = ctx.sv_add(a, term);
+        }
+        let coriolis = ctx.cross_motion(link.vel, link.v_joint);
+        acc.push(ctx.sv_add(a, coriolis));
+        // f_i = I_i a_i + v_i x* I_i v_i - f_ext_i
+        let ia = ctx.rbi_mul(&link.inertia, acc[i]);
+        let iv = ctx.rbi_mul(&link.inertia, link.vel);
+        let gyro = ctx.cross_force(link.vel, iv);
+        let f = ctx.sv_add(ia, gyro);
+        force.push(match f_ext {
+            Some(fe) => ctx.sv_sub(f, fe[i]),
+            None => f,
+        });
+    }
+    let mut tau = vec![ctx.zero(); nu_dot.len()];
+    for (i, link) in motion.links.iter().enumerate().rev() {
+        // tau_i = S_i^T f_i; f_p += X_i^T f_i
+        for (col, &k) in link.s.iter().zip(&link.v_index) {
+            tau[k] = ctx.sv_dot(*col, force[i]);
+        }
+        if let Some(p) = link.parent {
+            let back = ctx.jx_force_back(&link.x, force[i]);
+            force[p] = ctx.sv_add(force[p], back);
+        }
+    }
+    (tau, force)
+}

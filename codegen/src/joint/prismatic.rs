@@ -1,0 +1,33 @@
+//! Prismatic joint: translation `displacement` along the constant unit `axis` of `F_JI`.
+
+use super::{JointCalc, JointModel, Phi};
+use crate::derive::spatial::join;
+use crate::symbolic::{Ctx, Expr};
+
+pub struct Prismatic;
+
+impl JointModel for Prismatic {
+    fn q_names(&self) -> &'static [&'static str] {
+        &["displacement"]
+    }
+    fn v_names(&self) -> &'static [&'static str] {
+        &["rate"]
+    }
+    fn input_name(&self) -> Option<&'static str> {
+        Some("force")
+    }
+    fn neutral_q(&self) -> &'static [f64] {
+        &[0.0]
+    }
+    fn calc(&self, ctx: &mut Ctx, axis: [f64; 3], q: &[Expr], v: &[Expr]) -> JointCalc {
+        let axis_e = ctx.v3(axis);
+        let zero = ctx.v3_zero();
+        JointCalc {
+            rotation: ctx.m3_identity(),
+            translation: ctx.v_scale(q[0], axis_e),
+            s: vec![join(zero, axis_e)],
+            phi: Phi::Identity,
+            qdot: vec![v[0]],
+        }
+    }
+}

@@ -1,0 +1,34 @@
+//! Revolute joint: rotation `angle` about the constant unit `axis` of `F_JI`.
+
+use super::{JointCalc, JointModel, Phi};
+use crate::derive::spatial::join;
+use crate::symbolic::{Ctx, Expr};
+
+pub struct Revolute;
+
+impl JointModel for Revolute {
+    fn q_names(&self) -> &'static [&'static str] {
+        &["angle"]
+    }
+    fn v_names(&self) -> &'static [&'static str] {
+        &["rate"]
+    }
+    fn input_name(&self) -> Option<&'static str> {
+        Some("torque")
+    }
+    fn neutral_q(&self) -> &'static [f64] {
+        &[0.0]
+    }
+    fn calc(&self, ctx: &mut Ctx, axis: [f64; 3], q: &[Expr], v: &[Expr]) -> JointCalc {
+        let axis_e = ctx.v3(axis);
+        let zero = ctx.v3_zero();
+        JointCalc {
+            rotation: ctx.axis_angle_matrix(axis, q[0]),
+            translation: zero,
+            // The axis is invariant under the rotation: the same in F_JI and F_JO.
+            s: vec![join(axis_e, zero)],
+            phi: Phi::Identity,
+            qdot: vec![v[0]],
+        }
+    }
+}
