@@ -13,7 +13,7 @@
 //! `d q / d dtheta = 1/2 [qs 1 + [qv]x ; -qv^T]`. The matrices are usable
 //! by LQR as they are; `A` for `x = [q, v]` itself would be rank-deficient.
 
-use crate::model::{JointKind, Model};
+use crate::model::Model;
 use crate::symbolic::{Ctx, Expr, Sym};
 
 /// Symbolic Jacobians of the forward dynamics.
@@ -58,24 +58,11 @@ pub fn tangent_form(model: &Model, q: &[f64], v: &[f64], jac_values: &[f64]) -> 
     // E = d q / d dq~ (nq x nv) and the rows of d dq~' / d [dq~, v].
     let mut e = vec![vec![0.0; nv]; nq];
     let mut a = vec![vec![0.0; 2 * nv]; 2 * nv];
-    for (joint, s) in model.joints.iter().zip(model.joint_slots()) {
-        let quat_at = match joint.kind {
-            JointKind::Fixed => continue,
-            JointKind::Revolute | JointKind::Prismatic => {
-                e[s.q][s.v] = 1.0;
-                a[s.v][nv + s.v] = 1.0;
-                continue;
-            }
-            JointKind::Spherical => (s.q, s.v),
-            JointKind::Free => {
-                for k in 0..3 {
-                    e[s.q + k][s.v + k] = 1.0;
-                    a[s.v + k][nv + s.v + k] = 1.0;
-                }
-                (s.q + 3, s.v + 3)
-            }
-        };
-        let (q0, v0) = quat_at;
+    for (qi, vi) in direct_pairs(model) {
+        e[qi][vi] = 1.0;
+        a[vi][nv + vi] = 1.0;
+    }
+    for (q0, v0) in model.quaternion_slots() {
         let [x, y, z, w] = [q[q0], q[q0 + 1], q[q0 + 2], q[q0 + 3]];
         // d q / d dtheta = 1/2 [w 1 + [qv]x ; -qv^T]
         let block = [[w, -z, y], [z, w, -x], [-y, x, w], [-x, -y, -z]];
@@ -113,22 +100,10 @@ pub fn tangent_form(model: &Model, q: &[f64], v: &[f64], jac_values: &[f64]) -> 
 /// chart used by [`tangent_form`] (`q0 ⊗ exp(dtheta / 2)` for quaternions).
 pub fn retract(model: &Model, q: &[f64], dq: &[f64]) -> Vec<f64> {
     let mut out = q.to_vec();
-    for (joint, s) in model.joints.iter().zip(model.joint_slots()) {
-        let quat_at = match joint.kind {
-            JointKind::Fixed => continue,
-            JointKind::Revolute | JointKind::Prismatic => {
-                out[s.q] += dq[s.v];
-                continue;
-            }
-            JointKind::Spherical => (s.q, s.v),
-            JointKind::Free => {
-                for k in 0..3 {
-                    out[s.q + k] += dq[s.v + k];
-                }
-                (s.q + 3, s.v + 3)
-            }
-        };
-        let (q0, v0) = quat_at;
+    for (qi, vi) in direct_pairs(model) {
+        out[qi] += dq[vi];
+    }
+    for (q0, v0) in model.quaternion_slots() {
         let th = [dq[v0], dq[v0 + 1], dq[v0 + 2]];
         let angle = (th[0] * th[0] + th[1] * th[1] + th[2] * th[2]).sqrt();
         let (sh, ch) = (angle * 0.5).sin_cos();
@@ -143,6 +118,21 @@ pub fn retract(model: &Model, q: &[f64], dq: &[f64]) -> Vec<f64> {
             p[3] * d[3] - p[0] * d[0] - p[1] * d[1] - p[2] * d[2],
         ];
         out[q0..q0 + 4].copy_from_slice(&prod);
+    }
+    out
+}
+
+/// `(q index, v index)` of every coordinate perturbed directly: all but the
+/// quaternions and their rates, in order, one to one (joint-model facts).
+fn direct_pairs(model: &Model) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    for (joint, s) in model.joints.iter().zip(model.joint_slots()) {
+        let m = joint.kind.model();
+        let skip_q = |k: &usize| m.quaternion_at().is_some_and(|at| (at..at + 4).contains(k));
+        let skip_v = |k: &usize| m.quaternion_rate_at().is_some_and(|at| (at..at + 3).contains(k));
+        let qs = (0..m.q_names().len()).filter(|k| !skip_q(k));
+        let vs = (0..m.v_names().len()).filter(|k| !skip_v(k));
+        out.extend(qs.zip(vs).map(|(a, b)| (s.q + a, s.v + b)));
     }
     out
 }

@@ -78,10 +78,7 @@ impl Model {
             .joints
             .iter()
             .filter(|j| j.is_actuated())
-            .map(|j| match j.kind {
-                JointKind::Prismatic => format!("{}.force", j.name),
-                _ => format!("{}.torque", j.name),
-            })
+            .filter_map(|j| Some(format!("{}.{}", j.name, j.kind.model().input_name()?)))
             .collect();
         for l in &self.loads {
             match l.kind {
@@ -114,18 +111,34 @@ impl Model {
         chain
     }
 
-    /// Initial state `(q, v)` from `[initial]`; zero / identity elsewhere.
+    /// The neutral configuration: zero displacements, identity attitudes.
+    pub fn neutral_q(&self) -> Vec<f64> {
+        self.joints.iter().flat_map(|j| j.kind.model().neutral_q().iter().copied()).collect()
+    }
+
+    /// Per quaternion of the state: `(index in q of its first entry, index in
+    /// v of the angular velocity that drives it)` (the contract's quaternion slots).
+    pub fn quaternion_slots(&self) -> Vec<(usize, usize)> {
+        self.joints
+            .iter()
+            .zip(self.joint_slots())
+            .filter_map(|(j, s)| {
+                let m = j.kind.model();
+                Some((s.q + m.quaternion_at()?, s.v + m.quaternion_rate_at()?))
+            })
+            .collect()
+    }
+
+    /// Index in `q` of the first entry of every quaternion.
+    pub fn quaternion_offsets(&self) -> Vec<usize> {
+        self.quaternion_slots().into_iter().map(|(q, _)| q).collect()
+    }
+
+    /// Initial state `(q, v)` from `[initial]`; neutral / zero elsewhere.
     pub fn initial_state(&self) -> (Vec<f64>, Vec<f64>) {
         let slots = self.joint_slots();
-        let mut q = vec![0.0; self.nq()];
+        let mut q = self.neutral_q();
         let mut v = vec![0.0; self.nv()];
-        for (j, s) in self.joints.iter().zip(&slots) {
-            match j.kind {
-                JointKind::Free => q[s.q + 6] = 1.0,
-                JointKind::Spherical => q[s.q + 3] = 1.0,
-                _ => {}
-            }
-        }
         for init in &self.initial {
             let s = slots[init.joint];
             q[s.q..s.q + init.q.len()].copy_from_slice(&init.q);
@@ -145,6 +158,6 @@ impl Model {
 
 impl Joint {
     pub fn is_actuated(&self) -> bool {
-        self.actuated && matches!(self.kind, JointKind::Revolute | JointKind::Prismatic)
+        self.actuated && self.kind.model().input_name().is_some()
     }
 }

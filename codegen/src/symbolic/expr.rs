@@ -15,6 +15,9 @@
 
 use std::collections::{BTreeMap, HashMap};
 
+/// Largest nested sum that [`Ctx::sum`] flattens into its parent.
+pub const FLATTEN_MAX: usize = 8;
+
 /// A handle to a node of a [`Ctx`].
 #[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
 pub struct Expr(pub(crate) u32);
@@ -166,7 +169,10 @@ impl Ctx {
         self.mul(m1, a)
     }
 
-    /// n-ary sum with flattening and collection of equal terms.
+    /// n-ary sum with flattening and collection of equal terms. A nested sum
+    /// of more than [`FLATTEN_MAX`] terms stays one term: recursions pass
+    /// sums through unchanged (a rotation's unit entry), and flattening them
+    /// level after level would copy O(n) terms per level, O(n^2) in all.
     pub fn sum(&mut self, terms: &[Expr]) -> Expr {
         let mut constant = 0.0;
         let mut collected: BTreeMap<Expr, f64> = BTreeMap::new();
@@ -174,7 +180,7 @@ impl Ctx {
         while let Some(t) = stack.pop() {
             match self.node(t) {
                 Node::Num(bits) => constant += f64::from_bits(*bits),
-                Node::Add(inner) => stack.extend(inner.iter().rev().copied()),
+                Node::Add(inner) if inner.len() <= FLATTEN_MAX => stack.extend(inner.iter().rev().copied()),
                 _ => {
                     let (c, rest) = self.split_coefficient(t);
                     *collected.entry(rest).or_insert(0.0) += c;
