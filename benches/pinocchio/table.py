@@ -1,0 +1,101 @@
+"""Prints the Markdown table of benches/pinocchio/run.sh from bench's JSON lines
+(time mode) or callgrind's dumps (--callgrind mode)."""
+
+import argparse
+import json
+import pathlib
+import platform
+import re
+import sys
+
+FUNCTIONS = [
+    ("fd", "FD: eomgen `forward_dynamics` / Pinocchio `aba`"),
+    ("mass", "M: eomgen `mass_matrix` / Pinocchio `crba`"),
+    ("id", "ID: eomgen `inverse_dynamics` / Pinocchio `rnea`"),
+]
+
+
+def cpu_model():
+    for line in pathlib.Path("/proc/cpuinfo").read_text().splitlines():
+        if line.startswith("model name"):
+            return line.split(":", 1)[1].strip()
+    return platform.processor() or "unknown CPU"
+
+
+def callgrind_counts(directory):
+    """{(model, function, side): instructions} from the dumps' descriptions."""
+    counts = {}
+    for dump in sorted(pathlib.Path(directory).glob("out.*")):
+        text = dump.read_text(errors="replace")
+        desc = re.search(r"^desc: Trigger: Client Request: (\S+)/(\S+)/(\S+)$", text, re.M)
+        total = re.search(r"^(?:summary|totals): (\d+)", text, re.M)
+        if desc and total:
+            counts[desc.groups()] = int(total.group(1))
+    return counts
+
+
+def ratio(pinocchio, eomgen):
+    if not (pinocchio and eomgen) or pinocchio != pinocchio or eomgen != eomgen:
+        return "—"
+    return f"{pinocchio / eomgen:.1f}x"
+
+
+def number(x):
+    if x is None or x != x:
+        return "—"
+    return f"{x:.0f}"
+
+
+def rows(results, values):
+    out = []
+    for r in results:
+        cells = [r["model"], str(r["nq"]), str(r["nv"])]
+        if r["agree"]:
+            for key, _ in FUNCTIONS:
+                e, p = values(r, key, "eomgen"), values(r, key, "pinocchio")
+                cells += [number(e), number(p), ratio(p, e)]
+            cells.append(number(values(r, "aba_derivatives", "pinocchio")))
+        else:
+            cells += ["**disagrees with Pinocchio: not measured**"] + [""] * 9
+        errs = [r["err_fd"], r["err_mass"], r["err_id"]]
+        cells.append("NaN" if any(x != x for x in errs) else f"{max(errs):.0e}")
+        out.append("| " + " | ".join(cells) + " |")
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    for name in ["mode", "results", "robots", "callgrind-dir", "pinocchio", "load", "cpu", "command", "states"]:
+        ap.add_argument("--" + name, required=True)
+    a = ap.parse_args()
+    results = [json.loads(line) for line in pathlib.Path(a.results).read_text().splitlines() if line.strip()]
+    if a.mode == "time":
+        unit = "ns per call"
+        values = lambda r, f, side: r.get(f"{side}_{f}")
+    else:
+        unit = "instructions per call (callgrind)"
+        counts = callgrind_counts(a.callgrind_dir)
+        states = int(a.states)
+        values = lambda r, f, side: counts[(r["model"], f, side)] / states if (r["model"], f, side) in counts else None
+    print(f"`{a.command.strip()}` ({unit}; Pinocchio {a.pinocchio}, g++ -O3; core {a.cpu} of {cpu_model()};")
+    print(f"load average at start {a.load})")
+    print()
+    head = ["model", "nq", "nv"]
+    for key, _ in FUNCTIONS:
+        label = {"fd": ("FD eomgen", "ABA Pinocchio"), "mass": ("M eomgen", "CRBA Pinocchio"), "id": ("ID eomgen", "RNEA Pinocchio")}[key]
+        head += [label[0], label[1], "ratio"]
+    head += ["ABA derivatives Pinocchio", "max rel. diff"]
+    print("| " + " | ".join(head) + " |")
+    print("|" + "---|" * len(head))
+    print("\n".join(rows(results, values)))
+    print()
+    print("Ratio = Pinocchio / eomgen (above 1: the generated code is faster).")
+    refused = [line.split("\t") for line in pathlib.Path(a.robots).read_text().splitlines()]
+    refused = [r for r in refused if len(r) == 4 and r[3].startswith("refused")]
+    if refused:
+        print("Not imported by `eomgen import` today: " + "; ".join(f"{r[0]} ({r[2]}): {r[3][len('refused: '):]}" for r in refused))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
