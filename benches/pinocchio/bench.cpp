@@ -337,7 +337,7 @@ static Timing time_model(size_t model, const pinocchio::Model &pm, pinocchio::Da
 
 // Instructions per call under callgrind (client requests mark each region):
 // one pass over the states per function and side, each dumped separately
-// with a description `model/function/side` that run.sh reads back.
+// with a description `model/function/side` that table.py reads back.
 static void callgrind_model(size_t model, const std::string &name, const pinocchio::Model &pm,
                             pinocchio::Data &data, const std::vector<State> &states) {
   Flat flat(states);
@@ -348,8 +348,12 @@ static void callgrind_model(size_t model, const std::string &name, const pinocch
     pinocchio_run(Function(f), pm, data, states, 1);
     CALLGRIND_DUMP_STATS_AT((tag + "/pinocchio").c_str());
     if (f == ABA_DERIVATIVES) continue;
+    // The Rust side copies the states into arrays first: a pass of no
+    // loops measures that, for run.sh to subtract.
     eomgen_run(Function(f), model, flat, states.size(), 1);
     CALLGRIND_ZERO_STATS;
+    eomgen_run(Function(f), model, flat, states.size(), 0);
+    CALLGRIND_DUMP_STATS_AT((tag + "/eomgen-setup").c_str());
     eomgen_run(Function(f), model, flat, states.size(), 1);
     CALLGRIND_DUMP_STATS_AT((tag + "/eomgen").c_str());
   }

@@ -41,12 +41,14 @@ if [ ! -x "$PY" ]; then
     log "creating $VENV"
     python3 -m venv "$VENV"
 fi
-if ! "$PY" -c 'import pinocchio, example_robot_data' 2>/dev/null \
-    || [ ! -d "$("$PY" -c 'import cmeel; print(cmeel.__path__[0])' 2>/dev/null).prefix/include/eigen3" ]; then
-    log "pip install pin example-robot-data cmeel-eigen"
-    "$VENV/bin/pip" install --quiet pin example-robot-data cmeel-eigen
-fi
-PREFIX=$("$PY" -c 'import pathlib, pinocchio; print(next(p for p in pathlib.Path(pinocchio.__file__).parents if (p / "cmeel.prefix").is_dir()) / "cmeel.prefix")')
+PREFIX=$("$PY" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')/cmeel.prefix
+for need in include/pinocchio include/eigen3 lib/libpinocchio_default.so share/example-robot-data/robots; do
+    if [ ! -e "$PREFIX/$need" ]; then
+        log "pip install pin example-robot-data cmeel-eigen (no $PREFIX/$need)"
+        "$VENV/bin/pip" install --quiet pin example-robot-data cmeel-eigen
+        break
+    fi
+done
 ROBOTS=$PREFIX/share/example-robot-data/robots
 PIN_VERSION=$("$PY" -c 'import pinocchio; print(pinocchio.__version__)')
 

@@ -76,7 +76,13 @@ def main():
         unit = "instructions per call (callgrind)"
         counts = callgrind_counts(a.callgrind_dir)
         states = int(a.states)
-        values = lambda r, f, side: counts[(r["model"], f, side)] / states if (r["model"], f, side) in counts else None
+        def values(r, f, side):
+            total = counts.get((r["model"], f, side))
+            if total is None:
+                return None
+            # The eomgen side's copy of the states into arrays, measured alone.
+            return (total - counts.get((r["model"], f, side + "-setup"), 0)) / states
+
     print(f"`{a.command.strip()}` ({unit}; Pinocchio {a.pinocchio}, g++ -O3; core {a.cpu} of {cpu_model()};")
     print(f"load average at start {a.load})")
     print()
