@@ -10,7 +10,7 @@
 // model on stdout (run.sh turns them into a table). Exit status 1 if any
 // model disagrees.
 //
-// Usage: bench [--states N] [--reps R] [--min-ms T] [--callgrind] [--tol X] [--only NAME,...]
+// Usage: bench [--states N] [--reps R] [--min-ms T] [--wall] [--callgrind] [--tol X] [--only NAME,...]
 
 #include <pinocchio/algorithm/aba-derivatives.hpp>
 #include <pinocchio/algorithm/aba.hpp>
@@ -21,7 +21,7 @@
 #include <valgrind/callgrind.h>
 
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -40,7 +40,7 @@ bool eom_model_dims(size_t i, size_t *dims);
 void eom_eval(size_t i, const double *q, const double *v, const double *u, const double *a, double *vdot,
               double *mass, double *id, double *generalized_forces);
 double eom_run(size_t i, unsigned f, const double *q, const double *v, const double *u, const double *a, size_t n,
-               size_t loops);
+               size_t loops, double (*clock)());
 }
 
 using Eigen::Index;
@@ -53,6 +53,7 @@ struct Options {
   size_t states = 256;
   int reps = 7;
   double min_ms = 40.0;
+  bool wall = false;
   bool callgrind = false;
   double tol = 1e-9;
   std::vector<std::string> only;
@@ -279,14 +280,21 @@ struct Flat {
   }
 };
 
-static double seconds_since(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+// The clock of both sides: the thread's CPU time (default; it excludes the
+// time the thread waits for its core on a shared machine) or, with --wall,
+// the monotonic wall clock.
+static clockid_t g_clock = CLOCK_THREAD_CPUTIME_ID;
+
+extern "C" double now_ns() {
+  timespec ts;
+  clock_gettime(g_clock, &ts);
+  return double(ts.tv_sec) * 1e9 + double(ts.tv_nsec);
 }
 
 // Nanoseconds of `loops` passes of Pinocchio's function `f` over the states.
 __attribute__((noinline)) static double pinocchio_run(Function f, const pinocchio::Model &pm, pinocchio::Data &data,
                                                       const std::vector<State> &states, size_t loops) {
-  auto start = std::chrono::steady_clock::now();
+  double start = now_ns();
   for (size_t l = 0; l < loops; ++l)
     for (const State &s : states) {
       switch (f) {
@@ -297,11 +305,11 @@ __attribute__((noinline)) static double pinocchio_run(Function f, const pinocchi
       }
       asm volatile("" : : "r"(data.ddq.data()), "r"(data.M.data()), "r"(data.tau.data()) : "memory");
     }
-  return seconds_since(start) * 1e9;
+  return now_ns() - start;
 }
 
 __attribute__((noinline)) static double eomgen_run(Function f, size_t model, const Flat &flat, size_t n, size_t loops) {
-  return eom_run(model, f, flat.q.data(), flat.v.data(), flat.u.data(), flat.a.data(), n, loops);
+  return eom_run(model, f, flat.q.data(), flat.v.data(), flat.u.data(), flat.a.data(), n, loops, now_ns);
 }
 
 struct Timing {
@@ -374,12 +382,14 @@ static Options parse_options(int argc, char **argv) {
     else if (a == "--min-ms") opt.min_ms = std::stod(next());
     else if (a == "--tol") opt.tol = std::stod(next());
     else if (a == "--callgrind") opt.callgrind = true;
+    else if (a == "--wall") opt.wall = true;
     else if (a == "--only") {
       std::stringstream list(next());
       for (std::string s; std::getline(list, s, ',');) opt.only.push_back(s);
     } else throw std::runtime_error("unknown option " + a);
   }
   if (opt.states == 0 || opt.reps <= 0) throw std::runtime_error("--states and --reps must be positive");
+  if (opt.wall) g_clock = CLOCK_MONOTONIC;
   return opt;
 }
 

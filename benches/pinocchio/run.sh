@@ -12,7 +12,9 @@
 # pinocchio-bench/), EOMGEN_PINOCCHIO_VENV (Python venv holding the `pin`
 # and `example-robot-data` wheels; default ~/.cache/eomgen-pinocchio-venv,
 # created and filled with pip when missing), BENCH_CPU (core to pin, default
-# 1), BENCH_REPS (7), BENCH_STATES (256), BENCH_MIN_MS (per repetition, 40).
+# 1), BENCH_REPS (7), BENCH_STATES (256), BENCH_MIN_MS (per repetition, 40),
+# BENCH_CLOCK (thread: the thread's CPU time, default, which leaves out the
+# time spent waiting for the core on a shared machine; wall: monotonic).
 set -euo pipefail
 
 HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -70,7 +72,7 @@ while read -r name base urdf; do
         > "$OUT/import-$name.log" 2>&1; then
         printf '%s\t%s\t%s\timported\n' "$name" "$base" "$urdf" >> "$OUT/robots.tsv"
     else
-        reason=$(grep -m1 -E 'error|help' "$OUT/import-$name.log" | sed 's/^[ │×]*//' | tr '\t' ' ' || true)
+        reason=$(grep '×' "$OUT/import-$name.log" | tail -1 | sed 's/^[ ]*× *//' | tr '\t' ' ' || true)
         printf '%s\t%s\t%s\trefused: %s\n' "$name" "$base" "$urdf" "$reason" >> "$OUT/robots.tsv"
         rm -f "$STAGE/$name.toml"
         log "import of $name refused (see $OUT/import-$name.log)"
@@ -108,7 +110,9 @@ g++ "$OBJ" "$LIB" -o "$OUT/bench" -L"$PREFIX/lib" -lpinocchio_default -Wl,-rpath
 
 # 5. Run, pinned, and print the table.
 LOAD=$(cut -d' ' -f1-3 /proc/loadavg)
+CLOCK=${BENCH_CLOCK:-thread}
 ARGS=(--reps "${BENCH_REPS:-7}" --states "${BENCH_STATES:-256}" --min-ms "${BENCH_MIN_MS:-40}" "${ONLY[@]}")
+[ "$CLOCK" = wall ] && ARGS+=(--wall)
 RESULTS=$OUT/results-$MODE.jsonl
 status=0
 if [ "$MODE" = callgrind ]; then
@@ -122,7 +126,7 @@ else
     taskset -c "$CPU" "$OUT/bench" "${ARGS[@]}" > "$RESULTS" || status=$?
 fi
 "$PY" "$HERE/table.py" --mode "$MODE" --results "$RESULTS" --robots "$OUT/robots.tsv" \
-    --callgrind-dir "$OUT/callgrind" --pinocchio "$PIN_VERSION" --load "$LOAD" --cpu "$CPU" \
+    --callgrind-dir "$OUT/callgrind" --pinocchio "$PIN_VERSION" --clock "$CLOCK" --load "$LOAD" --cpu "$CPU" \
     --states "${BENCH_STATES:-$([ "$MODE" = callgrind ] && echo 16 || echo 256)}" --command "$COMMAND"
 if [ "$status" -ne 0 ]; then
     log "FAILED: bench exited with status $status (a model disagrees with Pinocchio, see above)"

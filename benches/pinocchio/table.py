@@ -65,12 +65,13 @@ def rows(results, values):
 
 def main():
     ap = argparse.ArgumentParser()
-    for name in ["mode", "results", "robots", "callgrind-dir", "pinocchio", "load", "cpu", "command", "states"]:
+    for name in ["mode", "results", "robots", "callgrind-dir", "pinocchio", "clock", "load", "cpu", "command", "states"]:
         ap.add_argument("--" + name, required=True)
     a = ap.parse_args()
     results = [json.loads(line) for line in pathlib.Path(a.results).read_text().splitlines() if line.strip()]
     if a.mode == "time":
-        unit = "ns per call"
+        clock = "thread CPU time" if a.clock == "thread" else "wall clock"
+        unit = f"ns per call, {clock}, best of the repetitions"
         values = lambda r, f, side: r.get(f"{side}_{f}")
     else:
         unit = "instructions per call (callgrind)"

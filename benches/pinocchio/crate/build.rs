@@ -51,8 +51,8 @@ fn run(dir: &Path, out_dir: &Path) -> Result<(), String> {
         )
         .expect("writing to a String");
     }
-    let list: Vec<String> = (0..files.len()).map(|i| format!("m{i}::ENTRY")).collect();
-    writeln!(registry, "pub static MODELS: &[Entry] = &[{}];", list.join(", ")).expect("writing to a String");
+    let list: Vec<String> = (0..files.len()).map(|i| format!("&m{i}::ENTRY")).collect();
+    writeln!(registry, "pub static MODELS: &[&Entry] = &[{}];", list.join(", ")).expect("writing to a String");
     std::fs::write(out_dir.join("registry.rs"), registry).map_err(|e| format!("cannot write registry.rs: {e}"))
 }
 

@@ -19,7 +19,7 @@ pub struct Entry {
     nv: usize,
     nu: usize,
     eval: fn(&[f64], &[f64], &[f64], &[f64], &mut Outputs),
-    run: fn(Function, &States, usize) -> f64,
+    run: fn(Function, &States, usize, Clock) -> f64,
 }
 
 /// Results of one state, in eomgen's layout (docs/model-format.md).
@@ -29,6 +29,9 @@ struct Outputs<'a> {
     inverse_dynamics: &'a mut [f64],
     generalized_forces: &'a mut [f64],
 }
+
+/// The driver's clock (nanoseconds), so that both sides are timed alike.
+type Clock = extern "C" fn() -> f64;
 
 /// `n` states, each slice holding them one after the other.
 struct States<'a> {
@@ -48,10 +51,12 @@ enum Function {
 
 macro_rules! model_entry {
     ($module:ident, $ty:ident, $name:literal, $nq:literal, $nv:literal, $nu:literal) => {
+        // The benchmark uses a few of the generated functions.
+        #[allow(dead_code)]
         mod $module {
             include!(concat!(env!("OUT_DIR"), "/", $name, ".rs"));
 
-            use super::{Entry, Function, Outputs, States, black_box};
+            use super::{Dynamics as _, Entry, Function, Outputs, States, black_box};
 
             pub static ENTRY: Entry = Entry {
                 name: concat!($name, "\0"),
@@ -73,7 +78,7 @@ macro_rules! model_entry {
             }
 
             /// Nanoseconds of `loops` passes over the states.
-            fn run(f: Function, s: &States, loops: usize) -> f64 {
+            fn run(f: Function, s: &States, loops: usize, clock: super::Clock) -> f64 {
                 let m = black_box($ty::new());
                 let q: Vec<[f64; $nq]> = super::arrays(s.q, s.n);
                 let v: Vec<[f64; $nv]> = super::arrays(s.v, s.n);
@@ -81,13 +86,13 @@ macro_rules! model_entry {
                 let a: Vec<[f64; $nv]> = super::arrays(s.vdot, s.n);
                 let n = s.n;
                 match f {
-                    Function::ForwardDynamics => super::time(n, loops, |k| {
+                    Function::ForwardDynamics => super::time(n, loops, clock, |k| {
                         black_box(m.forward_dynamics(black_box(&q[k]), black_box(&v[k]), black_box(&u[k])));
                     }),
-                    Function::MassMatrix => super::time(n, loops, |k| {
+                    Function::MassMatrix => super::time(n, loops, clock, |k| {
                         black_box(m.mass_matrix(black_box(&q[k])));
                     }),
-                    Function::InverseDynamics => super::time(n, loops, |k| {
+                    Function::InverseDynamics => super::time(n, loops, clock, |k| {
                         black_box(m.inverse_dynamics(black_box(&q[k]), black_box(&v[k]), black_box(&a[k])));
                     }),
                 }
@@ -103,15 +108,15 @@ fn arrays<const N: usize>(flat: &[f64], n: usize) -> Vec<[f64; N]> {
     (0..n).map(|k| std::array::from_fn(|j| flat[k * N + j])).collect()
 }
 
-/// Wall-clock nanoseconds (monotonic) of `loops` passes of `call` over `0..n`.
-fn time(n: usize, loops: usize, mut call: impl FnMut(usize)) -> f64 {
-    let start = std::time::Instant::now();
+/// Nanoseconds by `clock` of `loops` passes of `call` over `0..n`.
+fn time(n: usize, loops: usize, clock: Clock, mut call: impl FnMut(usize)) -> f64 {
+    let start = clock();
     for _ in 0..loops {
         for k in 0..n {
             call(k);
         }
     }
-    start.elapsed().as_nanos() as f64
+    clock() - start
 }
 
 /// Number of models.
@@ -184,7 +189,8 @@ pub unsafe extern "C" fn eom_eval(
 
 /// Runs `loops` passes of function `f` (0 forward dynamics, 1 mass matrix,
 /// 2 inverse dynamics) of model `i` over `n` states stored one after the
-/// other; returns the nanoseconds they took (NaN for an unknown `i` or `f`).
+/// other; returns the nanoseconds they took by `clock` (NaN for an unknown
+/// `i` or `f`).
 ///
 /// # Safety
 /// `q` holds n * nq, `v` and `a` n * nv, `u` n * nu `f64`.
@@ -198,6 +204,7 @@ pub unsafe extern "C" fn eom_run(
     a: *const f64,
     n: usize,
     loops: usize,
+    clock: Clock,
 ) -> f64 {
     let (Some(m), Some(f)) = (MODELS.get(i), [Function::ForwardDynamics, Function::MassMatrix, Function::InverseDynamics].get(f as usize))
     else {
@@ -213,7 +220,7 @@ pub unsafe extern "C" fn eom_run(
             vdot: std::slice::from_raw_parts(a, n * m.nv),
         }
     };
-    (m.run)(*f, &s, loops)
+    (m.run)(*f, &s, loops, clock)
 }
 
 /// `len` values at `p`; a model without inputs may be passed any pointer.
