@@ -11,6 +11,7 @@
 // model disagrees.
 //
 // Usage: bench [--states N] [--reps R] [--min-ms T] [--wall] [--callgrind] [--tol X] [--only NAME,...]
+//              [--perturb REL]   (Pinocchio's masses times 1 + REL: every model must then disagree)
 
 #include <pinocchio/algorithm/aba-derivatives.hpp>
 #include <pinocchio/algorithm/aba.hpp>
@@ -54,6 +55,7 @@ struct Options {
   int reps = 7;
   double min_ms = 40.0;
   bool wall = false;
+  double perturb = 0.0;  // relative change of every Pinocchio body mass (proves the check)
   bool callgrind = false;
   double tol = 1e-9;
   std::vector<std::string> only;
@@ -96,7 +98,7 @@ static pinocchio::JointModel joint_model(const std::string &kind, const Vector3d
 }
 
 // The description's format is documented in crate/build.rs.
-static pinocchio::Model build_model(const std::string &name, const std::string &text) {
+static pinocchio::Model build_model(const std::string &name, const std::string &text, double perturb) {
   pinocchio::Model model;
   model.name = name;
   std::istringstream lines(text);
@@ -121,6 +123,7 @@ static pinocchio::Model build_model(const std::string &name, const std::string &
       size_t joint;
       double mass;
       in >> joint >> mass;
+      mass *= 1.0 + perturb;
       Vector3d com = read_vector(in);
       Matrix3d inertia = read_matrix(in);
       model.appendBodyToJoint(joint, pinocchio::Inertia(mass, com, inertia), pinocchio::SE3::Identity());
@@ -349,21 +352,24 @@ static Timing time_model(size_t model, const pinocchio::Model &pm, pinocchio::Da
 static void callgrind_model(size_t model, const std::string &name, const pinocchio::Model &pm,
                             pinocchio::Data &data, const std::vector<State> &states) {
   Flat flat(states);
+  // Named strings: the client request reads the description after the
+  // statement that computes it, so a temporary would already be gone.
   for (unsigned f = FD; f <= ABA_DERIVATIVES; ++f) {
-    pinocchio_run(Function(f), pm, data, states, 1);  // warm
     std::string tag = name + "/" + FUNCTION_NAMES[f];
+    std::string pin_tag = tag + "/pinocchio", setup_tag = tag + "/eomgen-setup", eom_tag = tag + "/eomgen";
+    pinocchio_run(Function(f), pm, data, states, 1);  // warm
     CALLGRIND_ZERO_STATS;
     pinocchio_run(Function(f), pm, data, states, 1);
-    CALLGRIND_DUMP_STATS_AT((tag + "/pinocchio").c_str());
+    CALLGRIND_DUMP_STATS_AT(pin_tag.c_str());
     if (f == ABA_DERIVATIVES) continue;
     // The Rust side copies the states into arrays first: a pass of no
-    // loops measures that, for run.sh to subtract.
+    // loops measures that, for table.py to subtract.
     eomgen_run(Function(f), model, flat, states.size(), 1);
     CALLGRIND_ZERO_STATS;
     eomgen_run(Function(f), model, flat, states.size(), 0);
-    CALLGRIND_DUMP_STATS_AT((tag + "/eomgen-setup").c_str());
+    CALLGRIND_DUMP_STATS_AT(setup_tag.c_str());
     eomgen_run(Function(f), model, flat, states.size(), 1);
-    CALLGRIND_DUMP_STATS_AT((tag + "/eomgen").c_str());
+    CALLGRIND_DUMP_STATS_AT(eom_tag.c_str());
   }
 }
 
@@ -383,6 +389,7 @@ static Options parse_options(int argc, char **argv) {
     else if (a == "--tol") opt.tol = std::stod(next());
     else if (a == "--callgrind") opt.callgrind = true;
     else if (a == "--wall") opt.wall = true;
+    else if (a == "--perturb") opt.perturb = std::stod(next());
     else if (a == "--only") {
       std::stringstream list(next());
       for (std::string s; std::getline(list, s, ',');) opt.only.push_back(s);
@@ -419,7 +426,7 @@ int main(int argc, char **argv) try {
     if (!opt.only.empty() && std::find(opt.only.begin(), opt.only.end(), name) == opt.only.end()) continue;
     size_t dims[3];
     eom_model_dims(i, dims);
-    pinocchio::Model pm = build_model(name, eom_model_pinocchio(i));
+    pinocchio::Model pm = build_model(name, eom_model_pinocchio(i), opt.perturb);
     if ((size_t)pm.nq != dims[0] || (size_t)pm.nv != dims[1])
       throw std::runtime_error(name + ": Pinocchio model has nq " + std::to_string(pm.nq) + ", nv " +
                                std::to_string(pm.nv) + "; eomgen " + std::to_string(dims[0]) + ", " +

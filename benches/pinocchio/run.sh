@@ -7,6 +7,8 @@
 #   benches/pinocchio/run.sh                 # time; prints a Markdown table
 #   benches/pinocchio/run.sh --callgrind     # instructions per call instead (valgrind)
 #   benches/pinocchio/run.sh --only ur5,g1   # some models (names as in the table)
+#   benches/pinocchio/run.sh -- --perturb 1e-6   # arguments after -- go to bench
+#                                            # (this one must make every model disagree)
 #
 # Environment: CARGO_TARGET_DIR (default <repo>/target; outputs go to its
 # pinocchio-bench/), EOMGEN_PINOCCHIO_VENV (Python venv holding the `pin`
@@ -25,11 +27,13 @@ OUT=$TARGET/pinocchio-bench
 CPU=${BENCH_CPU:-1}
 MODE=time
 ONLY=()
+EXTRA=()
 COMMAND="benches/pinocchio/run.sh $*"
 while [ $# -gt 0 ]; do
     case $1 in
         --callgrind) MODE=callgrind ;;
         --only) ONLY=(--only "$2"); shift ;;
+        --) shift; EXTRA=("$@"); break ;;
         *) echo "run.sh: unknown argument $1 (see the header of $0)" >&2; exit 2 ;;
     esac
     shift
@@ -111,7 +115,7 @@ g++ "$OBJ" "$LIB" -o "$OUT/bench" -L"$PREFIX/lib" -lpinocchio_default -Wl,-rpath
 # 5. Run, pinned, and print the table.
 LOAD=$(cut -d' ' -f1-3 /proc/loadavg)
 CLOCK=${BENCH_CLOCK:-thread}
-ARGS=(--reps "${BENCH_REPS:-7}" --states "${BENCH_STATES:-256}" --min-ms "${BENCH_MIN_MS:-40}" "${ONLY[@]}")
+ARGS=(--reps "${BENCH_REPS:-7}" --states "${BENCH_STATES:-256}" --min-ms "${BENCH_MIN_MS:-40}" "${ONLY[@]}" "${EXTRA[@]}")
 [ "$CLOCK" = wall ] && ARGS+=(--wall)
 RESULTS=$OUT/results-$MODE.jsonl
 status=0
@@ -119,7 +123,7 @@ if [ "$MODE" = callgrind ]; then
     rm -rf "$OUT/callgrind" && mkdir -p "$OUT/callgrind"
     log "running under callgrind"
     valgrind --tool=callgrind --callgrind-out-file="$OUT/callgrind/out.%p" \
-        "$OUT/bench" --callgrind --states "${BENCH_STATES:-16}" "${ONLY[@]}" > "$RESULTS" 2> "$OUT/callgrind.log" || status=$?
+        "$OUT/bench" --callgrind --states "${BENCH_STATES:-16}" "${ONLY[@]}" "${EXTRA[@]}" > "$RESULTS" 2> "$OUT/callgrind.log" || status=$?
     grep -E 'DISAGREEMENT|bench:' "$OUT/callgrind.log" >&2 || true
 else
     log "timing on core $CPU"
