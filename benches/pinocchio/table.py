@@ -46,10 +46,15 @@ def number(x):
     return f"{x:.0f}"
 
 
-def rows(results, values):
+def rows(results, values, robots):
+    """Bundled models first (by name), then the robots in robots.txt order."""
+    order = {name: i for i, name in enumerate(robots)}
     out = []
-    for r in results:
-        cells = [r["model"], str(r["nq"]), str(r["nv"])]
+    for r in sorted(results, key=lambda r: (r["model"] in order, order.get(r["model"], 0), r["model"])):
+        label = r["model"]
+        if r["model"] in robots:
+            label += f" (URDF, {robots[r['model']]} base)"
+        cells = [label, str(r["nq"]), str(r["nv"])]
         if r["agree"]:
             for key, _ in FUNCTIONS:
                 e, p = values(r, key, "eomgen"), values(r, key, "pinocchio")
@@ -94,11 +99,16 @@ def main():
     head += ["ABA derivatives Pinocchio", "max rel. diff"]
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
-    print("\n".join(rows(results, values)))
+    robots = [line.split("\t") for line in pathlib.Path(a.robots).read_text().splitlines()]
+    robots = [r for r in robots if len(r) == 4]
+    print("\n".join(rows(results, values, {r[0]: r[1] for r in robots if r[3] == "imported"})))
     print()
-    print("Ratio = Pinocchio / eomgen (above 1: the generated code is faster).")
-    refused = [line.split("\t") for line in pathlib.Path(a.robots).read_text().splitlines()]
-    refused = [r for r in refused if len(r) == 4 and r[3].startswith("refused")]
+    print("Ratio = Pinocchio / eomgen (above 1: the generated code is faster). M: eomgen's `mass_matrix`")
+    print("returns the full symmetric matrix, Pinocchio's `crba` fills the upper triangle. ABA derivatives:")
+    print("Pinocchio's `computeABADerivatives`, for reference (eomgen generates no derivatives yet). Max rel.")
+    print("diff: largest of the FD, M and ID differences between the two sides over 8 states, each relative")
+    print("to the largest entry (the run stops timing a model above 1e-9).")
+    refused = [r for r in robots if r[3].startswith("refused")]
     if refused:
         print("Not imported by `eomgen import` today: " + "; ".join(f"{r[0]} ({r[2]}): {r[3][len('refused: '):]}" for r in refused))
     return 0
