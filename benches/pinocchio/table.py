@@ -79,7 +79,7 @@ def main():
         unit = f"ns per call, {clock}, best of the repetitions"
         values = lambda r, f, side: r.get(f"{side}_{f}")
     else:
-        unit = "instructions per call (callgrind)"
+        unit = f"instructions per call, callgrind, one pass over {a.states} states"
         counts = callgrind_counts(a.callgrind_dir)
         states = int(a.states)
         def values(r, f, side):
@@ -89,7 +89,8 @@ def main():
             # The eomgen side's copy of the states into arrays, measured alone.
             return (total - counts.get((r["model"], f, side + "-setup"), 0)) / states
 
-    print(f"`{a.command.strip()}` ({unit}; Pinocchio {a.pinocchio}, g++ -O3; core {a.cpu} of {cpu_model()};")
+    where = f"core {a.cpu} of {cpu_model()}" if a.mode == "time" else cpu_model()
+    print(f"`{a.command.strip()}` ({unit}; Pinocchio {a.pinocchio}, g++ -O3; {where};")
     print(f"load average at start {a.load})")
     print()
     head = ["model", "nq", "nv"]
