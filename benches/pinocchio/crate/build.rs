@@ -12,7 +12,9 @@ type M3 = [[f64; 3]; 3];
 const I3: M3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 
 fn main() {
-    let manifest = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
+    let manifest = PathBuf::from(
+        std::env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"),
+    );
     let out_dir = PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
     println!("cargo:rerun-if-env-changed=EOMGEN_BENCH_MODELS");
     let dir = std::env::var_os("EOMGEN_BENCH_MODELS")
@@ -36,10 +38,25 @@ fn run(dir: &Path, out_dir: &Path) -> Result<(), String> {
     for (i, file) in files.iter().enumerate() {
         let model = eomgen::model::load_file(file).map_err(|e| e.to_string())?;
         let started = std::time::Instant::now();
-        eomgen::Builder::new().model(file).generate().map_err(|e| e.to_string())?;
-        println!("cargo:warning=generated {} in {:.2} s", model.name, started.elapsed().as_secs_f64());
-        std::fs::write(out_dir.join(format!("{}.pin", model.name)), pinocchio_description(&model)?)
-            .map_err(|e| format!("cannot write the Pinocchio description of {}: {e}", model.name))?;
+        eomgen::Builder::new()
+            .model(file)
+            .generate()
+            .map_err(|e| e.to_string())?;
+        println!(
+            "cargo:warning=generated {} in {:.2} s",
+            model.name,
+            started.elapsed().as_secs_f64()
+        );
+        std::fs::write(
+            out_dir.join(format!("{}.pin", model.name)),
+            pinocchio_description(&model)?,
+        )
+        .map_err(|e| {
+            format!(
+                "cannot write the Pinocchio description of {}: {e}",
+                model.name
+            )
+        })?;
         writeln!(
             registry,
             "model_entry!(m{i}, {ty}, \"{name}\", {nq}, {nv}, {nu});",
@@ -52,8 +69,14 @@ fn run(dir: &Path, out_dir: &Path) -> Result<(), String> {
         .expect("writing to a String");
     }
     let list: Vec<String> = (0..files.len()).map(|i| format!("&m{i}::ENTRY")).collect();
-    writeln!(registry, "pub static MODELS: &[&Entry] = &[{}];", list.join(", ")).expect("writing to a String");
-    std::fs::write(out_dir.join("registry.rs"), registry).map_err(|e| format!("cannot write registry.rs: {e}"))
+    writeln!(
+        registry,
+        "pub static MODELS: &[&Entry] = &[{}];",
+        list.join(", ")
+    )
+    .expect("writing to a String");
+    std::fs::write(out_dir.join("registry.rs"), registry)
+        .map_err(|e| format!("cannot write registry.rs: {e}"))
 }
 
 /// The model as Pinocchio joints and bodies, one per line:
@@ -76,7 +99,9 @@ fn pinocchio_description(model: &Model) -> Result<String, String> {
     for joint in &model.joints {
         let (parent_id, rp, pp) = match joint.parent {
             Parent::World => (0, I3, [0.0; 3]),
-            Parent::Body(b) => frame[b].ok_or_else(|| format!("joint {} precedes its parent", joint.name))?,
+            Parent::Body(b) => {
+                frame[b].ok_or_else(|| format!("joint {} precedes its parent", joint.name))?
+            }
         };
         // F_JI in the parent's Pinocchio joint frame.
         let r_ji = mul(&rp, &quat_to_matrix(joint.orientation));
@@ -86,7 +111,13 @@ fn pinocchio_description(model: &Model) -> Result<String, String> {
             JointKind::Fixed => (parent_id, r_ji, add(p_ji, mat_vec(&r_ji, minus_cp))),
             kind => {
                 let a = joint.axis;
-                let mut line = format!("joint {} {parent_id} {} {} {}", kind.as_str(), a[0], a[1], a[2]);
+                let mut line = format!(
+                    "joint {} {parent_id} {} {} {}",
+                    kind.as_str(),
+                    a[0],
+                    a[1],
+                    a[2]
+                );
                 for x in r_ji.iter().flatten().chain(&p_ji) {
                     write!(line, " {x}").expect("writing to a String");
                 }

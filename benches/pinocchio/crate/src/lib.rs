@@ -18,7 +18,7 @@ pub struct Entry {
     nq: usize,
     nv: usize,
     nu: usize,
-    eval: fn(&[f64], &[f64], &[f64], &[f64], &mut Outputs),
+    eval: fn(&States, &mut Outputs),
     run: fn(Function, &States, usize, Clock) -> f64,
 }
 
@@ -60,7 +60,10 @@ macro_rules! model_entry {
 
             pub static ENTRY: Entry = Entry {
                 name: concat!($name, "\0"),
-                pinocchio: concat!(include_str!(concat!(env!("OUT_DIR"), "/", $name, ".pin")), "\0"),
+                pinocchio: concat!(
+                    include_str!(concat!(env!("OUT_DIR"), "/", $name, ".pin")),
+                    "\0"
+                ),
                 nq: $nq,
                 nv: $nv,
                 nu: $nu,
@@ -68,13 +71,22 @@ macro_rules! model_entry {
                 run,
             };
 
-            fn eval(q: &[f64], v: &[f64], u: &[f64], a: &[f64], out: &mut Outputs) {
+            /// The first state of `s`.
+            fn eval(s: &States, out: &mut Outputs) {
                 let m = $ty::new();
-                let (q, v, u, a) = (q.try_into().unwrap(), v.try_into().unwrap(), u.try_into().unwrap(), a.try_into().unwrap());
+                let (q, v, u, a) = (
+                    &super::arrays::<$nq>(s.q, 1)[0],
+                    &super::arrays::<$nv>(s.v, 1)[0],
+                    &super::arrays::<$nu>(s.u, 1)[0],
+                    &super::arrays::<$nv>(s.vdot, 1)[0],
+                );
                 out.vdot.copy_from_slice(&m.forward_dynamics(q, v, u));
-                out.mass_matrix.copy_from_slice(m.mass_matrix(q).as_flattened());
-                out.inverse_dynamics.copy_from_slice(&m.inverse_dynamics(q, v, a));
-                out.generalized_forces.copy_from_slice(&m.generalized_forces(q, v, u));
+                out.mass_matrix
+                    .copy_from_slice(m.mass_matrix(q).as_flattened());
+                out.inverse_dynamics
+                    .copy_from_slice(&m.inverse_dynamics(q, v, a));
+                out.generalized_forces
+                    .copy_from_slice(&m.generalized_forces(q, v, u));
             }
 
             /// Nanoseconds of `loops` passes over the states.
@@ -87,13 +99,21 @@ macro_rules! model_entry {
                 let n = s.n;
                 match f {
                     Function::ForwardDynamics => super::time(n, loops, clock, |k| {
-                        black_box(m.forward_dynamics(black_box(&q[k]), black_box(&v[k]), black_box(&u[k])));
+                        black_box(m.forward_dynamics(
+                            black_box(&q[k]),
+                            black_box(&v[k]),
+                            black_box(&u[k]),
+                        ));
                     }),
                     Function::MassMatrix => super::time(n, loops, clock, |k| {
                         black_box(m.mass_matrix(black_box(&q[k])));
                     }),
                     Function::InverseDynamics => super::time(n, loops, clock, |k| {
-                        black_box(m.inverse_dynamics(black_box(&q[k]), black_box(&v[k]), black_box(&a[k])));
+                        black_box(m.inverse_dynamics(
+                            black_box(&q[k]),
+                            black_box(&v[k]),
+                            black_box(&a[k]),
+                        ));
                     }),
                 }
             }
@@ -105,7 +125,9 @@ include!(concat!(env!("OUT_DIR"), "/registry.rs"));
 
 /// The first `n` arrays of `N` values of `flat` (which holds at least `n * N`).
 fn arrays<const N: usize>(flat: &[f64], n: usize) -> Vec<[f64; N]> {
-    (0..n).map(|k| std::array::from_fn(|j| flat[k * N + j])).collect()
+    (0..n)
+        .map(|k| std::array::from_fn(|j| flat[k * N + j]))
+        .collect()
 }
 
 /// Nanoseconds by `clock` of `loops` passes of `call` over `0..n`.
@@ -128,13 +150,17 @@ pub extern "C" fn eom_model_count() -> usize {
 /// Name of model `i` (NUL-terminated, static), or null.
 #[unsafe(no_mangle)]
 pub extern "C" fn eom_model_name(i: usize) -> *const c_char {
-    MODELS.get(i).map_or(std::ptr::null(), |m| m.name.as_ptr().cast())
+    MODELS
+        .get(i)
+        .map_or(std::ptr::null(), |m| m.name.as_ptr().cast())
 }
 
 /// Pinocchio description of model `i` (NUL-terminated, static), or null.
 #[unsafe(no_mangle)]
 pub extern "C" fn eom_model_pinocchio(i: usize) -> *const c_char {
-    MODELS.get(i).map_or(std::ptr::null(), |m| m.pinocchio.as_ptr().cast())
+    MODELS
+        .get(i)
+        .map_or(std::ptr::null(), |m| m.pinocchio.as_ptr().cast())
 }
 
 /// `nq`, `nv`, `nu` of model `i` into `dims[0..3]`; false if there is no model `i`.
@@ -177,13 +203,14 @@ pub unsafe extern "C" fn eom_eval(
             inverse_dynamics: std::slice::from_raw_parts_mut(id, m.nv),
             generalized_forces: std::slice::from_raw_parts_mut(generalized_forces, m.nv),
         };
-        (m.eval)(
-            std::slice::from_raw_parts(q, m.nq),
-            std::slice::from_raw_parts(v, m.nv),
-            slice_or_empty(u, m.nu),
-            std::slice::from_raw_parts(a, m.nv),
-            &mut out,
-        );
+        let state = States {
+            n: 1,
+            q: std::slice::from_raw_parts(q, m.nq),
+            v: std::slice::from_raw_parts(v, m.nv),
+            u: slice_or_empty(u, m.nu),
+            vdot: std::slice::from_raw_parts(a, m.nv),
+        };
+        (m.eval)(&state, &mut out);
     }
 }
 
@@ -206,8 +233,15 @@ pub unsafe extern "C" fn eom_run(
     loops: usize,
     clock: Clock,
 ) -> f64 {
-    let (Some(m), Some(f)) = (MODELS.get(i), [Function::ForwardDynamics, Function::MassMatrix, Function::InverseDynamics].get(f as usize))
-    else {
+    let (Some(m), Some(f)) = (
+        MODELS.get(i),
+        [
+            Function::ForwardDynamics,
+            Function::MassMatrix,
+            Function::InverseDynamics,
+        ]
+        .get(f as usize),
+    ) else {
         return f64::NAN;
     };
     // SAFETY: sizes as documented above.
@@ -229,5 +263,9 @@ pub unsafe extern "C" fn eom_run(
 /// `p` holds `len` `f64` when `len > 0`.
 unsafe fn slice_or_empty<'a>(p: *const f64, len: usize) -> &'a [f64] {
     // SAFETY: as documented.
-    if len == 0 { &[] } else { unsafe { std::slice::from_raw_parts(p, len) } }
+    if len == 0 {
+        &[]
+    } else {
+        unsafe { std::slice::from_raw_parts(p, len) }
+    }
 }
