@@ -92,11 +92,17 @@ done
 # 3. The eomgen side: generated at build time by eomgen::Builder (crate/build.rs).
 log "building the generated models (release)"
 [ -e "$HERE/crate/Cargo.lock" ] || cp "$ROOT/Cargo.lock" "$HERE/crate/Cargo.lock"
-EOMGEN_BENCH_MODELS=$OUT/models CARGO_TARGET_DIR=$TARGET nice -n 10 \
-    cargo build --release --manifest-path "$HERE/crate/Cargo.toml" 2>&1 \
-    | grep -E 'warning: eomgen-pinocchio-bench.*generated|^error|^warning: unused' >&2 || true
+if ! EOMGEN_BENCH_MODELS=$OUT/models CARGO_TARGET_DIR=$TARGET nice -n 10 \
+    cargo build --release --manifest-path "$HERE/crate/Cargo.toml" > "$OUT/cargo.log" 2>&1; then
+    tail -n 60 "$OUT/cargo.log" >&2
+    log "FAILED: the generated models do not build (full log: $OUT/cargo.log)"
+    exit 1
+fi
 LIB=$TARGET/release/libeomgen_pinocchio_bench.a
-[ -e "$LIB" ] || { log "the crate did not build: cargo build --release --manifest-path $HERE/crate/Cargo.toml"; exit 1; }
+# Generation times, and models left out (build.rs: "generation failed<TAB>name<TAB>error").
+grep -E 'generated .* in [0-9.]+ s' "$OUT/cargo.log" | sed 's/^warning: [^:]*: //' | sort -u >&2 || true
+grep -E 'generation failed' "$OUT/cargo.log" | sed 's/^warning: [^:]*: generation failed.//' | sort -u \
+    > "$OUT/generation-failures.tsv" || true
 
 # 4. The Pinocchio side: g++ -O3 against the wheel's headers and libraries.
 CXXFLAGS=(-std=c++17 -O3 -DNDEBUG -DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION
@@ -130,6 +136,7 @@ else
     taskset -c "$CPU" "$OUT/bench" "${ARGS[@]}" > "$RESULTS" || status=$?
 fi
 "$PY" "$HERE/table.py" --mode "$MODE" --results "$RESULTS" --robots "$OUT/robots.tsv" \
+    --generation-failures "$OUT/generation-failures.tsv" \
     --callgrind-dir "$OUT/callgrind" --pinocchio "$PIN_VERSION" --clock "$CLOCK" --load "$LOAD" --cpu "$CPU" \
     --states "${BENCH_STATES:-$([ "$MODE" = callgrind ] && echo 16 || echo 256)}" --command "$COMMAND"
 if [ "$status" -ne 0 ]; then

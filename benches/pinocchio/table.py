@@ -70,7 +70,7 @@ def rows(results, values, robots):
 
 def main():
     ap = argparse.ArgumentParser()
-    for name in ["mode", "results", "robots", "callgrind-dir", "pinocchio", "clock", "load", "cpu", "command", "states"]:
+    for name in ["mode", "results", "robots", "generation-failures", "callgrind-dir", "pinocchio", "clock", "load", "cpu", "command", "states"]:
         ap.add_argument("--" + name, required=True)
     a = ap.parse_args()
     results = [json.loads(line) for line in pathlib.Path(a.results).read_text().splitlines() if line.strip()]
@@ -110,6 +110,9 @@ def main():
     print("diff: largest of the FD, M and ID differences between the two sides over 8 states, each relative")
     print("to the largest entry (the run stops timing a model above 1e-9).")
     refused = [r for r in robots if r[3].startswith("refused")]
+    failed = [line.split("\t", 1) for line in pathlib.Path(a.generation_failures).read_text().splitlines() if line]
+    if failed:
+        print("**Generation failed** (not measured): " + "; ".join(f"{f[0]}: {f[-1]}" for f in failed))
     if refused:
         print("Not imported by `eomgen import` today: " + "; ".join(f"{r[0]} ({r[2]}): {r[3][len('refused: '):]}" for r in refused))
     return 0

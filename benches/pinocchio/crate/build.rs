@@ -27,6 +27,9 @@ fn main() {
     }
 }
 
+/// A model that does not load or generate is left out with a
+/// `generation failed` warning (run.sh lists it), so that the others are
+/// still measured.
 fn run(dir: &Path, out_dir: &Path) -> Result<(), String> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
         .map_err(|e| format!("cannot list {}: {e}", dir.display()))?
@@ -35,48 +38,68 @@ fn run(dir: &Path, out_dir: &Path) -> Result<(), String> {
         .collect();
     files.sort();
     let mut registry = String::new();
-    for (i, file) in files.iter().enumerate() {
-        let model = eomgen::model::load_file(file).map_err(|e| e.to_string())?;
-        let started = std::time::Instant::now();
-        eomgen::Builder::new()
-            .model(file)
-            .generate()
-            .map_err(|e| e.to_string())?;
-        println!(
-            "cargo:warning=generated {} in {:.2} s",
-            model.name,
-            started.elapsed().as_secs_f64()
-        );
-        std::fs::write(
-            out_dir.join(format!("{}.pin", model.name)),
-            pinocchio_description(&model)?,
-        )
-        .map_err(|e| {
-            format!(
-                "cannot write the Pinocchio description of {}: {e}",
-                model.name
-            )
-        })?;
-        writeln!(
-            registry,
-            "model_entry!(m{i}, {ty}, \"{name}\", {nq}, {nv}, {nu});",
-            ty = eomgen::emit::camel_ident(&model.name),
-            name = model.name,
-            nq = model.nq(),
-            nv = model.nv(),
-            nu = model.nu(),
-        )
-        .expect("writing to a String");
+    let mut entries = Vec::new();
+    for file in &files {
+        match generate(file, out_dir) {
+            Ok(model) => {
+                let i = entries.len();
+                writeln!(
+                    registry,
+                    "model_entry!(m{i}, {ty}, \"{name}\", {nq}, {nv}, {nu});",
+                    ty = eomgen::emit::camel_ident(&model.name),
+                    name = model.name,
+                    nq = model.nq(),
+                    nv = model.nv(),
+                    nu = model.nu(),
+                )
+                .expect("writing to a String");
+                entries.push(format!("&m{i}::ENTRY"));
+            }
+            Err(e) => {
+                let stem = file.file_stem().unwrap_or_default().to_string_lossy();
+                let first = e
+                    .lines()
+                    .find(|l| !l.trim().is_empty())
+                    .unwrap_or("")
+                    .trim();
+                println!("cargo:warning=generation failed\t{stem}\t{first}");
+            }
+        }
     }
-    let list: Vec<String> = (0..files.len()).map(|i| format!("&m{i}::ENTRY")).collect();
     writeln!(
         registry,
         "pub static MODELS: &[&Entry] = &[{}];",
-        list.join(", ")
+        entries.join(", ")
     )
     .expect("writing to a String");
     std::fs::write(out_dir.join("registry.rs"), registry)
         .map_err(|e| format!("cannot write registry.rs: {e}"))
+}
+
+/// Generates one model file into `out_dir` (module and Pinocchio description).
+fn generate(file: &Path, out_dir: &Path) -> Result<Model, String> {
+    let model = eomgen::model::load_file(file).map_err(|e| e.to_string())?;
+    let started = std::time::Instant::now();
+    eomgen::Builder::new()
+        .model(file)
+        .generate()
+        .map_err(|e| e.to_string())?;
+    println!(
+        "cargo:warning=generated {} in {:.2} s",
+        model.name,
+        started.elapsed().as_secs_f64()
+    );
+    std::fs::write(
+        out_dir.join(format!("{}.pin", model.name)),
+        pinocchio_description(&model)?,
+    )
+    .map_err(|e| {
+        format!(
+            "cannot write the Pinocchio description of {}: {e}",
+            model.name
+        )
+    })?;
+    Ok(model)
 }
 
 /// The model as Pinocchio joints and bodies, one per line:
