@@ -1,20 +1,20 @@
 //! Derivatives and substitution on the DAG, memoised per call so shared
 //! subexpressions are visited once.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::expr::{Ctx, Expr, Node, Sym};
 
 impl Ctx {
     /// `d e / d s`.
     pub fn diff(&mut self, e: Expr, s: Sym) -> Expr {
-        let mut memo = HashMap::new();
+        let mut memo = HashMap::default();
         self.diff_memo(e, s, &mut memo)
     }
 
     /// Derivatives of many expressions with respect to one symbol, sharing work.
     pub fn diff_all(&mut self, es: &[Expr], s: Sym) -> Vec<Expr> {
-        let mut memo = HashMap::new();
+        let mut memo = HashMap::default();
         es.iter().map(|&e| self.diff_memo(e, s, &mut memo)).collect()
     }
 
@@ -87,12 +87,12 @@ impl Ctx {
 
     /// Replace symbols by expressions (symbols not in `map` stay).
     pub fn subs(&mut self, e: Expr, map: &HashMap<Sym, Expr>) -> Expr {
-        let mut memo = HashMap::new();
+        let mut memo = HashMap::default();
         self.subs_memo(e, map, &mut memo)
     }
 
     pub fn subs_all(&mut self, es: &[Expr], map: &HashMap<Sym, Expr>) -> Vec<Expr> {
-        let mut memo = HashMap::new();
+        let mut memo = HashMap::default();
         es.iter().map(|&e| self.subs_memo(e, map, &mut memo)).collect()
     }
 

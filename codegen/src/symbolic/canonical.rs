@@ -27,7 +27,9 @@
 //! dropped as rounding noise. So "zero" means zero up to float rounding of
 //! the model's numeric constants; a lone tiny term (`1e-20 m`) stays nonzero.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
+
+use rustc_hash::FxHashMap as HashMap;
 
 use super::eval::Env;
 use super::expr::{Ctx, Expr, Node, Sym};
@@ -216,7 +218,7 @@ struct Rules {
 
 impl Rules {
     fn new(opts: &CanonOptions) -> Rules {
-        let mut quat_scalar = HashMap::new();
+        let mut quat_scalar = HashMap::default();
         let mut quat_member = Vec::new();
         for &j in opts.unit_quaternions {
             let j = j as u32;
@@ -478,7 +480,7 @@ fn monomial_expr(ctx: &mut Ctx, c: f64, m: &Monomial) -> Expr {
 /// each intermediate polynomial once its last parent has used it.
 fn convert_all(ctx: &Ctx, roots: &[Expr], rules: &mut Rules) -> Vec<Result<Poly, CanonError>> {
     let order = ctx.reachable(roots);
-    let mut pending_uses: HashMap<Expr, usize> = HashMap::new();
+    let mut pending_uses: HashMap<Expr, usize> = HashMap::default();
     for &e in &order {
         for &c in ctx.children(e) {
             *pending_uses.entry(c).or_insert(0) += 1;
@@ -487,7 +489,7 @@ fn convert_all(ctx: &Ctx, roots: &[Expr], rules: &mut Rules) -> Vec<Result<Poly,
     for &r in roots {
         *pending_uses.entry(r).or_insert(0) += 1;
     }
-    let mut done: HashMap<Expr, Result<Poly, CanonError>> = HashMap::new();
+    let mut done: HashMap<Expr, Result<Poly, CanonError>> = HashMap::default();
     for &e in &order {
         // A failed child fails its parents (with the child's reason).
         let failed = ctx.children(e).iter().find_map(|c| done.get(c).and_then(|r| r.as_ref().err().cloned()));

@@ -22,7 +22,7 @@
 //! inline [`Infix`]) and recurse. [`OpCounts`] counts the operations of the
 //! program printed exactly that way.
 
-use std::collections::{HashMap, HashSet};
+use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 use std::ops::Range;
 
 use super::eval::Env;
@@ -168,7 +168,7 @@ impl Program {
 
     pub fn with_options(ctx: &Ctx, outputs: &[Expr], opts: &CseOptions) -> Program {
         let order = ctx.reachable(outputs); // ascending id: children first
-        let mut uses: HashMap<Expr, usize> = HashMap::new();
+        let mut uses: HashMap<Expr, usize> = HashMap::default();
         for &e in &order {
             for &c in ctx.children(e) {
                 *uses.entry(c).or_insert(0) += 1;
@@ -180,7 +180,7 @@ impl Program {
         let is_leaf = |e: Expr| matches!(ctx.node(e), Node::Num(_) | Node::Sym(_));
 
         // Nodes that must be named regardless of inlining limits.
-        let mut named: HashSet<Expr> = HashSet::new();
+        let mut named: HashSet<Expr> = HashSet::default();
         for &e in &order {
             if is_leaf(e) {
                 continue;
@@ -201,8 +201,8 @@ impl Program {
             }
         }
         // Inlining limits, bottom up: depth and size of the inlined form.
-        let mut depth: HashMap<Expr, usize> = HashMap::new();
-        let mut size: HashMap<Expr, usize> = HashMap::new();
+        let mut depth: HashMap<Expr, usize> = HashMap::default();
+        let mut size: HashMap<Expr, usize> = HashMap::default();
         for &e in &order {
             if is_leaf(e) {
                 continue;
@@ -227,7 +227,7 @@ impl Program {
         let mut taken: HashSet<String> = opts.reserved.iter().cloned().collect();
         let mut counter = 0usize;
         let mut temps = Vec::new();
-        let mut temp_index = HashMap::new();
+        let mut temp_index = HashMap::default();
         for &e in &order {
             if !named.contains(&e) {
                 continue;

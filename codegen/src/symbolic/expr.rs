@@ -13,7 +13,9 @@
 //! - subtraction is `a + (-1) b`, negation `(-1) x`, division `a b^-1`;
 //! - `Pow` has an integer exponent other than 0 and 1 and a non-numeric base.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
+
+use rustc_hash::FxHashMap as HashMap;
 
 /// Largest nested sum that [`Ctx::sum`] flattens into its parent.
 pub const FLATTEN_MAX: usize = 8;
