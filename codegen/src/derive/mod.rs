@@ -96,7 +96,7 @@ pub fn derive_with(model: &Model, opts: &DeriveOptions) -> Derived {
     let mut ctx = Ctx::new();
     let ctx = &mut ctx;
     let params = ParamTable::new(ctx, model);
-    let motion = Motion::new(ctx, model, &params);
+    let motion = Motion::new(ctx, model, &params, motion::Frame::Dynamics);
     let nv = model.nv();
     let f_ext = forces::external_forces(ctx, model, &motion);
     let tau_joint = forces::joint_forces(ctx, model, &params);
@@ -134,7 +134,8 @@ pub fn derive_with(model: &Model, opts: &DeriveOptions) -> Derived {
         named(ctx, a, "vdot_aba")
     };
 
-    let energy = energy::Energies::new(ctx, model, &params, &motion);
+    let state_motion = Motion::new(ctx, model, &params, motion::Frame::State);
+    let energy = energy::Energies::new(ctx, model, &params, &state_motion);
     let bodies = (0..model.bodies.len()).map(|b| motion.body_outputs(ctx, b, nv)).collect();
     let direct = opts.direct.then(|| direct::derive_direct(ctx, model, &params));
     Derived {
@@ -147,7 +148,7 @@ pub fn derive_with(model: &Model, opts: &DeriveOptions) -> Derived {
         forward_dynamics_recursive,
         inverse_dynamics,
         joint_reactions,
-        qdot: motion.qdot.clone(),
+        qdot: state_motion.qdot.clone(),
         kinetic_energy: energy.kinetic,
         potential_energy: energy.potential,
         linear_momentum: energy.linear_momentum,

@@ -55,13 +55,26 @@ pub struct Motion {
     pub a0: SV,
 }
 
+/// Which velocities a [`Motion`] carries.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum Frame {
+    /// The state's velocities (energies, momenta).
+    State,
+    /// The root free joints' translation rates set to zero: every dynamics
+    /// output (`h`, `ID`, `vdot`, reactions) is independent of them, since
+    /// the forces depend on positions only and the inertial frame may move
+    /// at any constant velocity (Galilean invariance), so their terms would
+    /// only cancel in the generated code.
+    Dynamics,
+}
+
 impl Motion {
-    pub fn new(ctx: &mut Ctx, model: &Model, params: &ParamTable) -> Motion {
+    pub fn new(ctx: &mut Ctx, model: &Model, params: &ParamTable, frame: Frame) -> Motion {
         let mut links: Vec<Link> = Vec::with_capacity(model.joints.len());
         let mut link_of_body = vec![usize::MAX; model.bodies.len()];
         let mut qdot = Vec::with_capacity(model.nq());
         for (j, slots) in model.joint_slots().into_iter().enumerate() {
-            let link = Self::link(ctx, model, params, j, slots, &links, &link_of_body, &mut qdot);
+            let link = Self::link(ctx, model, params, (j, slots, frame), &links, &link_of_body, &mut qdot);
             link_of_body[link.body] = j;
             links.push(link);
         }
@@ -75,8 +88,7 @@ impl Motion {
         ctx: &mut Ctx,
         model: &Model,
         params: &ParamTable,
-        j: usize,
-        slots: crate::model::JointSlots,
+        (j, slots, frame): (usize, crate::model::JointSlots, Frame),
         links: &[Link],
         link_of_body: &[usize],
         qdot: &mut Vec<Expr>,
@@ -84,13 +96,16 @@ impl Motion {
         let joint = &model.joints[j];
         let jm = joint.kind.model();
         let q: Vec<Expr> = (0..jm.q_names().len()).map(|k| ctx.sym(Sym::Q((slots.q + k) as u32))).collect();
-        let v: Vec<Expr> = (0..jm.v_names().len()).map(|k| ctx.sym(Sym::V((slots.v + k) as u32))).collect();
+        let mut v: Vec<Expr> = (0..jm.v_names().len()).map(|k| ctx.sym(Sym::V((slots.v + k) as u32))).collect();
         let calc = jm.calc(ctx, joint.axis, &q, &v);
         qdot.extend(&calc.qdot);
         let parent = match joint.parent {
             Parent::World => None,
             Parent::Body(p) => Some(link_of_body[p]),
         };
+        if frame == Frame::Dynamics && parent.is_none() && matches!(calc.phi, Phi::RotateLinear(_)) {
+            v[..3].fill(ctx.zero());
+        }
         let name = &model.bodies[joint.child].name;
         // X_T: parent frame (parent's F_JO, or inertial) to F_JI.
         let r_o = ctx.m3(snap_rotation(crate::model::quat_to_matrix(joint.orientation)));
