@@ -29,6 +29,20 @@ fn main() {
             .max_statements_per_fn(25)
             .out_dir(out_dir.join("split"))
             .quiet(true)
+            .generate()?;
+        // Selections (tests of `Builder::functions`): what flight code needs,
+        // and the `Dynamics` methods alone (the trait impl is kept).
+        eomgen::Builder::new()
+            .model("satellite_three_wheels.toml")
+            .functions(["forward_dynamics", "mass_matrix"])
+            .out_dir(out_dir.join("flight"))
+            .quiet(true)
+            .generate()?;
+        eomgen::Builder::new()
+            .model("two_body_spherical.toml")
+            .functions(eomgen::outputs::Function::ALL.iter().filter(|f| f.in_trait()).map(|f| f.name()))
+            .out_dir(out_dir.join("trait_only"))
+            .quiet(true)
             .generate()
     });
     if let Err(e) = generated {

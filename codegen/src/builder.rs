@@ -21,6 +21,7 @@ use std::path::{Path, PathBuf};
 
 use crate::emit::{EmitError, EmitOptions};
 use crate::model::{ErrorKind, Model, ModelError, ModelErrors};
+use crate::outputs::{Selection, SelectionError};
 
 /// Everything that can go wrong generating code.
 #[derive(Debug, thiserror::Error)]
@@ -44,6 +45,9 @@ pub enum Error {
     /// Neither `out_dir` nor the `OUT_DIR` environment variable (set by cargo for build scripts).
     #[error("no output directory: call `out_dir(..)` or run from a build script (OUT_DIR)")]
     NoOutDir,
+    /// [`Builder::functions`] named a function that does not exist (or none).
+    #[error("{0}")]
+    Functions(#[from] SelectionError),
     /// Two models of one build have the same `name` (they would write one file).
     #[error("models {first} and {second} are both named `{name}`")]
     DuplicateModel { name: String, first: String, second: String },
@@ -87,6 +91,7 @@ pub struct Builder {
     quiet: bool,
     no_std: bool,
     max_statements_per_fn: Option<usize>,
+    functions: Option<Vec<String>>,
 }
 
 impl Builder {
@@ -134,6 +139,18 @@ impl Builder {
         self
     }
 
+    /// Emit only these functions (by name, e.g. `["forward_dynamics",
+    /// "mass_matrix"]` for flight code) and those they call; default: all of
+    /// them ([`crate::outputs::Function`] lists the names). The module
+    /// implements `eomgen_runtime::Dynamics` only when every method of the
+    /// trait is selected; otherwise the selected trait methods are inherent
+    /// `pub fn`s with the same signatures. An unknown name is an error of
+    /// [`Builder::generate`] that lists the valid ones.
+    pub fn functions<S: Into<String>>(mut self, names: impl IntoIterator<Item = S>) -> Self {
+        self.functions = Some(names.into_iter().map(Into::into).collect());
+        self
+    }
+
     /// Do not print `cargo:rerun-if-changed` lines (for use outside build scripts).
     pub fn quiet(mut self, quiet: bool) -> Self {
         self.quiet = quiet;
@@ -144,6 +161,10 @@ impl Builder {
     /// in model order. A file whose content is unchanged is not rewritten,
     /// so cargo does not rebuild its dependents.
     pub fn generate(&self) -> Result<Vec<PathBuf>, Error> {
+        let functions = match &self.functions {
+            Some(names) => Selection::from_names(names)?,
+            None => Selection::all(),
+        };
         let out_dir = match &self.out_dir {
             Some(d) => d.clone(),
             None => std::env::var_os("OUT_DIR").map(PathBuf::from).ok_or(Error::NoOutDir)?,
@@ -178,6 +199,7 @@ impl Builder {
                 max_statements_per_fn: self
                     .max_statements_per_fn
                     .unwrap_or(EmitOptions::default().max_statements_per_fn),
+                functions: functions.clone(),
             };
             let text = generate_rust_with(&model, &opts)?;
             let target = out_dir.join(format!("{}.rs", model.name));

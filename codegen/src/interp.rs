@@ -1,5 +1,5 @@
 //! The derived equations evaluated without compiling: one [`Tape`] per
-//! function, the same expressions the Rust emitter prints (`eomgen eval`,
+//! function of [`crate::outputs`], the same expressions the Rust emitter prints (`eomgen eval`,
 //! `eomgen simulate` on models that are not compiled in).
 //!
 //! All buffers are allocated at construction; evaluating allocates nothing.
@@ -8,6 +8,7 @@ use eomgen_runtime::System;
 
 use crate::derive::Derived;
 use crate::model::{Model, Parameter};
+use crate::outputs::{Function, Outputs, quaternion_offsets};
 use crate::symbolic::{Env, Tape};
 
 /// Bad arguments to an [`Interpreted`] model.
@@ -78,25 +79,22 @@ impl Interpreted {
 
     pub fn from_derived(d: &Derived) -> Interpreted {
         let m: &Model = &d.model;
-        let ctx = &d.ctx;
-        let flat_m: Vec<_> = d.mass_matrix.iter().flatten().copied().collect();
+        let outputs = Outputs::new(d);
+        // `ForwardDynamics`: the same route as the generated `Dynamics::forward_dynamics`.
         let tapes = [
-            Tape::new(ctx, &flat_m),
-            Tape::new(ctx, &d.bias),
-            Tape::new(ctx, &d.generalized_forces),
-            // The same route as the generated `Dynamics::forward_dynamics`.
-            Tape::new(ctx, match d.cheaper_forward_route() {
-                crate::derive::Route::Direct => &d.forward_dynamics,
-                crate::derive::Route::Recursive => &d.forward_dynamics_recursive,
-            }),
-            Tape::new(ctx, &d.qdot),
-            Tape::new(ctx, &[d.kinetic_energy]),
-            Tape::new(ctx, &[d.potential_energy]),
-            Tape::new(ctx, &d.linear_momentum),
-            Tape::new(ctx, &d.angular_momentum),
-            Tape::new(ctx, &d.com),
-            Tape::new(ctx, &d.joint_reactions.iter().flatten().copied().collect::<Vec<_>>()),
-        ];
+            Function::MassMatrix,
+            Function::Bias,
+            Function::GeneralizedForces,
+            Function::ForwardDynamics,
+            Function::Qdot,
+            Function::KineticEnergy,
+            Function::PotentialEnergy,
+            Function::LinearMomentum,
+            Function::AngularMomentum,
+            Function::CenterOfMass,
+            Function::JointReactionsAt,
+        ]
+        .map(|f| Tape::new(&d.ctx, &outputs.exprs(f)));
         let scratch_len = tapes.iter().map(Tape::scratch_len).max().unwrap_or(0);
         let [
             mass_matrix,
@@ -116,7 +114,7 @@ impl Interpreted {
             nq: m.nq(),
             nv: m.nv(),
             nu: m.nu(),
-            quaternions: crate::emit::rust::quaternion_offsets(m),
+            quaternions: quaternion_offsets(m),
             q_names: m.q_names(),
             v_names: m.v_names(),
             u_names: m.u_names(),

@@ -14,8 +14,10 @@ pub mod viz;
 pub mod import;
 #[cfg(feature = "cli")]
 pub mod report;
+pub mod ident;
 pub mod symbolic;
 pub mod derive;
+pub mod outputs;
 pub mod emit;
 pub mod builder;
 pub mod interp;

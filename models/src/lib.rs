@@ -37,3 +37,17 @@ generated! {
 pub mod satellite_three_wheels_split {
     include!(concat!(env!("OUT_DIR"), "/split/satellite_three_wheels.rs"));
 }
+
+/// `satellite_three_wheels` with only `forward_dynamics` and `mass_matrix`
+/// (and the route forward dynamics calls): inherent methods, no `Dynamics` impl.
+#[doc(hidden)]
+pub mod satellite_three_wheels_flight {
+    include!(concat!(env!("OUT_DIR"), "/flight/satellite_three_wheels.rs"));
+}
+
+/// `two_body_spherical` with only the methods of `Dynamics` (and the route
+/// forward dynamics calls).
+#[doc(hidden)]
+pub mod two_body_spherical_trait_only {
+    include!(concat!(env!("OUT_DIR"), "/trait_only/two_body_spherical.rs"));
+}

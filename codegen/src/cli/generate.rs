@@ -1,4 +1,4 @@
-//! `eomgen generate MODEL [-o FILE]`: derive a model and print its Rust module.
+//! `eomgen generate MODEL [-o FILE] [--functions NAMES]`: derive a model and print its Rust module.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -9,6 +9,7 @@ use clap::Args;
 use crate::builder::{Error, override_symbolic, write_if_changed};
 use crate::emit::EmitOptions;
 use crate::model::load_file;
+use crate::outputs::Selection;
 
 #[derive(Debug, Args)]
 pub struct GenerateArgs {
@@ -22,6 +23,11 @@ pub struct GenerateArgs {
     /// (comma separated, e.g. `bus.mass,wheel_x.spring`; an empty value makes all constant).
     #[arg(long, value_delimiter = ',', num_args = 0..)]
     pub symbolic: Option<Vec<String>>,
+    /// Emit only these functions and those they call (comma separated, e.g.
+    /// `forward_dynamics,mass_matrix`; default all). The `Dynamics` impl is
+    /// emitted only when all of its methods are selected.
+    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
+    pub functions: Option<Vec<String>>,
 }
 
 pub fn run(args: &GenerateArgs) -> ExitCode {
@@ -39,6 +45,10 @@ pub fn run(args: &GenerateArgs) -> ExitCode {
 }
 
 fn generate(args: &GenerateArgs) -> Result<(), Error> {
+    let functions = match &args.functions {
+        Some(names) => Selection::from_names(names)?,
+        None => Selection::all(),
+    };
     let path = &args.model;
     let file = path.display().to_string();
     let bytes = std::fs::read(path).ok();
@@ -50,6 +60,7 @@ fn generate(args: &GenerateArgs) -> Result<(), Error> {
     let opts = EmitOptions {
         source_name: Some(path.file_name().map_or_else(|| file.clone(), |n| n.to_string_lossy().into_owned())),
         source_bytes: bytes,
+        functions,
         ..EmitOptions::default()
     };
     let text = crate::builder::generate_rust_with(&model, &opts)?;

@@ -2,12 +2,14 @@
 //!
 //! The straight-line programs themselves (which DAG nodes get a named `let`,
 //! op counts) come from [`crate::symbolic::Program`]; this module holds what
-//! every emitter shares: options, errors, identifiers and the model hash.
+//! every emitter shares: options, errors and the model hash (identifiers:
+//! [`crate::ident`]).
 //! [`rust`] turns the programs into a Rust module.
 
 pub mod rust;
 
-use std::collections::HashSet;
+pub use crate::ident::{Namer, camel_ident, snake_ident};
+use crate::outputs::Selection;
 
 /// Options of the emitters.
 #[derive(Debug, Clone)]
@@ -25,11 +27,20 @@ pub struct EmitOptions {
     /// calls of `eomgen_runtime::libm` (the `f64` methods need `std`). The
     /// crate then depends on `eomgen-runtime` with `default-features = false`.
     pub no_std: bool,
+    /// The functions to emit (default: all). See [`crate::outputs`] for the
+    /// names, and [`rust`] for what happens to the `Dynamics` impl.
+    pub functions: Selection,
 }
 
 impl Default for EmitOptions {
     fn default() -> Self {
-        EmitOptions { source_name: None, source_bytes: None, max_statements_per_fn: 400, no_std: false }
+        EmitOptions {
+            source_name: None,
+            source_bytes: None,
+            max_statements_per_fn: 400,
+            no_std: false,
+            functions: Selection::all(),
+        }
     }
 }
 
@@ -58,104 +69,9 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
     h
 }
 
-/// Hands out unique, valid snake_case identifiers.
-#[derive(Debug, Clone, Default)]
-pub struct Namer {
-    used: HashSet<String>,
-}
-
-const RUST_KEYWORDS: &[&str] = &[
-    "as", "async", "await", "break", "const", "continue", "crate", "dyn", "else", "enum", "extern",
-    "false", "fn", "for", "gen", "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut",
-    "pub", "ref", "return", "self", "Self", "static", "struct", "super", "trait", "true", "type",
-    "unsafe", "use", "where", "while", "abstract", "become", "box", "do", "final", "macro",
-    "override", "priv", "try", "typeof", "unsized", "virtual", "yield", "union",
-];
-
-/// `name` as a snake_case identifier: lowercase ASCII letters, digits and
-/// single underscores, not starting with a digit, not a keyword.
-pub fn snake_ident(name: &str) -> String {
-    let mut out = String::with_capacity(name.len());
-    for ch in name.chars() {
-        let c = if ch.is_ascii_alphanumeric() { ch.to_ascii_lowercase() } else { '_' };
-        if c == '_' && (out.is_empty() || out.ends_with('_')) {
-            continue;
-        }
-        out.push(c);
-    }
-    while out.ends_with('_') {
-        out.pop();
-    }
-    if out.is_empty() {
-        out.push('x');
-    }
-    if out.starts_with(|c: char| c.is_ascii_digit()) {
-        out.insert_str(0, "n_");
-    }
-    if RUST_KEYWORDS.contains(&out.as_str()) {
-        out.push('_');
-    }
-    out
-}
-
-/// `snake_case` to `CamelCase` (the generated type of a model).
-pub fn camel_ident(name: &str) -> String {
-    let mut out = String::new();
-    for part in snake_ident(name).split('_').filter(|p| !p.is_empty()) {
-        let mut cs = part.chars();
-        if let Some(first) = cs.next() {
-            out.push(first.to_ascii_uppercase());
-            out.extend(cs);
-        }
-    }
-    if out.starts_with(|c: char| c.is_ascii_digit()) {
-        out.insert(0, 'N');
-    }
-    out
-}
-
-impl Namer {
-    pub fn new() -> Self {
-        Namer::default()
-    }
-
-    /// Reserve an exact identifier (arguments, outputs).
-    pub fn reserve(&mut self, name: &str) {
-        self.used.insert(name.to_string());
-    }
-
-    /// A new identifier from `hint`, made unique with a `_2`, `_3`, ... suffix.
-    pub fn fresh(&mut self, hint: &str) -> String {
-        let base = snake_ident(hint);
-        let mut name = base.clone();
-        let mut k = 2;
-        while self.used.contains(&name) {
-            name = format!("{base}_{k}");
-            k += 1;
-        }
-        self.used.insert(name.clone());
-        name
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn identifiers_are_valid_and_unique() {
-        assert_eq!(snake_ident("omega_Bus.x"), "omega_bus_x");
-        assert_eq!(snake_ident("3d"), "n_3d");
-        assert_eq!(snake_ident("type"), "type_");
-        assert_eq!(snake_ident("__"), "x");
-        assert_eq!(camel_ident("satellite_three_wheels"), "SatelliteThreeWheels");
-        assert_eq!(camel_ident("arm_2dof"), "Arm2dof");
-        let mut n = Namer::new();
-        n.reserve("q");
-        assert_eq!(n.fresh("q"), "q_2");
-        assert_eq!(n.fresh("q"), "q_3");
-        assert_eq!(n.fresh("s_q3"), "s_q3");
-    }
 
     #[test]
     fn fnv_matches_reference_vectors() {

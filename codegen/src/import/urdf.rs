@@ -21,14 +21,15 @@
 //!   massless link on a `fixed` joint is merged into its parent's frame by
 //!   composing the transforms; a massless link on a moving joint is an error.
 
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 use std::fmt;
 use std::path::Path;
 
+use crate::ident::{Namer, to_identifier, to_snake_case};
 use crate::import::toml_out::{self, Comments, num, vec_text};
 use crate::model::{
-    Axis, Body, Inertia, Joint, JointKind, Model, ModelErrors, Parent, Shape, Spring, is_identifier,
-    is_snake_case, parse_str, quat_to_matrix,
+    Axis, Body, Inertia, Joint, JointKind, Model, ModelErrors, Parent, Shape, Spring, is_identifier, parse_str,
+    quat_to_matrix,
 };
 
 /// Where the URDF root link goes.
@@ -189,76 +190,6 @@ fn rotate_tensor(q: Quat, i: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
     [0, 1, 2].map(|a| [0, 1, 2].map(|b| 0.5 * (entry(a, b) + entry(b, a))))
 }
 
-// ---------------------------------------------------------------------------
-// Names.
-
-/// A URDF name as an identifier `[a-z_][a-z0-9_]*` (CamelCase split at
-/// lower-to-upper changes; other characters become `_`); `fallback` when
-/// nothing is left, `<fallback>_` before a leading digit, `_<fallback>` after a
-/// Rust keyword.
-pub fn identifier(raw: &str, fallback: &str) -> String {
-    let mut s = String::with_capacity(raw.len());
-    let mut prev_lower = false;
-    for c in raw.chars() {
-        if c.is_ascii_uppercase() {
-            if prev_lower {
-                s.push('_');
-            }
-            s.push(c.to_ascii_lowercase());
-            prev_lower = false;
-        } else if c.is_ascii_lowercase() || c.is_ascii_digit() {
-            s.push(c);
-            prev_lower = c.is_ascii_lowercase() || c.is_ascii_digit();
-        } else {
-            s.push('_');
-            prev_lower = false;
-        }
-    }
-    if s.chars().all(|c| c == '_') {
-        return fallback.to_string();
-    }
-    if s.starts_with(|c: char| c.is_ascii_digit()) {
-        s = format!("{fallback}_{s}");
-    }
-    if !is_identifier(&s) {
-        s = format!("{s}_{fallback}");
-    }
-    s
-}
-
-/// A name as snake_case (`is_snake_case`): lowercase words joined by single underscores.
-pub fn snake_case(raw: &str, fallback: &str) -> String {
-    let id = identifier(raw, fallback);
-    let words: Vec<&str> = id.split('_').filter(|w| !w.is_empty()).collect();
-    let mut s = words.join("_");
-    if s.is_empty() {
-        s = fallback.to_string();
-    }
-    if s.starts_with(|c: char| c.is_ascii_digit()) {
-        s = format!("{fallback}_{s}");
-    }
-    if !is_snake_case(&s) {
-        s = format!("{s}_{fallback}");
-    }
-    s
-}
-
-/// Hands out unique names: `name`, else `name_2`, `name_3`, ...
-#[derive(Default)]
-struct Names(HashSet<String>);
-
-impl Names {
-    fn take(&mut self, name: String) -> String {
-        let mut candidate = name.clone();
-        let mut n = 2;
-        while self.0.contains(&candidate) {
-            candidate = format!("{name}_{n}");
-            n += 1;
-        }
-        self.0.insert(candidate.clone());
-        candidate
-    }
-}
 
 // ---------------------------------------------------------------------------
 // The conversion.
@@ -287,8 +218,8 @@ struct Converter<'a> {
     first_joint: usize,
     body_comments: Vec<Comments>,
     joint_comments: Vec<Comments>,
-    body_names: Names,
-    joint_names: Names,
+    body_names: Namer,
+    joint_names: Namer,
     /// Where the robot's root attaches: world or the mount body.
     attach: Parent,
     notes: Vec<String>,
@@ -374,12 +305,12 @@ impl<'a> Converter<'a> {
             first_joint: 0,
             body_comments: Vec::new(),
             joint_comments: Vec::new(),
-            body_names: Names::default(),
-            joint_names: Names::default(),
+            body_names: Namer::default(),
+            joint_names: Namer::default(),
             attach: Parent::World,
             notes: Vec::new(),
         };
-        conv.body_names.0.insert("world".into());
+        conv.body_names.reserve("world");
 
         // The mount body: from the base model, or a placeholder for a fragment.
         if let Some(mount) = &options.mount {
@@ -423,10 +354,10 @@ impl<'a> Converter<'a> {
                 }
             }
             for b in &conv.bodies {
-                conv.body_names.0.insert(b.name.clone());
+                conv.body_names.reserve(&b.name);
             }
             for j in &conv.joints {
-                conv.joint_names.0.insert(j.name.clone());
+                conv.joint_names.reserve(&j.name);
             }
         }
         conv.first_body = conv.bodies.len();
@@ -483,7 +414,7 @@ impl<'a> Converter<'a> {
         } else {
             let (body, comments) = self.body(self.root)?;
             let kind = if self.options.floating { JointKind::Free } else { JointKind::Fixed };
-            let name = self.joint_names.take(format!("{}_{}", body.name, if self.options.floating { "free" } else { "mount" }));
+            let name = self.joint_names.take(&format!("{}_{}", body.name, if self.options.floating { "free" } else { "mount" }));
             let id = self.bodies.len();
             let mut jc = Comments::new();
             match (self.options.floating, &self.options.mount) {
@@ -609,7 +540,7 @@ impl<'a> Converter<'a> {
 
         let (body, body_comments) = self.body(child)?;
         let mut comments = Comments::new();
-        let name = self.joint_names.take(identifier(&uj.name, "joint"));
+        let name = self.joint_names.take(&to_identifier(&uj.name, "joint"));
         if name != uj.name || type_name == "continuous" {
             comments.push(format!("URDF joint `{}` ({type_name})", uj.name));
         }
@@ -676,7 +607,7 @@ impl<'a> Converter<'a> {
         let robot = self.robot;
         let l = &robot.links[link];
         let mut comments = Comments::new();
-        let name = self.body_names.take(identifier(&l.name, "link"));
+        let name = self.body_names.take(&to_identifier(&l.name, "link"));
         if name != l.name {
             comments.push(format!("URDF link `{}`", l.name));
         }
@@ -813,8 +744,8 @@ impl<'a> Converter<'a> {
         let base = self.options.mount.as_ref().and_then(|m| m.base.as_ref());
         let name = match (&self.options.name, base) {
             (Some(n), _) => n.clone(),
-            (None, Some((b, _))) => format!("{}_with_{}", b.name, snake_case(robot_name, "robot")),
-            (None, None) => snake_case(robot_name, "robot"),
+            (None, Some((b, _))) => format!("{}_with_{}", b.name, to_snake_case(robot_name, "robot")),
+            (None, None) => to_snake_case(robot_name, "robot"),
         };
         let description = match base {
             Some((b, _)) if !b.description.is_empty() => {
@@ -907,31 +838,6 @@ mod tests {
                 assert!((m[i][j] - expect[i][j]).abs() < 1e-15, "{i}{j}");
             }
         }
-    }
-
-    #[test]
-    fn names_become_identifiers() {
-        assert_eq!(identifier("Link1", "link"), "link1");
-        assert_eq!(identifier("shoulderPan-joint", "joint"), "shoulder_pan_joint");
-        assert_eq!(identifier("2nd", "link"), "link_2nd");
-        assert_eq!(identifier("type", "joint"), "type_joint");
-        assert_eq!(identifier("---", "link"), "link");
-        assert_eq!(identifier("Ωmega", "link"), "_mega");
-        assert_eq!(snake_case("My Robot__v2_", "robot"), "my_robot_v2");
-        assert_eq!(snake_case("_", "robot"), "robot");
-        assert_eq!(snake_case("UR5e", "robot"), "ur5e");
-        for s in ["Link1", "2nd", "type", "a.b/c", "Ωmega", "_"] {
-            assert!(is_identifier(&identifier(s, "link")), "{s}");
-            assert!(is_snake_case(&snake_case(s, "robot")), "{s}");
-        }
-    }
-
-    #[test]
-    fn unique_names() {
-        let mut n = Names::default();
-        assert_eq!(n.take("a".into()), "a");
-        assert_eq!(n.take("a".into()), "a_2");
-        assert_eq!(n.take("a".into()), "a_3");
     }
 
     fn import(src: &str) -> Result<Imported, ImportError> {

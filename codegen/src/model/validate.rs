@@ -6,35 +6,15 @@ use std::collections::HashMap;
 use super::diagnostics::{ErrorKind, ModelError, Span, did_you_mean, list};
 use super::spec::*;
 use super::types::*;
+use crate::ident::is_keyword;
 
 /// Tolerance on `|q| - 1` for quaternions written in a model file.
 pub const UNIT_TOLERANCE: f64 = 1e-6;
 
-const RUST_KEYWORDS: &[&str] = &[
-    "as", "break", "const", "continue", "crate", "else", "enum", "extern", "false", "fn", "for",
-    "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref", "return",
-    "self", "static", "struct", "super", "trait", "true", "type", "unsafe", "use", "where",
-    "while", "async", "await", "dyn", "abstract", "become", "box", "do", "final", "macro",
-    "override", "priv", "typeof", "unsized", "virtual", "yield", "try", "gen", "_",
-];
-
 const IDENT_HINT: &str = "names are identifiers: [a-z_][a-z0-9_]* (lowercase letters, digits, \
      underscores; not starting with a digit), e.g. `solar_panel_1`";
 
-/// `[a-z_][a-z0-9_]*`, and not a Rust keyword (names become Rust identifiers).
-pub fn is_identifier(s: &str) -> bool {
-    let mut chars = s.chars();
-    matches!(chars.next(), Some('a'..='z' | '_'))
-        && chars.all(|c| matches!(c, 'a'..='z' | '0'..='9' | '_'))
-        && !RUST_KEYWORDS.contains(&s)
-}
-
-/// snake_case: `[a-z][a-z0-9]*(_[a-z0-9]+)*` (so its CamelCase is a clean type name).
-pub fn is_snake_case(s: &str) -> bool {
-    s.starts_with(|c: char| c.is_ascii_lowercase())
-        && s.split('_').all(|w| !w.is_empty() && w.chars().all(|c| matches!(c, 'a'..='z' | '0'..='9')))
-        && !RUST_KEYWORDS.contains(&s)
-}
+pub use crate::ident::{is_identifier, is_snake_case};
 
 fn norm(v: &[f64]) -> f64 {
     v.iter().map(|x| x * x).sum::<f64>().sqrt()
@@ -169,7 +149,7 @@ impl Validator {
                 if is_identifier(n) {
                     Some(n.clone())
                 } else {
-                    let why = if RUST_KEYWORDS.contains(&n.as_str()) {
+                    let why = if is_keyword(n) {
                         "is reserved (a Rust keyword)"
                     } else {
                         "is not an identifier"
@@ -225,8 +205,9 @@ pub(crate) fn validate(spec: &ModelSpec, file_span: &Span) -> Result<Model, Vec<
         Field::Bad => String::new(),
         Field::Given(n, s) => {
             if !is_snake_case(n) {
+                let why = if is_keyword(n) { "is reserved (a Rust keyword)" } else { "is not snake_case" };
                 v.err(
-                    ModelError::new(ErrorKind::BadName, format!("model name `{n}` is not snake_case"))
+                    ModelError::new(ErrorKind::BadName, format!("model name `{n}` {why}"))
                         .key("name")
                         .span(s)
                         .hint("use lowercase words joined by single underscores, e.g. `satellite_three_wheels`; the generated type is its CamelCase"),
@@ -1086,14 +1067,5 @@ mod tests {
         assert_eq!((c.xx, c.yy, c.zz), (0.5, 4.0 * (0.75 + 4.0) / 12.0, 4.0 * (0.75 + 4.0) / 12.0));
         let s = shape_inertia(&Shape::Sphere { radius: 0.5 }, 10.0);
         assert!((s.xx - 1.0).abs() < 1e-15 && s.principal);
-    }
-
-    #[test]
-    fn identifiers_and_snake_case() {
-        assert!(is_identifier("wheel_x") && is_identifier("_hidden") && is_identifier("a1"));
-        assert!(!is_identifier("Wheel") && !is_identifier("1a") && !is_identifier("a-b"));
-        assert!(!is_identifier("") && !is_identifier("type") && !is_identifier("_"));
-        assert!(is_snake_case("four_body") && is_snake_case("sat2"));
-        assert!(!is_snake_case("_x") && !is_snake_case("a__b") && !is_snake_case("a_") && !is_snake_case("A"));
     }
 }

@@ -138,27 +138,8 @@ pub struct Chunk {
     pub inputs: Vec<usize>,
 }
 
-const RUST_KEYWORDS: &[&str] = &[
-    "as", "async", "await", "break", "const", "continue", "crate", "dyn", "else", "enum", "extern", "false", "fn",
-    "for", "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref", "return", "self", "Self",
-    "static", "struct", "super", "trait", "true", "type", "unsafe", "use", "where", "while", "abstract", "become",
-    "box", "do", "final", "macro", "override", "priv", "typeof", "unsized", "virtual", "yield", "try", "gen", "_",
-];
-
-/// `raw` made a valid Rust identifier (`omega bus.x` -> `omega_bus_x`).
-pub fn sanitize_ident(raw: &str) -> String {
-    let mut s: String = raw.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }).collect();
-    if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) {
-        s.insert(0, '_');
-    }
-    if s.chars().all(|c| c == '_') {
-        s.push('t');
-    }
-    if RUST_KEYWORDS.contains(&s.as_str()) {
-        s.push('_');
-    }
-    s
-}
+/// Temporaries are named from node names by the crate's one identifier rule.
+pub use crate::ident::sanitize_ident;
 
 impl Program {
     /// CSE with the default options.

@@ -1,0 +1,411 @@
+//! One generated function from its table entry: the CSE program of its
+//! expressions as `let`s, the outputs written into a fixed array, and for
+//! long programs helper parts of at most `max_statements` statements.
+
+use std::collections::{BTreeSet, HashMap};
+use std::ops::Range;
+
+use proc_macro2::{Ident, Literal, TokenStream};
+use quote::quote;
+
+use super::FunctionStats;
+use super::docs::doc_lines;
+use super::printer::{Pos, Printer, ident};
+use crate::derive::Derived;
+use crate::emit::{EmitError, EmitOptions};
+use crate::ident::Namer;
+use crate::outputs::{Arg, OutputFn, Shape};
+use crate::symbolic::{Chunk, CseOptions, Expr, Node, Program, Sym};
+
+/// Everything one model's functions share.
+pub(super) struct ModuleCx<'a> {
+    pub(super) d: &'a Derived,
+    /// Field identifier of every symbolic parameter, in `Sym::P` order.
+    pub(super) param_fields: Vec<Ident>,
+    /// Identifiers of q, v and u entries in their functions (`base_qx`, `wheel_x_rate`).
+    q_idents: Vec<String>,
+    v_idents: Vec<String>,
+    u_idents: Vec<String>,
+    /// Names of the accelerations `vdot[i]`.
+    a_idents: Vec<String>,
+    /// See [`EmitOptions::no_std`].
+    no_std: bool,
+    /// See [`EmitOptions::max_statements_per_fn`].
+    max_statements: usize,
+}
+
+/// A function's tokens, the helper parts it calls (inherent methods) and its statistics.
+pub(super) struct Emitted {
+    pub(super) tokens: TokenStream,
+    pub(super) helpers: TokenStream,
+    pub(super) stats: FunctionStats,
+}
+
+/// Reserved in every function: arguments, outputs, the parameter binding.
+const RESERVED: &[&str] = &["q", "v", "u", "vdot", "p", "out", "params", "self"];
+
+impl ModuleCx<'_> {
+    pub(super) fn new<'a>(d: &'a Derived, opts: &EmitOptions) -> ModuleCx<'a> {
+        let mut fields = Namer::new();
+        let param_fields = d.params.iter().map(|p| ident(&fields.fresh(&p.ident))).collect();
+        // Coordinates get their own namespace per function; names are unique
+        // among themselves and never clash with the reserved ones.
+        let mut state = Namer::new();
+        for r in RESERVED {
+            state.reserve(r);
+        }
+        let m = &d.model;
+        let q_idents = m.q_names().iter().map(|n| state.fresh(n)).collect();
+        let v_idents = m.v_names().iter().map(|n| state.fresh(n)).collect();
+        let u_idents = m.u_names().iter().map(|n| state.fresh(n)).collect();
+        let a_idents = m.v_names().iter().map(|n| state.fresh(&format!("{n}_dot"))).collect();
+        let (no_std, max_statements) = (opts.no_std, opts.max_statements_per_fn.max(1));
+        ModuleCx { d, param_fields, q_idents, v_idents, u_idents, a_idents, no_std, max_statements }
+    }
+
+    fn idents(&self, a: Arg) -> &[String] {
+        match a {
+            Arg::Q => &self.q_idents,
+            Arg::V => &self.v_idents,
+            Arg::U => &self.u_idents,
+            Arg::A => &self.a_idents,
+        }
+    }
+
+    /// Names temporaries must not take: the reserved ones and the coordinates.
+    fn reserved(&self) -> Vec<String> {
+        let mut reserved: Vec<String> = RESERVED.iter().map(|s| s.to_string()).collect();
+        for a in [Arg::Q, Arg::V, Arg::U, Arg::A] {
+            reserved.extend(self.idents(a).iter().cloned());
+        }
+        reserved
+    }
+
+    /// Tokens of every symbol in `used`: coordinates by name, parameters
+    /// through `p`; a symbol of an array the function does not take is an error.
+    fn leaves(&self, f: &OutputFn, used: &BTreeSet<Sym>) -> Result<HashMap<Sym, TokenStream>, EmitError> {
+        let mut leaves = HashMap::new();
+        for &s in used {
+            let tokens = match (s, Arg::of(s)) {
+                (Sym::P(i), _) => self.param_fields.get(i as usize).map(|p| quote!(p.#p)),
+                (Sym::Q(i) | Sym::V(i) | Sym::U(i) | Sym::A(i), Some(a)) if f.args.contains(&a) => {
+                    self.idents(a).get(i as usize).map(|n| {
+                        let n = ident(n);
+                        quote!(#n)
+                    })
+                }
+                _ => None,
+            };
+            let tokens = tokens.ok_or_else(|| EmitError::UnexpectedSymbol {
+                function: f.name.to_string(),
+                symbol: format!("{s:?}"),
+            })?;
+            leaves.insert(s, tokens);
+        }
+        Ok(leaves)
+    }
+
+    /// The function `f` computing `exprs`, `pub` when `public`.
+    pub(super) fn function(&self, f: &OutputFn, exprs: &[Expr], public: bool) -> Result<Emitted, EmitError> {
+        let fx = FnCx::new(self, f, exprs)?;
+        let chunks = fx.chunks();
+        let tail = if chunks.is_empty() { fx.tail_temp() } else { None };
+        let (arg_tokens, mut body, helpers) =
+            if chunks.is_empty() { fx.straight_body(tail)? } else { fx.chunked_body(&chunks)? };
+        let (ret_ty, result) = fx.result(tail)?;
+        body.extend(result);
+        let ops = fx.program.op_counts(&self.d.ctx);
+        let name = ident(f.name);
+        let doc = doc_lines(f.doc);
+        let ops_doc = format!(" Operations: {ops}.");
+        let inline = if ops.total() <= 40 { quote!(#[inline]) } else { TokenStream::new() };
+        let vis = if public { quote!(pub) } else { TokenStream::new() };
+        let tokens = quote! {
+            #doc
+            #[doc = ""]
+            #[doc = #ops_doc]
+            #inline
+            #vis fn #name(&self, #(#arg_tokens),*) -> #ret_ty {
+                #body
+            }
+        };
+        let stats = FunctionStats { name: f.name, ops, temporaries: fx.program.temps.len() };
+        Ok(Emitted { tokens, helpers, stats })
+    }
+
+    /// Arguments `q: &[f64; NQ]`, ... of a function (`_q` when no symbol of
+    /// the array is in `arg_used`), and the prologue destructuring the
+    /// coordinates in `destructured` and binding `p` when it reads parameters.
+    fn prologue(&self, args: &[Arg], arg_used: &BTreeSet<Sym>, destructured: &BTreeSet<Sym>) -> (Vec<TokenStream>, TokenStream) {
+        let m = &self.d.model;
+        let mut body = TokenStream::new();
+        let mut arg_tokens = Vec::new();
+        for &a in args {
+            let n = a.len(m);
+            let name = a.name();
+            let passed = (0..n).any(|i| arg_used.contains(&a.sym(i)));
+            let read = (0..n).any(|i| destructured.contains(&a.sym(i)));
+            let arg = ident(&if passed || read { name.to_string() } else { format!("_{name}") });
+            let len = Literal::usize_unsuffixed(n);
+            arg_tokens.push(quote!(#arg: &[f64; #len]));
+            if read {
+                body.extend(self.destructure(a, &arg, destructured));
+            }
+        }
+        if destructured.iter().any(|s| matches!(s, Sym::P(_))) {
+            body.extend(quote!(let p = &self.params;));
+        }
+        (arg_tokens, body)
+    }
+
+    /// `let [q0, _, q2] = *q;`: the entries of `a` in `destructured` by name.
+    fn destructure(&self, a: Arg, arg: &Ident, destructured: &BTreeSet<Sym>) -> TokenStream {
+        let idents = self.idents(a);
+        let pats = (0..a.len(&self.d.model)).map(|i| {
+            if destructured.contains(&a.sym(i)) {
+                let id = ident(&idents[i]);
+                quote!(#id)
+            } else {
+                quote!(_)
+            }
+        });
+        quote!(let [#(#pats),*] = *#arg;)
+    }
+}
+
+/// One function being emitted: its program, the names of its temporaries
+/// and the tokens of its leaves.
+struct FnCx<'a> {
+    cx: &'a ModuleCx<'a>,
+    f: &'a OutputFn,
+    exprs: &'a [Expr],
+    /// Symbols the function reads.
+    used: BTreeSet<Sym>,
+    program: Program,
+    temp_names: HashMap<Expr, Ident>,
+    leaves: HashMap<Sym, TokenStream>,
+}
+
+impl<'a> FnCx<'a> {
+    fn new(cx: &'a ModuleCx<'a>, f: &'a OutputFn, exprs: &'a [Expr]) -> Result<FnCx<'a>, EmitError> {
+        let ctx = &cx.d.ctx;
+        let used: BTreeSet<Sym> = ctx
+            .reachable(exprs)
+            .into_iter()
+            .filter_map(|e| match ctx.node(e) {
+                Node::Sym(s) => Some(*s),
+                _ => None,
+            })
+            .collect();
+        let leaves = cx.leaves(f, &used)?;
+        let reserved = cx.reserved();
+        let program = Program::with_options(ctx, exprs, &CseOptions { reserved: reserved.clone(), ..CseOptions::default() });
+        // Final temporary names: snake_case, unique against the coordinates.
+        let mut namer = Namer::new();
+        for r in &reserved {
+            namer.reserve(r);
+        }
+        let temp_names = program.temps.iter().map(|t| (t.expr, ident(&namer.fresh(&t.name)))).collect();
+        Ok(FnCx { cx, f, exprs, used, program, temp_names, leaves })
+    }
+
+    fn printer(&self) -> Printer<'_> {
+        Printer {
+            ctx: &self.cx.d.ctx,
+            program: &self.program,
+            temp_names: &self.temp_names,
+            leaves: &self.leaves,
+            function: self.f.name,
+            no_std: self.cx.no_std,
+        }
+    }
+
+    /// `let name = rhs;` of temporary `i`.
+    fn let_statement(&self, i: usize) -> Result<TokenStream, EmitError> {
+        let name = self.name_of(i);
+        let rhs = self.printer().infix(&self.program.rhs(&self.cx.d.ctx, i), Pos::Top)?;
+        Ok(quote!(let #name = #rhs;))
+    }
+
+    fn name_of(&self, i: usize) -> &Ident {
+        &self.temp_names[&self.program.temps[i].expr]
+    }
+
+    /// Symbols printed directly by `roots` (not through a temporary).
+    fn direct_leaves(&self, mut roots: Vec<Expr>) -> BTreeSet<Sym> {
+        let ctx = &self.cx.d.ctx;
+        let mut found = BTreeSet::new();
+        while let Some(x) = roots.pop() {
+            match ctx.node(x) {
+                Node::Sym(s) => {
+                    found.insert(*s);
+                }
+                Node::Num(_) => {}
+                _ if self.program.is_named(x) => {}
+                _ => roots.extend_from_slice(ctx.children(x)),
+            }
+        }
+        found
+    }
+
+    /// Symbols the right-hand sides of temporaries `range` print directly.
+    fn temp_leaves(&self, range: Range<usize>) -> BTreeSet<Sym> {
+        let ctx = &self.cx.d.ctx;
+        self.direct_leaves(range.flat_map(|i| ctx.children(self.program.temps[i].expr).to_vec()).collect())
+    }
+
+    /// Long programs go into helper functions of at most `max_statements`
+    /// lets each: rustc's debug info nests one lexical scope per `let`, and
+    /// thousands of them overflow its stack.
+    fn chunks(&self) -> Vec<Chunk> {
+        let n = self.cx.max_statements;
+        if self.program.temps.len() > n { self.program.chunks(&self.cx.d.ctx, n) } else { Vec::new() }
+    }
+
+    /// A scalar result held by the last temporary is the tail expression
+    /// itself (`let t = ..; t` is clippy's `let_and_return`).
+    fn tail_temp(&self) -> Option<usize> {
+        let temps = &self.program.temps;
+        match self.f.shape {
+            Shape::Scalar => temps.last().filter(|t| t.expr == self.exprs[0]).map(|_| temps.len() - 1),
+            _ => None,
+        }
+    }
+
+    /// Arguments and body of a function with all its `let`s inline.
+    fn straight_body(&self, tail: Option<usize>) -> Result<(Vec<TokenStream>, TokenStream, TokenStream), EmitError> {
+        let n = self.program.temps.len();
+        let used_here: BTreeSet<Sym> = self.temp_leaves(0..n).into_iter().chain(self.direct_leaves(self.exprs.to_vec())).collect();
+        let (args, mut body) = self.cx.prologue(self.f.args, &used_here, &used_here);
+        for i in (0..n).filter(|&i| Some(i) != tail) {
+            body.extend(self.let_statement(i)?);
+        }
+        Ok((args, body, TokenStream::new()))
+    }
+
+    /// Arguments, body and helper parts of a function split into `chunks`.
+    /// The entry passes whole arrays on and destructures only what its outputs read.
+    fn chunked_body(&self, chunks: &[Chunk]) -> Result<(Vec<TokenStream>, TokenStream, TokenStream), EmitError> {
+        let needed_later = self.needed_later(chunks);
+        let mut calls = TokenStream::new();
+        let mut helpers = TokenStream::new();
+        for (k, chunk) in chunks.iter().enumerate() {
+            let exports: Vec<usize> = chunk.temps.clone().filter(|j| needed_later.contains(j)).collect();
+            if exports.is_empty() {
+                continue;
+            }
+            let (helper, call) = self.part(k, chunk, &exports)?;
+            helpers.extend(helper);
+            calls.extend(call);
+        }
+        let (args, mut body) = self.cx.prologue(self.f.args, &self.used, &self.direct_leaves(self.exprs.to_vec()));
+        body.extend(calls);
+        Ok((args, body, helpers))
+    }
+
+    /// Temporaries read after their chunk: by a later chunk or an output.
+    fn needed_later(&self, chunks: &[Chunk]) -> BTreeSet<usize> {
+        let mut needed: BTreeSet<usize> = chunks.iter().flat_map(|c| c.inputs.iter().copied()).collect();
+        for &o in self.exprs {
+            match self.program.temp_of(o) {
+                Some(j) => {
+                    needed.insert(j);
+                }
+                None => self.program.named_children(&self.cx.d.ctx, o, &mut |j| {
+                    needed.insert(j);
+                }),
+            }
+        }
+        needed
+    }
+
+    /// Helper part `k` (computing `chunk`, returning `exports`) and the
+    /// statement of the entry function that calls it.
+    fn part(&self, k: usize, chunk: &Chunk, exports: &[usize]) -> Result<(TokenStream, TokenStream), EmitError> {
+        let leaves = self.temp_leaves(chunk.temps.clone());
+        let args: Vec<Arg> = self.f.args.iter().copied().filter(|a| leaves.iter().any(|s| Arg::of(*s) == Some(*a))).collect();
+        let (mut sig, mut body) = self.cx.prologue(&args, &leaves, &leaves);
+        let part = ident(&format!("{}_part{}", self.f.name, k + 1));
+        let input_names: Vec<&Ident> = chunk.inputs.iter().map(|&j| self.name_of(j)).collect();
+        let export_names: Vec<&Ident> = exports.iter().map(|&j| self.name_of(j)).collect();
+        if !input_names.is_empty() {
+            let n = Literal::usize_unsuffixed(input_names.len());
+            sig.push(quote!(inputs: &[f64; #n]));
+            body.extend(quote!(let [#(#input_names),*] = *inputs;));
+        }
+        for i in chunk.temps.clone() {
+            body.extend(self.let_statement(i)?);
+        }
+        let ne = Literal::usize_unsuffixed(export_names.len());
+        let doc = format!(" Part {} of `{}`: temporaries it computes that later parts use.", k + 1, self.f.name);
+        let helper = quote! {
+            #[doc = #doc]
+            fn #part(&self, #(#sig),*) -> [f64; #ne] {
+                #body
+                [#(#export_names),*]
+            }
+        };
+        let mut call_args: Vec<TokenStream> = args
+            .iter()
+            .map(|a| {
+                let n = ident(a.name());
+                quote!(#n)
+            })
+            .collect();
+        if !input_names.is_empty() {
+            call_args.push(quote!(&[#(#input_names),*]));
+        }
+        Ok((helper, quote!(let [#(#export_names),*] = self.#part(#(#call_args),*);)))
+    }
+
+    /// The return type and the tail of the body that produces the result.
+    fn result(&self, tail: Option<usize>) -> Result<(TokenStream, TokenStream), EmitError> {
+        let printer = self.printer();
+        let ctx = &self.cx.d.ctx;
+        Ok(match self.f.shape {
+            Shape::Scalar => {
+                let value = match tail {
+                    Some(i) => printer.infix(&self.program.rhs(ctx, i), Pos::Top)?,
+                    None => printer.operand(self.exprs[0], Pos::Top)?,
+                };
+                (quote!(f64), value)
+            }
+            Shape::Vector(n) => {
+                let len = Literal::usize_unsuffixed(n);
+                let zero = quote!([0.0; #len]);
+                let assigns = self.assignments(|k| {
+                    let i = Literal::usize_unsuffixed(k);
+                    quote!(out[#i])
+                })?;
+                (quote!([f64; #len]), fill(zero, assigns))
+            }
+            Shape::Matrix(rows, cols) => {
+                let (rows_l, cols_l) = (Literal::usize_unsuffixed(rows), Literal::usize_unsuffixed(cols));
+                let zero = quote!([[0.0; #cols_l]; #rows_l]);
+                let assigns = self.assignments(|k| {
+                    let (r, c) = (Literal::usize_unsuffixed(k / cols), Literal::usize_unsuffixed(k % cols));
+                    quote!(out[#r][#c])
+                })?;
+                (quote!([[f64; #cols_l]; #rows_l]), fill(zero, assigns))
+            }
+        })
+    }
+
+    /// `place(k) = output k;` for every output that is not zero.
+    fn assignments(&self, place: impl Fn(usize) -> TokenStream) -> Result<TokenStream, EmitError> {
+        let printer = self.printer();
+        let zero = self.cx.d.ctx.zero();
+        let mut assigns = TokenStream::new();
+        for (k, &e) in self.exprs.iter().enumerate().filter(|(_, e)| **e != zero) {
+            let lhs = place(k);
+            let rhs = printer.operand(e, Pos::Top)?;
+            assigns.extend(quote!(#lhs = #rhs;));
+        }
+        Ok(assigns)
+    }
+}
+
+/// `zero` when nothing is assigned, else `let mut out = zero; assigns out`.
+fn fill(zero: TokenStream, assigns: TokenStream) -> TokenStream {
+    if assigns.is_empty() { zero } else { quote!(let mut out = #zero; #assigns out) }
+}

@@ -1,0 +1,92 @@
+//! The Rust emitter: one module per model, implementing
+//! [`eomgen_runtime::Dynamics`].
+//!
+//! Every method is a straight-line program of [`Program`](crate::symbolic::Program)
+//! (CSE of the DAG): a `let` per named temporary, the outputs written into a
+//! fixed array. The tokens are built with `quote`, parsed by `syn` (so a bug
+//! in the emitter is an [`EmitError`], not a compile error in the user's
+//! crate) and formatted by `prettyplease`. Output is deterministic: the same
+//! model gives the same bytes.
+//!
+//! The functions are those of [`crate::outputs`], restricted to
+//! [`EmitOptions::functions`]. The module implements `Dynamics` only when the
+//! selection holds every method of the trait; otherwise the selected trait
+//! methods are inherent `pub fn`s with the same signatures.
+//!
+//! Parts: [`printer`] (expressions as tokens), [`function`] (one function from
+//! its table entry), [`module`] (the items), [`header`] (the `//` comment),
+//! [`docs`] (every `///` line).
+
+mod docs;
+mod function;
+mod header;
+mod module;
+mod printer;
+
+use proc_macro2::TokenStream;
+use quote::quote;
+
+use super::{EmitError, EmitOptions};
+use crate::derive::Derived;
+pub use crate::outputs::quaternion_offsets;
+use crate::outputs::{Outputs, completes_trait};
+use crate::symbolic::OpCounts;
+
+/// Names of the functions of the generated code with their op counts, in
+/// emission order (the header comment lists the same).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FunctionStats {
+    pub name: &'static str,
+    pub ops: OpCounts,
+    /// `let` statements of its straight-line program.
+    pub temporaries: usize,
+}
+
+/// Lints allowed on the generated items, each for a reason that is not a defect:
+/// - `approx_constant`: model data may equal pi, 1/sqrt(2), ... to the digits given;
+/// - `excessive_precision`, `unreadable_literal`: literals are shortest round-trip digits;
+/// - `too_many_lines`, `similar_names`, `many_single_char_names`: straight-line
+///   programs are long and name coordinates alike (`base_wx`, `base_wy`);
+/// - `suboptimal_flops`, `imprecise_flops`: the code follows the derived
+///   expressions term by term (the interpreter evaluates the same order).
+fn allowed_lints() -> TokenStream {
+    quote! {
+        #[allow(
+            clippy::approx_constant,
+            clippy::excessive_precision,
+            clippy::unreadable_literal,
+            clippy::too_many_lines,
+            clippy::similar_names,
+            clippy::many_single_char_names,
+            clippy::suboptimal_flops,
+            clippy::imprecise_flops
+        )]
+    }
+}
+
+/// The module text and per-function statistics.
+pub fn emit_with_stats(d: &Derived, opts: &EmitOptions) -> Result<(String, Vec<FunctionStats>), EmitError> {
+    let outputs = Outputs::new(d);
+    let functions = outputs.closure(&opts.functions);
+    let with_trait = completes_trait(&functions);
+    let cx = function::ModuleCx::new(d, opts);
+    let methods = module::methods(&cx, &outputs, &functions, with_trait)?;
+    let params = module::params_item(&cx)?;
+    let ty = module::type_items(&d.model, &methods.inherent_fns);
+    let dynamics = if with_trait { module::trait_impl(&d.model, &methods.trait_fns) } else { TokenStream::new() };
+    let file = quote! {
+        #params
+
+        #ty
+
+        #dynamics
+    };
+    let parsed: syn::File = syn::parse2(file).map_err(|e| EmitError::Syntax(e.to_string()))?;
+    let body = module::space_items(&prettyplease::unparse(&parsed));
+    Ok((format!("{}{body}", header::header(d, opts, &methods.stats, with_trait)), methods.stats))
+}
+
+/// The module text of a derived model (see the module docs).
+pub fn emit(d: &Derived, opts: &EmitOptions) -> Result<String, EmitError> {
+    emit_with_stats(d, opts).map(|(text, _)| text)
+}
