@@ -26,17 +26,18 @@ fn emit_selected(d: &Derived, names: &[&str]) -> String {
     emit(d, &opts).unwrap()
 }
 
-/// Every `fn` of the module's impls: name -> (in the trait impl, the item's tokens without `pub`).
+/// Every `fn` of the module's impls: name, in the `Dynamics` impl, the item's tokens without `pub`.
 fn functions(text: &str) -> Vec<(String, bool, String)> {
     let file = syn::parse_file(text).unwrap();
     let mut out = Vec::new();
     for item in file.items {
         if let syn::Item::Impl(imp) = item {
-            let in_trait = imp.trait_.is_some();
+            let in_trait = imp.trait_.as_ref().is_some_and(|(path, _)| path.segments.last().is_some_and(|s| s.ident == "Dynamics"));
             for it in imp.items {
                 if let syn::ImplItem::Fn(mut f) = it {
                     f.vis = syn::Visibility::Inherited;
-                    let tokens = quote::ToTokens::to_token_stream(&f).to_string();
+                    // Trailing commas follow prettyplease's line breaks, not the code.
+                    let tokens = quote::ToTokens::to_token_stream(&f).to_string().replace(" ,)", ")");
                     out.push((f.sig.ident.to_string(), in_trait, tokens));
                 }
             }
@@ -46,7 +47,7 @@ fn functions(text: &str) -> Vec<(String, bool, String)> {
 }
 
 fn names(fns: &[(String, bool, String)]) -> BTreeSet<String> {
-    fns.iter().map(|(n, _, _)| n.clone()).filter(|n| !["new", "with_params", "params", "params_mut"].contains(&n.as_str())).collect()
+    fns.iter().map(|(n, _, _)| n.clone()).filter(|n| !["new", "with_params", "params", "params_mut", "default"].contains(&n.as_str())).collect()
 }
 
 fn route_name(d: &Derived) -> &'static str {
@@ -113,8 +114,7 @@ fn the_default_and_an_explicit_full_selection_are_todays_module() {
     let full = emit(&d, &EmitOptions::default()).unwrap();
     assert_eq!(emit_selected(&d, &all), full);
     assert!(!full.contains("Selected functions"));
-    let mut expected: BTreeSet<String> = all.iter().map(|s| s.to_string()).collect();
-    expected.extend(["params", "params_mut"].map(String::from));
+    let expected: BTreeSet<String> = all.iter().map(|s| s.to_string()).collect();
     assert_eq!(names(&functions(&full)), expected);
 }
 

@@ -37,17 +37,18 @@ pub(super) fn methods(
     for &function in functions {
         let f = outputs.get(function);
         let in_trait_block = f.in_trait && with_trait;
-        let tokens = match &f.body {
+        let (tokens, helpers) = match &f.body {
             Body::Exprs(exprs) => {
                 let e = cx.function(&f, exprs, !in_trait_block)?;
                 m.stats.push(e.stats);
-                m.inherent_fns.extend(e.helpers);
-                e.tokens
+                (e.tokens, e.helpers)
             }
-            Body::Delegate(target) => delegate(&cx.d.model, &f, *target, !in_trait_block),
-            Body::ReactionsAfterForward => reactions_after_forward(&cx.d.model, &f, with_trait),
+            Body::Delegate(target) => (delegate(&cx.d.model, &f, *target, !in_trait_block), TokenStream::new()),
+            Body::ReactionsAfterForward => (reactions_after_forward(&cx.d.model, &f, with_trait), TokenStream::new()),
         };
         if in_trait_block { m.trait_fns.extend(tokens) } else { m.inherent_fns.extend(tokens) }
+        // A function's helper parts follow it.
+        m.inherent_fns.extend(helpers);
     }
     Ok(m)
 }
