@@ -26,7 +26,9 @@ pub fn is_keyword(s: &str) -> bool {
 /// `[a-z_][a-z0-9_]*`, and not a Rust keyword (model names become Rust identifiers).
 pub fn is_identifier(s: &str) -> bool {
     let mut chars = s.chars();
-    matches!(chars.next(), Some('a'..='z' | '_')) && chars.all(|c| matches!(c, 'a'..='z' | '0'..='9' | '_')) && !is_keyword(s)
+    matches!(chars.next(), Some('a'..='z' | '_'))
+        && chars.all(|c| matches!(c, 'a'..='z' | '0'..='9' | '_'))
+        && !is_keyword(s)
 }
 
 /// snake_case: `[a-z][a-z0-9]*(_[a-z0-9]+)*`, not a keyword (so its CamelCase is a clean type name).

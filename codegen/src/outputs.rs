@@ -213,7 +213,9 @@ impl Function {
             Function::JointReactionsAt => {
                 "Per joint `[fx, fy, fz, tx, ty, tz]`: force and torque the parent transmits to the child (constraint plus actuation) at the origin of `F_JO`, in `F_JO` axes, for given accelerations `vdot` (see `joint_reactions`)."
             }
-            Function::BodyPositions => "Origin of every body's mechanical frame, inertial frame (bodies in model order).",
+            Function::BodyPositions => {
+                "Origin of every body's mechanical frame, inertial frame (bodies in model order)."
+            }
             Function::BodyRotations => "`R_{I,B}` of every body, row-major (`[r00, r01, r02, r10, ...]`).",
             Function::BodyJacobians => {
                 "Geometric Jacobians: rows `6 b .. 6 b + 6` are body `b`'s `[omega; v_origin] = J v` in inertial axes; for a body point `p` use `J_v - [R p]x J_w`."
@@ -296,7 +298,15 @@ impl<'d> Outputs<'d> {
     /// The table entry of `f`.
     pub fn get(&self, f: Function) -> OutputFn {
         let (shape, body) = self.shape_and_body(f);
-        OutputFn { function: f, name: f.name(), doc: f.doc(self.route_if_needed(f)), args: f.args(), shape, body, in_trait: f.in_trait() }
+        OutputFn {
+            function: f,
+            name: f.name(),
+            doc: f.doc(self.route_if_needed(f)),
+            args: f.args(),
+            shape,
+            body,
+            in_trait: f.in_trait(),
+        }
     }
 
     /// The route where `f` depends on it (Direct otherwise, without computing it).
@@ -338,14 +348,18 @@ impl<'d> Outputs<'d> {
         let nb = d.bodies.len();
         let vector = |e: &[Expr]| (Shape::Vector(e.len()), Body::Exprs(e.to_vec()));
         match f {
-            Function::MassMatrix => (Shape::Matrix(nv, nv), Body::Exprs(d.mass_matrix.iter().flatten().copied().collect())),
+            Function::MassMatrix => {
+                (Shape::Matrix(nv, nv), Body::Exprs(d.mass_matrix.iter().flatten().copied().collect()))
+            }
             Function::Bias => vector(&d.bias),
             Function::GeneralizedForces => vector(&d.generalized_forces),
             Function::ForwardDynamicsDirect => vector(&d.forward_dynamics),
             Function::ForwardDynamicsRecursive => vector(&d.forward_dynamics_recursive),
             Function::InverseDynamics => vector(&d.inverse_dynamics),
             Function::JointReactionsAt => self.reactions_shape_and_body(),
-            Function::BodyPositions => (Shape::Matrix(nb, 3), Body::Exprs(d.bodies.iter().flat_map(|b| b.position).collect())),
+            Function::BodyPositions => {
+                (Shape::Matrix(nb, 3), Body::Exprs(d.bodies.iter().flat_map(|b| b.position).collect()))
+            }
             Function::BodyRotations => (
                 Shape::Matrix(nb, 9),
                 Body::Exprs(d.bodies.iter().flat_map(|b| b.rotation.into_iter().flatten()).collect()),
@@ -444,7 +458,11 @@ impl Selection {
                 None => unknown.push(name.to_string()),
             }
         }
-        if unknown.is_empty() && !functions.is_empty() { Ok(Selection { functions }) } else { Err(SelectionError { unknown }) }
+        if unknown.is_empty() && !functions.is_empty() {
+            Ok(Selection { functions })
+        } else {
+            Err(SelectionError { unknown })
+        }
     }
 
     /// The selected functions, in table order.
@@ -479,4 +497,31 @@ pub fn quaternion_offsets(model: &Model) -> Vec<usize> {
             _ => None,
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_unique_and_round_trip() {
+        let names: BTreeSet<&str> = Function::ALL.iter().map(|f| f.name()).collect();
+        assert_eq!(names.len(), Function::ALL.len());
+        for f in Function::ALL {
+            assert_eq!(Function::from_name(f.name()), Some(f));
+            assert!(crate::ident::is_identifier(f.name()), "{}", f.name());
+        }
+        assert_eq!(Function::from_name("forward"), None);
+    }
+
+    #[test]
+    fn the_trait_needs_all_nine_methods() {
+        let all: BTreeSet<Function> = Function::ALL.into_iter().collect();
+        assert!(completes_trait(&all));
+        assert_eq!(Function::ALL.iter().filter(|f| f.in_trait()).count(), 9);
+        let mut without_qdot = all.clone();
+        without_qdot.remove(&Function::Qdot);
+        assert!(!completes_trait(&without_qdot));
+        assert!(Selection::all().is_all() && !Selection::from_names(["bias"]).unwrap().is_all());
+    }
 }

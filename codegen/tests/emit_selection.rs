@@ -32,7 +32,10 @@ fn functions(text: &str) -> Vec<(String, bool, String)> {
     let mut out = Vec::new();
     for item in file.items {
         if let syn::Item::Impl(imp) = item {
-            let in_trait = imp.trait_.as_ref().is_some_and(|(path, _)| path.segments.last().is_some_and(|s| s.ident == "Dynamics"));
+            let in_trait = imp
+                .trait_
+                .as_ref()
+                .is_some_and(|(path, _)| path.segments.last().is_some_and(|s| s.ident == "Dynamics"));
             for it in imp.items {
                 if let syn::ImplItem::Fn(mut f) = it {
                     f.vis = syn::Visibility::Inherited;
@@ -47,7 +50,10 @@ fn functions(text: &str) -> Vec<(String, bool, String)> {
 }
 
 fn names(fns: &[(String, bool, String)]) -> BTreeSet<String> {
-    fns.iter().map(|(n, _, _)| n.clone()).filter(|n| !["new", "with_params", "params", "params_mut", "default"].contains(&n.as_str())).collect()
+    fns.iter()
+        .map(|(n, _, _)| n.clone())
+        .filter(|n| !["new", "with_params", "params", "params_mut", "default"].contains(&n.as_str()))
+        .collect()
 }
 
 fn route_name(d: &Derived) -> &'static str {
@@ -68,8 +74,13 @@ fn flight_selection_emits_only_forward_dynamics_and_the_mass_matrix() {
         assert_eq!(names(&fns), expected, "{model}");
         assert!(!text.contains("impl eomgen_runtime::Dynamics"), "{model}: the trait needs all of its methods");
         assert!(fns.iter().all(|(_, in_trait, _)| !in_trait));
-        assert!(text.contains("pub fn mass_matrix(") && text.contains("pub fn forward_dynamics("), "{model}: inherent pub fns");
-        assert!(text.contains("// Selected functions: mass_matrix, forward_dynamics; no `eomgen_runtime::Dynamics` impl"));
+        assert!(
+            text.contains("pub fn mass_matrix(") && text.contains("pub fn forward_dynamics("),
+            "{model}: inherent pub fns"
+        );
+        assert!(
+            text.contains("// Selected functions: mass_matrix, forward_dynamics; no `eomgen_runtime::Dynamics` impl")
+        );
         // Each function is the full module's, token for token (visibility aside).
         let full_fns = functions(&full);
         for (name, _, tokens) in &fns {
@@ -139,7 +150,10 @@ fn unknown_names_are_an_error_listing_the_valid_ones() {
     let msg = err.to_string();
     assert!(msg.starts_with("unknown functions `fwd`, `bogus`; the functions are mass_matrix, bias,"), "{msg}");
     assert!(msg.ends_with("forward_dynamics, joint_reactions"), "{msg}");
-    assert_eq!(Selection::from_names(["", " "]).unwrap_err().to_string().split(';').next(), Some("no function selected"));
+    assert_eq!(
+        Selection::from_names(["", " "]).unwrap_err().to_string().split(';').next(),
+        Some("no function selected")
+    );
 
     let out = std::env::temp_dir().join(format!("eomgen-selection-{}", std::process::id()));
     let err = eomgen::Builder::new()

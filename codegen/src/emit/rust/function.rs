@@ -136,7 +136,12 @@ impl ModuleCx<'_> {
     /// Arguments `q: &[f64; NQ]`, ... of a function (`_q` when no symbol of
     /// the array is in `arg_used`), and the prologue destructuring the
     /// coordinates in `destructured` and binding `p` when it reads parameters.
-    fn prologue(&self, args: &[Arg], arg_used: &BTreeSet<Sym>, destructured: &BTreeSet<Sym>) -> (Vec<TokenStream>, TokenStream) {
+    fn prologue(
+        &self,
+        args: &[Arg],
+        arg_used: &BTreeSet<Sym>,
+        destructured: &BTreeSet<Sym>,
+    ) -> (Vec<TokenStream>, TokenStream) {
         let m = &self.d.model;
         let mut body = TokenStream::new();
         let mut arg_tokens = Vec::new();
@@ -199,7 +204,8 @@ impl<'a> FnCx<'a> {
             .collect();
         let leaves = cx.leaves(f, &used)?;
         let reserved = cx.reserved();
-        let program = Program::with_options(ctx, exprs, &CseOptions { reserved: reserved.clone(), ..CseOptions::default() });
+        let program =
+            Program::with_options(ctx, exprs, &CseOptions { reserved: reserved.clone(), ..CseOptions::default() });
         // Final temporary names: snake_case, unique against the coordinates.
         let mut namer = Namer::new();
         for r in &reserved {
@@ -275,7 +281,8 @@ impl<'a> FnCx<'a> {
     /// Arguments and body of a function with all its `let`s inline.
     fn straight_body(&self, tail: Option<usize>) -> Result<(Vec<TokenStream>, TokenStream, TokenStream), EmitError> {
         let n = self.program.temps.len();
-        let used_here: BTreeSet<Sym> = self.temp_leaves(0..n).into_iter().chain(self.direct_leaves(self.exprs.to_vec())).collect();
+        let used_here: BTreeSet<Sym> =
+            self.temp_leaves(0..n).into_iter().chain(self.direct_leaves(self.exprs.to_vec())).collect();
         let (args, mut body) = self.cx.prologue(self.f.args, &used_here, &used_here);
         for i in (0..n).filter(|&i| Some(i) != tail) {
             body.extend(self.let_statement(i)?);
@@ -323,7 +330,8 @@ impl<'a> FnCx<'a> {
     /// statement of the entry function that calls it.
     fn part(&self, k: usize, chunk: &Chunk, exports: &[usize]) -> Result<(TokenStream, TokenStream), EmitError> {
         let leaves = self.temp_leaves(chunk.temps.clone());
-        let args: Vec<Arg> = self.f.args.iter().copied().filter(|a| leaves.iter().any(|s| Arg::of(*s) == Some(*a))).collect();
+        let args: Vec<Arg> =
+            self.f.args.iter().copied().filter(|a| leaves.iter().any(|s| Arg::of(*s) == Some(*a))).collect();
         let (mut sig, mut body) = self.cx.prologue(&args, &leaves, &leaves);
         let part = ident(&format!("{}_part{}", self.f.name, k + 1));
         let input_names: Vec<&Ident> = chunk.inputs.iter().map(|&j| self.name_of(j)).collect();

@@ -46,7 +46,11 @@ pub(super) fn methods(
             Body::Delegate(target) => (delegate(&cx.d.model, &f, *target, !in_trait_block), TokenStream::new()),
             Body::ReactionsAfterForward => (reactions_after_forward(&cx.d.model, &f, with_trait), TokenStream::new()),
         };
-        if in_trait_block { m.trait_fns.extend(tokens) } else { m.inherent_fns.extend(tokens) }
+        if in_trait_block {
+            m.trait_fns.extend(tokens)
+        } else {
+            m.inherent_fns.extend(tokens)
+        }
         // A function's helper parts follow it.
         m.inherent_fns.extend(helpers);
     }
@@ -125,7 +129,8 @@ pub(super) fn params_item(cx: &ModuleCx<'_>) -> Result<TokenStream, EmitError> {
         fields.extend(quote! { #doc pub #f: f64, });
         defaults.extend(quote! { #f: #v, });
     }
-    let params_doc = doc_line(&format!("Symbolic parameters of `{}`; `Default` holds the model file's values.", m.name));
+    let params_doc =
+        doc_line(&format!("Symbolic parameters of `{}`; `Default` holds the model file's values.", m.name));
     if d.params.iter().all(|p| p.value == 0.0) {
         return Ok(quote! {
             #params_doc
@@ -197,7 +202,8 @@ pub(super) fn trait_impl(model: &Model, trait_fns: &TokenStream) -> TokenStream 
     let (ty, params_ty) = (ident(&camel), ident(&format!("{camel}Params")));
     let [nq, nv, nu] = [model.nq(), model.nv(), model.nu()].map(Literal::usize_unsuffixed);
     let name = &model.name;
-    let (q_names, v_names, u_names) = (str_array(&model.q_names()), str_array(&model.v_names()), str_array(&model.u_names()));
+    let (q_names, v_names, u_names) =
+        (str_array(&model.q_names()), str_array(&model.v_names()), str_array(&model.u_names()));
     let quats = quaternion_offsets(model).into_iter().map(Literal::usize_unsuffixed);
     let allow = allowed_lints();
     quote! {

@@ -77,9 +77,10 @@ impl Printer<'_> {
             Operand::Num(x) => self.num(x, pos),
             Operand::Sym(s) => self.leaf(s),
             Operand::Named(e) => {
-                let name = self.temp_names.get(&e).ok_or_else(|| {
-                    EmitError::Syntax(format!("temporary {e:?} of `{}` has no name", self.function))
-                })?;
+                let name = self
+                    .temp_names
+                    .get(&e)
+                    .ok_or_else(|| EmitError::Syntax(format!("temporary {e:?} of `{}` has no name", self.function)))?;
                 Ok(quote!(#name))
             }
             Operand::Inline(d) => self.infix(&d, pos),
