@@ -1,6 +1,6 @@
 //! The derived equations evaluated without compiling: one [`Tape`] per
-//! function of [`crate::outputs`], the same expressions the Rust emitter prints (`eomgen eval`,
-//! `eomgen simulate` on models that are not compiled in).
+//! function of [`crate::outputs`], the same expressions the Rust emitter
+//! prints (`eomgen eval`, `eomgen simulate` on models that are not compiled in).
 //!
 //! All buffers are allocated at construction; evaluating allocates nothing.
 

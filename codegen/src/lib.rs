@@ -3,7 +3,8 @@
 //!
 //! Layers, bottom up: [`model`] (the validated model), [`symbolic`] (our own
 //! expression DAG), [`derive`] (kinematics, direct and recursive dynamics),
-//! [`emit`] (Rust, text, LaTeX).
+//! [`outputs`] (the table of generated functions), [`emit`] (Rust, text,
+//! LaTeX); [`ident`] holds the identifier rules every layer shares.
 
 pub mod model;
 #[cfg(feature = "cli")]

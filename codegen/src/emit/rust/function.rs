@@ -9,7 +9,7 @@ use proc_macro2::{Ident, Literal, TokenStream};
 use quote::quote;
 
 use super::FunctionStats;
-use super::docs::doc_lines;
+use super::docs::{doc_line, doc_lines, ops_doc};
 use super::printer::{Pos, Printer, ident};
 use crate::derive::Derived;
 use crate::emit::{EmitError, EmitOptions};
@@ -117,13 +117,12 @@ impl ModuleCx<'_> {
         let ops = fx.program.op_counts(&self.d.ctx);
         let name = ident(f.name);
         let doc = doc_lines(f.doc);
-        let ops_doc = format!(" Operations: {ops}.");
+        let ops_doc = ops_doc(&ops);
         let inline = if ops.total() <= 40 { quote!(#[inline]) } else { TokenStream::new() };
         let vis = if public { quote!(pub) } else { TokenStream::new() };
         let tokens = quote! {
             #doc
-            #[doc = ""]
-            #[doc = #ops_doc]
+            #ops_doc
             #inline
             #vis fn #name(&self, #(#arg_tokens),*) -> #ret_ty {
                 #body
@@ -345,9 +344,9 @@ impl<'a> FnCx<'a> {
             body.extend(self.let_statement(i)?);
         }
         let ne = Literal::usize_unsuffixed(export_names.len());
-        let doc = format!(" Part {} of `{}`: temporaries it computes that later parts use.", k + 1, self.f.name);
+        let doc = doc_line(&format!("Part {} of `{}`: temporaries it computes that later parts use.", k + 1, self.f.name));
         let helper = quote! {
-            #[doc = #doc]
+            #doc
             fn #part(&self, #(#sig),*) -> [f64; #ne] {
                 #body
                 [#(#export_names),*]

@@ -13,9 +13,9 @@
 //! selection holds every method of the trait; otherwise the selected trait
 //! methods are inherent `pub fn`s with the same signatures.
 //!
-//! Parts: [`printer`] (expressions as tokens), [`function`] (one function from
-//! its table entry), [`module`] (the items), [`header`] (the `//` comment),
-//! [`docs`] (every `///` line).
+//! Parts: `printer` (expressions as tokens), `function` (one function from
+//! its table entry), `module` (the items), `header` (the `//` comment),
+//! `docs` (every `///` line).
 
 mod docs;
 mod function;
