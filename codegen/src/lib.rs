@@ -3,7 +3,8 @@
 //!
 //! Layers, bottom up: [`model`] (the validated model), [`symbolic`] (our own
 //! expression DAG), [`derive`] (kinematics, direct and recursive dynamics),
-//! [`emit`] (Rust, text, LaTeX).
+//! [`outputs`] (the table of generated functions), [`emit`] (Rust, text,
+//! LaTeX); [`ident`] holds the identifier rules every layer shares.
 
 pub mod joint;
 pub mod model;
@@ -15,8 +16,10 @@ pub mod viz;
 pub mod import;
 #[cfg(feature = "cli")]
 pub mod report;
+pub mod ident;
 pub mod symbolic;
 pub mod derive;
+pub mod outputs;
 pub mod emit;
 pub mod builder;
 pub mod interp;
