@@ -11,7 +11,7 @@ use std::cell::OnceCell;
 use std::collections::BTreeSet;
 
 use crate::derive::{Derived, Route};
-use crate::model::{JointKind, Model};
+use crate::model::Model;
 use crate::symbolic::{Ctx, Expr, OpCounts, Program, Sym};
 
 /// A state array a generated function takes.
@@ -487,16 +487,7 @@ pub fn completes_trait(functions: &BTreeSet<Function>) -> bool {
 
 /// Start index in `q` of every quaternion, ascending.
 pub fn quaternion_offsets(model: &Model) -> Vec<usize> {
-    model
-        .joints
-        .iter()
-        .zip(model.joint_slots())
-        .filter_map(|(j, s)| match j.kind {
-            JointKind::Free => Some(s.q + 3),
-            JointKind::Spherical => Some(s.q),
-            _ => None,
-        })
-        .collect()
+    model.quaternion_offsets()
 }
 
 #[cfg(test)]

@@ -154,10 +154,7 @@ fn linearize(
 ) -> crate::derive::linearize::TangentLinearization {
     use crate::derive::linearize::{Jacobians, tangent_form};
     let (nq, nv, nu) = (derived.model.nq(), derived.model.nv(), derived.model.nu());
-    let vdot = match derived.cheaper_forward_route() {
-        crate::derive::Route::Direct => derived.forward_dynamics.clone(),
-        crate::derive::Route::Recursive => derived.forward_dynamics_recursive.clone(),
-    };
+    let vdot = crate::outputs::Outputs::new(&derived).exprs(crate::outputs::Function::ForwardDynamics);
     let jac = Jacobians::new(&mut derived.ctx, &vdot, nq, nv, nu);
     let values = crate::symbolic::Tape::new(&derived.ctx, &jac.flat()).eval(&crate::symbolic::Env {
         q,

@@ -221,7 +221,7 @@ pub enum Route {
 
 impl Derived {
     pub fn stats(&self) -> ModelStats {
-        let ops = |exprs: &[Expr]| crate::symbolic::Program::new(&self.ctx, exprs).op_counts(&self.ctx);
+        let ops = |exprs: &[Expr]| crate::outputs::op_counts(&self.ctx, exprs);
         let mass: Vec<Expr> = self.mass_matrix.iter().flatten().copied().collect();
         ModelStats {
             mass_matrix: ops(&mass),
@@ -234,7 +234,7 @@ impl Derived {
 
     /// The forward-dynamics route with fewer operations (direct on ties).
     pub fn cheaper_forward_route(&self) -> Route {
-        let s = self.stats();
-        if s.forward_recursive.total() < s.forward_direct.total() { Route::Recursive } else { Route::Direct }
+        let ops = |exprs: &[Expr]| crate::outputs::op_counts(&self.ctx, exprs);
+        crate::outputs::cheaper_route(ops(&self.forward_dynamics), ops(&self.forward_dynamics_recursive))
     }
 }
