@@ -9,7 +9,7 @@ use std::process::ExitCode;
 use clap::{Args, ValueEnum};
 
 use crate::builder::override_symbolic;
-use crate::derive::{Derived, ModelStats, derive};
+use crate::derive::{DeriveOptions, Derived, ModelStats, derive_with};
 use crate::model::{Model, load_file};
 use crate::report::equations::{self, Form, Part, Printed, Section};
 use crate::report::names::Symbols;
@@ -65,6 +65,11 @@ pub struct ShowArgs {
     /// `--only`, only the counts are printed.
     #[arg(long)]
     pub stats: bool,
+    /// Print `M`, `h` and `Q` of the thesis's direct model (partial
+    /// velocities, ch. 4) instead of CRBA's and RNEA's: the same equations
+    /// (proved symbolically for the bundled models), derived the thesis's way.
+    #[arg(long)]
+    pub direct: bool,
 }
 
 pub fn run(args: &ShowArgs) -> ExitCode {
@@ -108,7 +113,8 @@ pub fn all_parameter_paths(model: &Model) -> Vec<String> {
 
 /// The whole output of `eomgen show`.
 pub fn show(model: &Model, args: &ShowArgs) -> String {
-    let mut d = derive(model);
+    let mut d = derive_with(model, &DeriveOptions { direct: args.direct });
+    d.use_direct_model();
     let symbols = Symbols::new(&d.model, &d.params);
     let mut out = String::new();
     let parts: Vec<Part> =

@@ -220,6 +220,16 @@ pub enum Route {
 }
 
 impl Derived {
+    /// Put the thesis's direct model's `M`, `h` and `Q` in place of CRBA's,
+    /// RNEA's and the projected loads, if it was derived (for display).
+    pub fn use_direct_model(&mut self) {
+        if let Some(direct) = self.direct.take() {
+            self.mass_matrix = direct.mass_matrix;
+            self.bias = direct.bias;
+            self.generalized_forces = direct.generalized_forces;
+        }
+    }
+
     pub fn stats(&self) -> ModelStats {
         let ops = |exprs: &[Expr]| crate::outputs::op_counts(&self.ctx, exprs);
         let mass: Vec<Expr> = self.mass_matrix.iter().flatten().copied().collect();
