@@ -157,8 +157,8 @@ impl Builder {
         let mut written: Vec<(String, PathBuf)> = Vec::new();
         for path in &self.models {
             let file = path.display().to_string();
-            let bytes = std::fs::read(path).map_err(|source| Error::Io { path: path.clone(), source })?;
             let mut model = crate::model::load_file(path)?;
+            let bytes = read_model_bytes(path)?;
             if let Some(paths) = &self.symbolic {
                 override_symbolic(&mut model, paths, &file)?;
             }
@@ -188,11 +188,25 @@ impl Builder {
     }
 }
 
-/// Write `bytes` to `path` unless it already holds exactly them.
+/// The bytes of a model file that [`crate::model::load_file`] accepted (for the header's hash).
+pub(crate) fn read_model_bytes(path: &Path) -> Result<Vec<u8>, Error> {
+    crate::files::read_regular(path, crate::files::MODEL_FILE_LIMIT)
+        .map_err(|e| Error::Io { path: path.to_path_buf(), source: std::io::Error::other(e.to_string()) })
+}
+
+/// Write `bytes` to `path` unless it already holds exactly them. Only a
+/// regular file of the same length is read for the comparison (never a pipe
+/// or device such as `/dev/stdout`, which may be this process's own output).
 pub fn write_if_changed(path: &Path, bytes: &[u8]) -> Result<bool, Error> {
-    if std::fs::read(path).is_ok_and(|old| old == bytes) {
+    let same_length = std::fs::metadata(path).is_ok_and(|m| m.is_file() && m.len() == bytes.len() as u64);
+    if same_length && crate::files::read_regular(path, bytes.len() as u64).is_ok_and(|old| old == bytes) {
         return Ok(false);
     }
-    std::fs::write(path, bytes).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+    let io = |source| Error::Io { path: path.to_path_buf(), source };
+    if std::fs::metadata(path).is_ok_and(|m| m.is_dir()) {
+        let source = std::io::Error::new(std::io::ErrorKind::IsADirectory, "it is a directory, not a file");
+        return Err(io(source));
+    }
+    std::fs::write(path, bytes).map_err(io)?;
     Ok(true)
 }

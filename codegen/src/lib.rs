@@ -6,6 +6,8 @@
 //! [`emit`] (Rust, text, LaTeX).
 
 pub mod model;
+pub mod text;
+pub mod files;
 #[cfg(feature = "cli")]
 pub mod cli;
 #[cfg(feature = "cli")]

@@ -72,8 +72,13 @@ pub struct SimulationOptions {
     pub input_mode: InputMode,
     /// Rescale quaternions to unit norm after every step (default true).
     pub renormalize_quaternions: bool,
-    /// Stop with [`SimulationErrorKind::MaxSteps`] after this many steps.
+    /// Stop with [`SimulationErrorKind::MaxSteps`] after this many steps (an
+    /// RK4 run that would need more is refused before it starts).
     pub max_steps: u64,
+    /// Stop with [`SimulationErrorKind::StepTooSmall`] when an adaptive step
+    /// (not one shortened to land on an output or sample time) is below this
+    /// (default 0: only the integrator's own resolution limit applies).
+    pub min_step: f64,
     /// Largest step of the adaptive integrator (default unlimited; set it when
     /// the inputs have features shorter than the natural step).
     pub max_step: Option<f64>,
@@ -104,6 +109,7 @@ impl SimulationOptions {
             input_mode: InputMode::Continuous,
             renormalize_quaternions: true,
             max_steps: 100_000_000,
+            min_step: 0.0,
             max_step: None,
             interpolate_output: false,
         }
@@ -122,6 +128,18 @@ impl SimulationOptions {
     /// See [`SimulationOptions::interpolate_output`].
     pub fn with_interpolated_output(mut self, on: bool) -> Self {
         self.interpolate_output = on;
+        self
+    }
+
+    /// See [`SimulationOptions::max_steps`].
+    pub fn with_max_steps(mut self, n: u64) -> Self {
+        self.max_steps = n;
+        self
+    }
+
+    /// See [`SimulationOptions::min_step`].
+    pub fn with_min_step(mut self, h: f64) -> Self {
+        self.min_step = h;
         self
     }
 
@@ -159,10 +177,25 @@ impl SimulationOptions {
         {
             return Err(format!("sample period must be > 0, got {period}"));
         }
+        if !(self.min_step >= 0.0 && self.min_step.is_finite()) {
+            return Err(format!("min_step must be >= 0, got {}", self.min_step));
+        }
         match self.integrator {
             Integrator::Rk4 { step } if !(step > 0.0 && step.is_finite()) => {
                 Err(format!("RK4 step must be > 0, got {step}"))
             }
+            Integrator::Rk4 { step } if (self.t_end - self.t_start) / step > self.max_steps as f64 => {
+                Err(format!(
+                    "RK4 with step {step} s over {} s needs {:.3e} steps, more than the limit of {}",
+                    self.t_end - self.t_start,
+                    (self.t_end - self.t_start) / step,
+                    self.max_steps
+                ))
+            }
+            Integrator::Rk4 { step } if self.t_end + step == self.t_end => Err(format!(
+                "RK4 step {step} s is below the resolution of t near t_end = {}",
+                self.t_end
+            )),
             Integrator::Adaptive { rtol, atol, .. } => self
                 .adaptive_options(rtol, atol)
                 .validate()
@@ -180,6 +213,8 @@ pub struct Progress {
     pub t_end: f64,
     pub steps: u64,
     pub rejected_steps: u64,
+    /// Length of the last step (s).
+    pub h: f64,
 }
 
 impl Progress {
@@ -493,7 +528,16 @@ fn csv_field(s: &str) -> String {
 pub enum SimulationErrorKind {
     InvalidInput(String),
     Integration(IntegrationError),
-    MaxSteps { t: f64 },
+    /// [`SimulationOptions::max_steps`] steps were taken before `t_end`.
+    MaxSteps {
+        t: f64,
+        t_end: f64,
+        limit: u64,
+        /// The last step (s).
+        h: f64,
+    },
+    /// An adaptive step fell below [`SimulationOptions::min_step`].
+    StepTooSmall { t: f64, h: f64, min_step: f64 },
     Cancelled { t: f64 },
 }
 
@@ -509,7 +553,17 @@ impl fmt::Display for SimulationError {
         match &self.kind {
             SimulationErrorKind::InvalidInput(why) => write!(f, "invalid simulation input: {why}"),
             SimulationErrorKind::Integration(e) => write!(f, "integration failed: {e}"),
-            SimulationErrorKind::MaxSteps { t } => write!(f, "step limit reached at t = {t}"),
+            SimulationErrorKind::MaxSteps { t, t_end, limit, h } => {
+                write!(f, "step limit of {limit} steps reached at t = {t} of {t_end} (last step {h:e} s")?;
+                if *h > 0.0 {
+                    write!(f, "; at that step the rest takes {:.1e} more steps", (t_end - t) / h)?;
+                }
+                write!(f, "): the model is stiff or the tolerance too strict")
+            }
+            SimulationErrorKind::StepTooSmall { t, h, min_step } => write!(
+                f,
+                "the step fell to {h:e} s at t = {t}, below the minimum of {min_step:e} s: the model is stiff or singular, or the tolerance too strict"
+            ),
             SimulationErrorKind::Cancelled { t } => write!(f, "cancelled at t = {t}"),
         }
     }
@@ -675,26 +729,34 @@ where
                 };
                 rk4.step(&mut rhs, t, h, &mut x).map(|()| {
                     stats.evaluations = rk4.evaluations;
-                    if t + h >= boundary { boundary } else { t + h }
+                    (if t + h >= boundary { boundary } else { t + h }, h, false)
                 })
             }
             Stepper::Adaptive(ark) => ark.step(&mut rhs, t, &mut x, boundary).map(|s| {
                 stats.evaluations = ark.stats.evaluations;
                 stats.rejected_steps = ark.stats.rejected;
                 if s.h >= boundary - t {
-                    boundary
+                    (boundary, s.h, false)
                 } else {
-                    t + s.h
+                    (t + s.h, s.h, true)
                 }
             }),
         };
-        match result {
-            Ok(t_new) => t = t_new,
+        let last_h = match result {
+            Ok((t_new, h, natural)) => {
+                if natural && h < options.min_step {
+                    traj.stats = stats;
+                    let kind = SimulationErrorKind::StepTooSmall { t, h, min_step: options.min_step };
+                    return Err(fail(kind, traj));
+                }
+                t = t_new;
+                h
+            }
             Err(e) => {
                 traj.stats = stats;
                 return Err(fail(SimulationErrorKind::Integration(e), traj));
             }
-        }
+        };
         stats.steps += 1;
         if options.renormalize_quaternions {
             let correction = normalize_quaternions(&mut x, &quaternions);
@@ -739,6 +801,7 @@ where
             t_end,
             steps: stats.steps,
             rejected_steps: stats.rejected_steps,
+            h: last_h,
         };
         if !progress(&report) {
             traj.stats = stats;
@@ -746,7 +809,8 @@ where
         }
         if stats.steps >= options.max_steps && t < t_end {
             traj.stats = stats;
-            return Err(fail(SimulationErrorKind::MaxSteps { t }, traj));
+            let kind = SimulationErrorKind::MaxSteps { t, t_end, limit: options.max_steps, h: last_h };
+            return Err(fail(kind, traj));
         }
     }
     traj.stats = stats;

@@ -33,19 +33,14 @@ pub fn run(args: &AnimateArgs) -> ExitCode {
         return ExitCode::FAILURE;
     };
     let dir = output_dir(args.output.as_deref(), &args.trajectory);
+    if let Err(e) = super::output_dir(&dir) {
+        return super::output::error(e);
+    }
     let options = AnimationOptions { max_frames: args.max_frames as usize };
     let written = viz::write_glb(&model, &samples, &dir, &options)
         .and_then(|glb| Ok([glb, viz::write_viewer(&model, &samples, &dir, &options)?]));
     match written {
-        Ok(files) => {
-            for f in files {
-                println!("{}", f.display());
-            }
-            ExitCode::SUCCESS
-        }
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
+        Ok(files) => super::output::stdout(&files.iter().map(|f| format!("{}\n", f.display())).collect::<String>()),
+        Err(e) => super::output::error(e),
     }
 }

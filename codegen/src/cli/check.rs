@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use clap::Args;
 
 use crate::model::{Model, ModelErrors, Parent, load_file};
+use crate::text::number;
 
 #[derive(Debug, Args)]
 pub struct CheckArgs {
@@ -19,15 +20,18 @@ pub struct CheckArgs {
 
 pub fn run(args: &CheckArgs) -> ExitCode {
     let mut stdout = std::io::stdout().lock();
-    let mut stderr = std::io::stderr().lock();
     let all_ok = check_files(&args.models, &mut stdout, &mut |errors: &ModelErrors| {
-        let _ = write!(stderr, "{}", super::render_diagnostic(&errors.report()));
+        super::output::stderr(&super::render_diagnostic(&errors.report()));
     });
+    if let Err(e) = stdout.flush() {
+        return super::output::error(format!("cannot write to standard output: {e}"));
+    }
     if all_ok { ExitCode::SUCCESS } else { ExitCode::FAILURE }
 }
 
 /// Checks every file: the summary of each valid model goes to `out`, the
-/// errors of each invalid one to `on_error`. True if all are valid.
+/// errors of each invalid one to `on_error`. True if all are valid and
+/// everything was written to `out`.
 pub fn check_files(
     paths: &[PathBuf],
     out: &mut impl Write,
@@ -35,17 +39,16 @@ pub fn check_files(
 ) -> bool {
     let mut all_ok = true;
     let mut checked = 0;
+    let mut written = Ok(());
     for path in paths {
         // `models/*.toml` also matches the models crate's manifest.
         if path.file_name().is_some_and(|n| n == "Cargo.toml") {
-            let _ = writeln!(out, "{}: skipped (a Cargo manifest, not a model file)\n", path.display());
+            written = written.and(writeln!(out, "{}: skipped (a Cargo manifest, not a model file)\n", path.display()));
             continue;
         }
         checked += 1;
         match load_file(path) {
-            Ok(model) => {
-                let _ = writeln!(out, "{}: ok\n{}", path.display(), summary(&model));
-            }
+            Ok(model) => written = written.and(writeln!(out, "{}: ok\n{}", path.display(), summary(&model))),
             Err(errors) => {
                 all_ok = false;
                 on_error(&errors);
@@ -56,11 +59,16 @@ pub fn check_files(
         let _ = writeln!(out, "no model files given");
         return false;
     }
-    all_ok
+    if let Err(e) = &written {
+        super::output::stderr(&format!("error: cannot write to standard output: {e}\n"));
+    }
+    all_ok && written.is_ok()
 }
 
+/// `[x, y, z]` to 6 decimals, in exponent form where that would print zero or hundreds of digits.
 fn vec3(v: [f64; 3]) -> String {
-    format!("[{:.6}, {:.6}, {:.6}]", v[0], v[1], v[2])
+    let c = |x: f64| if x != 0.0 && !(1e-3..1e9).contains(&x.abs()) { format!("{x:.6e}") } else { format!("{x:.6}") };
+    format!("[{}, {}, {}]", c(v[0]), c(v[1]), c(v[2]))
 }
 
 /// Human-readable summary of a valid model: structure, state layout, inputs,
@@ -69,14 +77,16 @@ pub fn summary(model: &Model) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "model {}", model.name);
     if !model.description.is_empty() {
-        let _ = writeln!(s, "  {}", model.description);
+        for line in crate::text::lines(&model.description) {
+            let _ = writeln!(s, "  {line}");
+        }
     }
     if model.gravity != [0.0; 3] {
         let _ = writeln!(s, "gravity {} m/s^2", vec3(model.gravity));
     }
     let _ = writeln!(s, "bodies ({}):", model.bodies.len());
     for b in &model.bodies {
-        let _ = writeln!(s, "  {:<16} {} kg", b.name, b.mass);
+        let _ = writeln!(s, "  {:<16} {} kg", b.name, number(b.mass));
     }
     let _ = writeln!(s, "joints ({}):", model.joints.len());
     for j in &model.joints {
@@ -121,7 +131,7 @@ pub fn summary(model: &Model) -> String {
     }
     let q0 = zero_configuration(model);
     let (mass, com, inertia) = model.mass_properties(&q0);
-    let _ = writeln!(s, "total mass {mass} kg");
+    let _ = writeln!(s, "total mass {} kg", number(mass));
     let _ = writeln!(s, "centre of mass at q = 0: {} m", vec3(com));
     let _ = writeln!(s, "inertia about the centre of mass at q = 0 (kg m^2, inertial axes):");
     for row in inertia {

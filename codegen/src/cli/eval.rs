@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use clap::Args;
 
 use crate::interp::Interpreted;
-use crate::model::{Model, ParamRef, load_file};
+use crate::model::{Model, ModelErrors, ParamRef, load_file};
 
 #[derive(Debug, Args)]
 pub struct EvalArgs {
@@ -41,20 +41,12 @@ pub struct EvalArgs {
 pub fn run(args: &EvalArgs) -> ExitCode {
     let model = match load_file(&args.model) {
         Ok(m) => m,
-        Err(errors) => {
-            eprint!("{}", super::render_diagnostic(&errors.report()));
-            return ExitCode::FAILURE;
-        }
+        Err(errors) => return super::output::model_errors(&errors),
     };
     match evaluate(&model, args) {
-        Ok(json) => {
-            println!("{json}");
-            ExitCode::SUCCESS
-        }
-        Err(message) => {
-            eprintln!("error: {message}");
-            ExitCode::FAILURE
-        }
+        Ok(json) => super::output::stdout(&format!("{json}\n")),
+        Err(EvalError::Model(errors)) => super::output::model_errors(&errors),
+        Err(EvalError::Usage(message)) => super::output::error(message),
     }
 }
 
@@ -76,31 +68,26 @@ pub fn parse_values(what: &str, text: &str, expected: usize, names: &[String]) -
     Ok(values)
 }
 
-/// `path=value` with `path` naming exactly one scalar of the model.
-fn parse_param(model: &Model, text: &str) -> Result<(ParamRef, f64), String> {
-    let (path, value) =
-        text.split_once('=').ok_or_else(|| format!("--param `{text}`: expected PATH=VALUE, e.g. bus.mass=600"))?;
-    let (path, value) = (path.trim(), value.trim());
-    let value: f64 = value.parse().map_err(|_| format!("--param {path}: `{value}` is not a number"))?;
-    if !value.is_finite() {
-        return Err(format!("--param {path}: {value} is not finite"));
-    }
-    match model.expand_param_path(path).as_deref() {
-        Some([one]) => Ok((*one, value)),
-        Some(many) => Err(format!(
-            "--param {path} names {} scalars; give one, e.g. {}",
-            many.len(),
-            many.first().map(|p| model.param_path(*p)).unwrap_or_default()
-        )),
-        None => Err(format!(
-            "unknown parameter `{path}` (paths look like bus.mass, bus.inertia.xx, hinge.spring.stiffness, gravity.z)"
-        )),
+/// Why `eomgen eval` failed.
+#[derive(Debug)]
+pub enum EvalError {
+    /// The model with the `--param` values breaks a rule of the model format.
+    Model(Box<ModelErrors>),
+    /// Bad arguments, or a result that is not finite (with its cause).
+    Usage(String),
+}
+
+impl From<String> for EvalError {
+    fn from(message: String) -> Self {
+        EvalError::Usage(message)
     }
 }
 
 /// The JSON report of `eomgen eval`.
-pub fn evaluate(model: &Model, args: &EvalArgs) -> Result<String, String> {
-    let overrides: Vec<(ParamRef, f64)> = args.params.iter().map(|p| parse_param(model, p)).collect::<Result<_, _>>()?;
+pub fn evaluate(model: &Model, args: &EvalArgs) -> Result<String, EvalError> {
+    let overrides: Vec<(ParamRef, f64)> = super::params::parse_all(model, &args.params)?;
+    super::params::validate(model, &args.model.display().to_string(), &overrides)
+        .map_err(|e| EvalError::Model(Box::new(e)))?;
     // Overridden parameters become symbols, so one derivation serves any value.
     let mut model = model.clone();
     for (p, _) in &overrides {
@@ -127,20 +114,31 @@ pub fn evaluate(model: &Model, args: &EvalArgs) -> Result<String, String> {
         None => vec![0.0; model.nu()],
     };
     for &k in interp.quaternions() {
-        let n = q[k..k + 4].iter().map(|x| x * x).sum::<f64>().sqrt();
+        let n = crate::model::scaled_norm(&q[k..k + 4]);
         if (n - 1.0).abs() > 1e-9 {
-            eprintln!("warning: the quaternion at q[{k}..{}] has norm {n}; the equations assume unit quaternions", k + 4);
+            super::output::stderr(&format!(
+                "warning: the quaternion at q[{k}..{}] has norm {n}; the equations assume unit quaternions\n",
+                k + 4
+            ));
         }
     }
     let evaluation = interp.evaluate(&q, &v, &u).map_err(|e| e.to_string())?;
+    let valued = model.with_param_values(&overrides).unwrap_or_else(|_| model.clone());
+    if let Some(problem) = super::nonfinite::problem(&valued, &evaluation, &q, &v, &u) {
+        return Err(EvalError::Usage(problem));
+    }
     let mut value = serde_json::to_value(&evaluation).map_err(|e| format!("cannot serialise the result: {e}"))?;
     if args.linearize {
         let lin = linearize(derived, &interp, &q, &v, &u);
+        let flat = lin.a.iter().chain(&lin.b).flatten();
+        if flat.clone().any(|x| !x.is_finite()) {
+            return Err(EvalError::Usage("the linearization A, B is not finite at this state (a derivative overflows)".into()));
+        }
         value["A"] = serde_json::json!(lin.a);
         value["B"] = serde_json::json!(lin.b);
     }
     let json = if args.compact { serde_json::to_string(&value) } else { serde_json::to_string_pretty(&value) };
-    json.map_err(|e| format!("cannot serialise the result: {e}"))
+    Ok(json.map_err(|e| format!("cannot serialise the result: {e}"))?)
 }
 
 /// `A`, `B` in the tangent form from symbolic derivatives of the forward

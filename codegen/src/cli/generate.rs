@@ -1,6 +1,5 @@
 //! `eomgen generate MODEL [-o FILE]`: derive a model and print its Rust module.
 
-use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -19,49 +18,40 @@ pub struct GenerateArgs {
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
     /// Parameters that stay symbolic, replacing the model's `[parameters] symbolic`
-    /// (comma separated, e.g. `bus.mass,wheel_x.spring`; an empty value makes all constant).
+    /// (comma separated, e.g. `bus.mass,wheel_x.spring`, or `all` as for `eomgen show`;
+    /// an empty value makes all constant).
     #[arg(long, value_delimiter = ',', num_args = 0..)]
     pub symbolic: Option<Vec<String>>,
 }
 
 pub fn run(args: &GenerateArgs) -> ExitCode {
     match generate(args) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(Error::Model(errors)) => {
-            eprint!("{}", super::render_diagnostic(&errors.report()));
-            ExitCode::FAILURE
-        }
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
+        Ok(text) => match &args.output {
+            Some(out) => match write_if_changed(out, text.as_bytes()) {
+                Ok(_) => ExitCode::SUCCESS,
+                Err(e) => super::output::error(e),
+            },
+            None => super::output::stdout(&text),
+        },
+        Err(Error::Model(errors)) => super::output::model_errors(&errors),
+        Err(e) => super::output::error(e),
     }
 }
 
-fn generate(args: &GenerateArgs) -> Result<(), Error> {
+/// The module text of `args.model`.
+fn generate(args: &GenerateArgs) -> Result<String, Error> {
     let path = &args.model;
     let file = path.display().to_string();
-    let bytes = std::fs::read(path).ok();
     let mut model = load_file(path)?;
+    let bytes = crate::builder::read_model_bytes(path)?;
     if let Some(paths) = &args.symbolic {
-        let paths: Vec<String> = paths.iter().filter(|p| !p.trim().is_empty()).map(|p| p.trim().to_string()).collect();
+        let paths = super::show::symbolic_paths(&model, paths);
         override_symbolic(&mut model, &paths, &file)?;
     }
     let opts = EmitOptions {
         source_name: Some(path.file_name().map_or_else(|| file.clone(), |n| n.to_string_lossy().into_owned())),
-        source_bytes: bytes,
+        source_bytes: Some(bytes),
         ..EmitOptions::default()
     };
-    let text = crate::builder::generate_rust_with(&model, &opts)?;
-    match &args.output {
-        Some(out) => {
-            write_if_changed(out, text.as_bytes())?;
-        }
-        None => {
-            let mut stdout = std::io::stdout().lock();
-            // A closed pipe (`eomgen generate m.toml | head`) is not an error worth a panic.
-            let _ = stdout.write_all(text.as_bytes());
-        }
-    }
-    Ok(())
+    crate::builder::generate_rust_with(&model, &opts)
 }

@@ -126,9 +126,7 @@ pub fn run(args: &ImportArgs) -> ExitCode {
                 m.nu()
             );
         }
-        None => {
-            let _ = std::io::stdout().lock().write_all(imported.toml.as_bytes());
-        }
+        None => return super::output::stdout(&imported.toml),
     }
     ExitCode::SUCCESS
 }

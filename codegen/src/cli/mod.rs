@@ -9,6 +9,9 @@ pub mod check;
 pub mod eval;
 pub mod generate;
 pub mod import;
+pub mod nonfinite;
+pub mod output;
+pub mod params;
 pub mod plot;
 pub mod report;
 pub mod show;
@@ -58,6 +61,15 @@ pub fn main() -> ExitCode {
         Command::Show(args) => show::run(&args),
         Command::Report(args) => report::run(&args),
     }
+}
+
+/// Creates the output directory `dir` (`-o DIR`) if needed; an existing
+/// file in its place is named as such, not as "File exists".
+pub fn output_dir(dir: &std::path::Path) -> Result<(), String> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(format!("{} exists and is not a directory; -o names the output directory", dir.display()));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create the directory {}: {e}", dir.display()))
 }
 
 /// Renders a diagnostic with miette's graphical handler (colour only on a terminal

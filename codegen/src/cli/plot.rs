@@ -6,6 +6,7 @@ use std::process::ExitCode;
 
 use clap::Args;
 
+use crate::files::{CSV_FILE_LIMIT, read_regular_text};
 use crate::model::{Model, load_file};
 use crate::viz::{self, Samples};
 
@@ -27,36 +28,58 @@ pub fn run(args: &PlotArgs) -> ExitCode {
         return ExitCode::FAILURE;
     };
     let dir = output_dir(args.output.as_deref(), &args.trajectory);
+    if let Err(e) = super::output_dir(&dir) {
+        return super::output::error(e);
+    }
     match viz::plot_trajectory(&model, &samples, &dir) {
-        Ok(files) => {
-            for f in files {
-                println!("{}", f.display());
-            }
-            ExitCode::SUCCESS
-        }
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
+        Ok(files) => super::output::stdout(&files.iter().map(|f| format!("{}\n", f.display())).collect::<String>()),
+        Err(e) => super::output::error(e),
     }
 }
 
-/// Loads the model and the trajectory; reports problems on stderr.
+/// Loads the model and the trajectory (a regular file of at most
+/// [`CSV_FILE_LIMIT`] bytes, every state finite); reports problems on stderr.
 pub(crate) fn load_inputs(model_path: &Path, trajectory: &Path) -> Option<(Model, Samples)> {
     let model = match load_file(model_path) {
         Ok(m) => m,
         Err(errors) => {
-            eprint!("{}", super::render_diagnostic(&errors.report()));
+            super::output::model_errors(&errors);
             return None;
         }
     };
-    match Samples::from_csv_file(&model, trajectory) {
+    let samples = read_regular_text(trajectory, CSV_FILE_LIMIT)
+        .map_err(|e| e.to_string())
+        .and_then(|text| Samples::from_csv_str(&model, &text).map_err(|e| e.in_file(trajectory).to_string()))
+        .and_then(|samples| finite_states(&model, samples).map_err(|e| format!("{}: {e}", trajectory.display())));
+    match samples {
         Ok(samples) => Some((model, samples)),
         Err(e) => {
-            eprintln!("error: {e}");
+            super::output::error(e);
             None
         }
     }
+}
+
+/// Refuses a trajectory with a NaN or infinite coordinate or rate: plots and
+/// animations of it would silently drop the samples.
+fn finite_states(model: &Model, samples: Samples) -> Result<Samples, String> {
+    let names = [model.q_names(), model.v_names()];
+    let rows = [Some(&samples.q), samples.v.as_ref()];
+    for (rows, names) in rows.iter().zip(&names) {
+        let Some(rows) = rows else { continue };
+        for (i, row) in rows.iter().enumerate() {
+            if let Some(k) = row.iter().position(|x| !x.is_finite()) {
+                return Err(format!(
+                    "`{}` is {} at t = {} (sample {}); the trajectory must be finite",
+                    names[k],
+                    row[k],
+                    samples.times[i],
+                    i + 1
+                ));
+            }
+        }
+    }
+    Ok(samples)
 }
 
 /// `--output`, or the directory holding the trajectory file.

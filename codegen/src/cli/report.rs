@@ -27,31 +27,22 @@ pub struct ReportArgs {
 pub fn run(args: &ReportArgs) -> ExitCode {
     let mut model = match load_file(&args.model) {
         Ok(m) => m,
-        Err(errors) => {
-            eprint!("{}", super::render_diagnostic(&errors.report()));
-            return ExitCode::FAILURE;
-        }
+        Err(errors) => return super::output::model_errors(&errors),
     };
     if let Some(paths) = &args.symbolic {
-        let paths: Vec<String> = paths.iter().map(|p| p.trim().to_owned()).filter(|p| !p.is_empty()).collect();
-        let paths = if paths.iter().any(|p| p == "all") { super::show::all_parameter_paths(&model) } else { paths.clone() };
+        let paths = super::show::symbolic_paths(&model, paths);
         if let Err(errors) = override_symbolic(&mut model, &paths, &args.model.display().to_string()) {
-            eprint!("{}", super::render_diagnostic(&errors.report()));
-            return ExitCode::FAILURE;
+            return super::output::model_errors(&errors);
         }
+    }
+    if let Err(e) = super::output_dir(&args.output) {
+        return super::output::error(e);
     }
     let mut derived = crate::derive::derive(&model);
     let page = crate::report::html::report(&mut derived);
     let file = args.output.join("index.html");
-    let written = std::fs::create_dir_all(&args.output).and_then(|()| std::fs::write(&file, page));
-    match written {
-        Ok(()) => {
-            println!("wrote {}", file.display());
-            ExitCode::SUCCESS
-        }
-        Err(e) => {
-            eprintln!("error: cannot write {}: {e}", file.display());
-            ExitCode::FAILURE
-        }
+    match std::fs::write(&file, page) {
+        Ok(()) => super::output::stdout(&format!("wrote {}\n", file.display())),
+        Err(e) => super::output::error(format!("cannot write {}: {e}", file.display())),
     }
 }

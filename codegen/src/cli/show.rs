@@ -70,21 +70,22 @@ pub struct ShowArgs {
 pub fn run(args: &ShowArgs) -> ExitCode {
     let mut model = match load_file(&args.model) {
         Ok(m) => m,
-        Err(errors) => {
-            eprint!("{}", super::render_diagnostic(&errors.report()));
-            return ExitCode::FAILURE;
-        }
+        Err(errors) => return super::output::model_errors(&errors),
     };
     if let Some(paths) = &args.symbolic {
-        let paths: Vec<String> = paths.iter().map(|p| p.trim().to_owned()).filter(|p| !p.is_empty()).collect();
-        let paths = if paths.iter().any(|p| p == "all") { all_parameter_paths(&model) } else { paths.clone() };
+        let paths = symbolic_paths(&model, paths);
         if let Err(errors) = override_symbolic(&mut model, &paths, &args.model.display().to_string()) {
-            eprint!("{}", super::render_diagnostic(&errors.report()));
-            return ExitCode::FAILURE;
+            return super::output::model_errors(&errors);
         }
     }
-    print!("{}", show(&model, args));
-    ExitCode::SUCCESS
+    super::output::stdout(&show(&model, args))
+}
+
+/// The paths of a `--symbolic` list (`generate`, `show`, `report`): trimmed,
+/// empty entries dropped, `all` for [`all_parameter_paths`].
+pub fn symbolic_paths(model: &Model, paths: &[String]) -> Vec<String> {
+    let paths: Vec<String> = paths.iter().map(|p| p.trim().to_owned()).filter(|p| !p.is_empty()).collect();
+    if paths.iter().any(|p| p == "all") { all_parameter_paths(model) } else { paths }
 }
 
 /// Every mass, CoM, inertia, joint point and spring path of `model`, and
@@ -131,22 +132,26 @@ pub fn show(model: &Model, args: &ShowArgs) -> String {
 fn header(d: &Derived, format: Format, out: &mut String) {
     let m = &d.model;
     let counts = format!("nq = {}, nv = {}, nu = {}, {} symbolic parameters", m.nq(), m.nv(), m.nu(), d.params.len());
+    // The description is free text: one line, escaped for the format.
+    let description = crate::text::lines(&m.description).join(" ");
     match format {
         Format::Text => {
-            let _ = writeln!(out, "{}: {}", m.name, m.description);
+            let _ = writeln!(out, "{}: {description}", m.name);
             let _ = writeln!(out, "{counts}\nM(q) vdot + h(q, v) = Q(q, v, u)\n");
         }
         Format::Latex => {
-            let _ = writeln!(out, "% {}: {}\n% {counts}\n% M(q) \\dot v + h(q, v) = Q(q, v, u); needs amsmath\n", m.name, m.description);
+            let description = crate::text::latex_comment(&description);
+            let _ = writeln!(out, "% {}: {description}\n% {counts}\n% M(q) \\dot v + h(q, v) = Q(q, v, u); needs amsmath\n", m.name);
         }
         Format::Markdown => {
-            let _ = writeln!(out, "# {}\n\n{}\n\n{counts}. $M(q)\\,\\dot v + h(q, v) = Q(q, v, u)$.\n", m.name, m.description);
+            let description = crate::text::markdown(&description);
+            let _ = writeln!(out, "# {}\n\n{description}\n\n{counts}. $M(q)\\,\\dot v + h(q, v) = Q(q, v, u)$.\n", m.name);
         }
     }
 }
 
 fn value(v: Option<f64>) -> String {
-    v.map(|x| format!("{x}")).unwrap_or_default()
+    v.map(crate::text::number).unwrap_or_default()
 }
 
 fn legend(symbols: &Symbols, format: Format, out: &mut String) {
@@ -155,7 +160,7 @@ fn legend(symbols: &Symbols, format: Format, out: &mut String) {
             out.push_str("Symbols:\n");
             let width = symbols.legend.iter().map(|r| r.name.text.len()).max().unwrap_or(0);
             for r in &symbols.legend {
-                let v = r.value.map(|x| format!(" = {x}")).unwrap_or_default();
+                let v = r.value.map(|x| format!(" = {}", crate::text::number(x))).unwrap_or_default();
                 let _ = writeln!(out, "  {:width$}  {}{v} [{}]", r.name.text, r.meaning, r.unit);
             }
             out.push('\n');
@@ -163,7 +168,7 @@ fn legend(symbols: &Symbols, format: Format, out: &mut String) {
         Format::Latex => {
             out.push_str("% Symbols:\n");
             for r in &symbols.legend {
-                let v = r.value.map(|x| format!(" = {x}")).unwrap_or_default();
+                let v = r.value.map(|x| format!(" = {}", crate::text::number(x))).unwrap_or_default();
                 let _ = writeln!(out, "%   {}  {}{v} [{}]", r.name.latex, r.meaning, r.unit);
             }
             out.push('\n');

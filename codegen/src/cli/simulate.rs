@@ -8,7 +8,7 @@
 //! the printed drifts measure the integration error.
 
 use std::fmt::Write as _;
-use std::io::{IsTerminal, Write};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
@@ -34,6 +34,13 @@ pub const DEFAULT_OUTPUT_INTERVAL: f64 = 0.1;
 /// Refuse runs that would record more samples than this (a typo in `--duration`
 /// or `--output-interval` should not fill the disk).
 pub const MAX_SAMPLES: f64 = 10_000_000.0;
+/// Default `--max-steps`: a bound on the work of one run (interpreted steps
+/// cost ~0.1 ms each for the bundled models, so this is minutes at most).
+pub const DEFAULT_MAX_STEPS: u64 = 1_000_000;
+/// Default `--min-step` of the adaptive methods, as a fraction of `--duration`.
+pub const DEFAULT_MIN_STEP_FRACTION: f64 = 1e-12;
+/// Wall time between progress lines when stderr is not a terminal.
+const PROGRESS_LINE_INTERVAL: Duration = Duration::from_secs(10);
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Method {
@@ -93,7 +100,13 @@ pub struct SimulateArgs {
     /// Also write a 3-D animation (glTF) and an HTML viewer into DIR.
     #[arg(long)]
     pub animate: bool,
-    /// No progress bar (it is drawn only when stderr is a terminal anyway).
+    /// Stop with an error after this many integrator steps.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_STEPS)]
+    pub max_steps: u64,
+    /// Stop with an error when an adaptive step falls below H seconds [default: 1e-12 × --duration].
+    #[arg(long, value_name = "H", allow_negative_numbers = true)]
+    pub min_step: Option<f64>,
+    /// No progress report (a bar when stderr is a terminal, else a line every 10 s).
     #[arg(long)]
     pub quiet: bool,
 }
@@ -105,8 +118,8 @@ pub enum SimulateError {
     Model(Box<ModelErrors>),
     #[error("{0}")]
     Usage(String),
-    #[error("simulation of `{model}` stopped: {error}")]
-    Simulation { model: String, error: Box<SimulationError> },
+    #[error("simulation of `{model}` stopped: {error}{}", cause.as_ref().map(|c| format!("; {c}")).unwrap_or_default())]
+    Simulation { model: String, error: Box<SimulationError>, cause: Option<String> },
     #[error("cannot write {path}: {error}")]
     Io { path: PathBuf, error: std::io::Error },
     #[error("{0}")]
@@ -144,19 +157,9 @@ pub struct Outcome {
 
 pub fn run(args: &SimulateArgs) -> ExitCode {
     match simulate_file(args) {
-        Ok(outcome) => {
-            let mut stdout = std::io::stdout().lock();
-            let _ = write!(stdout, "{}", report(&outcome));
-            ExitCode::SUCCESS
-        }
-        Err(SimulateError::Model(errors)) => {
-            eprint!("{}", super::render_diagnostic(&errors.report()));
-            ExitCode::FAILURE
-        }
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
+        Ok(outcome) => super::output::stdout(&report(&outcome)),
+        Err(SimulateError::Model(errors)) => super::output::model_errors(&errors),
+        Err(e) => super::output::error(e),
     }
 }
 
@@ -212,7 +215,19 @@ pub fn plan(args: &SimulateArgs, model: &Model) -> Result<Plan, SimulateError> {
             Integrator::Adaptive { method, rtol: tol, atol: tol }
         }
     };
+    let min_step = match args.min_step {
+        Some(h) if !(h >= 0.0 && h.is_finite()) => {
+            return Err(SimulateError::Usage(format!("--min-step must be a number of seconds >= 0, got {h}")));
+        }
+        Some(h) => h,
+        None => DEFAULT_MIN_STEP_FRACTION * duration,
+    };
+    if args.max_steps == 0 {
+        return Err(SimulateError::Usage("--max-steps must be at least 1".into()));
+    }
     let options = SimulationOptions::new(duration, integrator)
+        .with_max_steps(args.max_steps)
+        .with_min_step(min_step)
         .with_output_interval(output_interval)
         // Natural adaptive steps, samples from the continuous extension.
         .with_interpolated_output(true);
@@ -227,25 +242,10 @@ pub fn plan(args: &SimulateArgs, model: &Model) -> Result<Plan, SimulateError> {
         })?;
         inputs[i] = value;
     }
-    let mut params = Vec::new();
-    for text in &args.params {
-        let (path, value) = name_value("--param", text)?;
-        match model.expand_param_path(path).as_deref() {
-            Some([one]) => params.push((model.param_path(*one), value)),
-            Some(many) => {
-                return Err(SimulateError::Usage(format!(
-                    "--param {path} names {} scalars; give one, e.g. {}",
-                    many.len(),
-                    many.first().map(|p| model.param_path(*p)).unwrap_or_default()
-                )));
-            }
-            None => {
-                return Err(SimulateError::Usage(format!(
-                    "--param: unknown parameter `{path}` (paths look like bus.mass, bus.inertia.xx, hinge.spring.stiffness, gravity.z)"
-                )));
-            }
-        }
-    }
+    let overrides = super::params::parse_all(model, &args.params).map_err(SimulateError::Usage)?;
+    super::params::validate(model, &args.model.display().to_string(), &overrides)
+        .map_err(|e| SimulateError::Model(Box::new(e)))?;
+    let params = overrides.iter().map(|&(p, x)| (model.param_path(p), x)).collect();
     let output_dir = args.output.clone().unwrap_or_else(|| Path::new("out").join(&model.name));
     Ok(Plan { method, options, inputs, params, output_dir })
 }
@@ -272,31 +272,34 @@ pub fn simulate_file(args: &SimulateArgs) -> Result<Outcome, SimulateError> {
     let (q0, v0) = model.initial_state();
     let x0: Vec<f64> = q0.into_iter().chain(v0).collect();
 
-    let bar = progress_bar(!args.quiet && std::io::stderr().is_terminal());
+    let reporter = Reporter::new(&args.quiet, &model.name);
     let started = Instant::now();
     let inputs = plan.inputs.clone();
+    // The state of the latest derivative evaluation, to explain a non-finite one.
+    let mut last_state = x0.clone();
+    let mut last_finite = x0.clone();
     let result = simulate_with_progress(
         &mut system,
         &x0,
-        |_t, _x, u: &mut [f64]| u.copy_from_slice(&inputs),
-        &plan.options,
-        &mut |p: &Progress| {
-            if let Some(bar) = &bar {
-                bar.set_position((p.fraction() * PROGRESS_TICKS as f64) as u64);
-                bar.set_message(format!("t = {:.1} s, {} steps", p.t, p.steps));
+        |_t, x, u: &mut [f64]| {
+            last_state.copy_from_slice(x);
+            if x.iter().all(|x| x.is_finite()) {
+                last_finite.copy_from_slice(x);
             }
-            true
+            u.copy_from_slice(&inputs);
         },
+        &plan.options,
+        &mut |p: &Progress| reporter.report(p),
     );
     let wall_time = started.elapsed();
-    if let Some(bar) = &bar {
-        bar.finish_and_clear();
-    }
-    let trajectory =
-        result.map_err(|error| SimulateError::Simulation { model: model.name.clone(), error: Box::new(error) })?;
+    reporter.finish();
+    let trajectory = result.map_err(|error| {
+        let cause = non_finite_cause(&model, &plan, &mut system, &error, &last_state, &last_finite);
+        SimulateError::Simulation { model: model.name.clone(), error: Box::new(error), cause }
+    })?;
 
     let dir = &plan.output_dir;
-    std::fs::create_dir_all(dir).map_err(|error| SimulateError::Io { path: dir.clone(), error })?;
+    super::output_dir(dir).map_err(SimulateError::Usage)?;
     let csv = dir.join("trajectory.csv");
     trajectory.write_csv(&csv).map_err(|error| SimulateError::Io { path: csv.clone(), error })?;
     let (plots, animation) = visualize(args, &model, &trajectory, dir)?;
@@ -328,6 +331,54 @@ fn visualize(args: &SimulateArgs, model: &Model, trajectory: &Trajectory, dir: &
 
 const PROGRESS_TICKS: u64 = 1000;
 
+/// Progress of a run on stderr: a bar on a terminal, else a line every
+/// [`PROGRESS_LINE_INTERVAL`] (so a long run in a log or CI says what it does).
+struct Reporter {
+    bar: Option<indicatif::ProgressBar>,
+    lines: Option<std::cell::Cell<Instant>>,
+    model: String,
+}
+
+impl Reporter {
+    fn new(quiet: &bool, model: &str) -> Self {
+        let terminal = std::io::stderr().is_terminal();
+        Reporter {
+            bar: progress_bar(!quiet && terminal),
+            lines: (!quiet && !terminal).then(|| std::cell::Cell::new(Instant::now())),
+            model: model.to_string(),
+        }
+    }
+
+    fn report(&self, p: &Progress) -> bool {
+        if let Some(bar) = &self.bar {
+            bar.set_position((p.fraction() * PROGRESS_TICKS as f64) as u64);
+            bar.set_message(format!("t = {:.1} s, {} steps", p.t, p.steps));
+        }
+        if let Some(last) = &self.lines
+            && last.get().elapsed() >= PROGRESS_LINE_INTERVAL
+        {
+            last.set(Instant::now());
+            super::output::stderr(&format!(
+                "simulate {}: t = {} s of {} s ({:.1}%), {} steps ({} rejected), last step {:.2e} s\n",
+                self.model,
+                crate::text::number(p.t),
+                crate::text::number(p.t_end),
+                100.0 * p.fraction(),
+                p.steps,
+                p.rejected_steps,
+                p.h
+            ));
+        }
+        true
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}
+
 fn progress_bar(enabled: bool) -> Option<indicatif::ProgressBar> {
     if !enabled {
         return None;
@@ -337,6 +388,42 @@ fn progress_bar(enabled: bool) -> Option<indicatif::ProgressBar> {
         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
     bar.set_style(style);
     Some(bar)
+}
+
+/// For a run that stopped on a non-finite state or derivative: what was not
+/// finite at the last evaluated state, and why (see [`super::nonfinite`]).
+fn non_finite_cause(
+    model: &Model,
+    plan: &Plan,
+    system: &mut Interpreted,
+    error: &SimulationError,
+    last_state: &[f64],
+    last_finite: &[f64],
+) -> Option<String> {
+    use eomgen_runtime::integrate::IntegrationError;
+    use eomgen_runtime::simulate::SimulationErrorKind;
+    if !matches!(error.kind, SimulationErrorKind::Integration(IntegrationError::NonFinite { .. })) {
+        return None;
+    }
+    let diverged = last_state.iter().any(|x| !x.is_finite());
+    let (q, v) = last_finite.split_at(model.nq());
+    let evaluation = system.evaluate(q, v, &plan.inputs).ok()?;
+    // Name bodies with the values the run used.
+    let overrides: Vec<_> = plan
+        .params
+        .iter()
+        .filter_map(|(path, x)| match model.expand_param_path(path).as_deref() {
+            Some([one]) => Some((*one, *x)),
+            _ => None,
+        })
+        .collect();
+    let valued = model.with_param_values(&overrides).unwrap_or_else(|_| model.clone());
+    let problem = super::nonfinite::problem(&valued, &evaluation, q, v, &plan.inputs);
+    let at = if diverged { "the step diverged; at the last finite state" } else { "at the state of the failing evaluation" };
+    Some(match problem {
+        Some(p) => format!("{at}, {p}"),
+        None => format!("{at} every quantity is finite: the step size is too large for the dynamics (try a smaller --step or --tol)"),
+    })
 }
 
 /// Drift as a relative figure when the initial value is non-zero, absolute otherwise.

@@ -18,6 +18,8 @@ pub type Span = Option<Range<usize>>;
 /// What kind of rule a problem breaks (also its miette code `eomgen::model::<kind>`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum ErrorKind {
+    /// The model file cannot be read: missing, a directory or device, too large, not UTF-8.
+    File,
     /// Not valid TOML.
     Syntax,
     /// A key the format does not have.
@@ -54,11 +56,16 @@ pub enum ErrorKind {
     Parameter,
     /// `[initial]` entry naming no joint or using keys of another joint kind.
     Initial,
+    /// Text with a character that generated code or reports cannot carry (control, bidi control).
+    Text,
+    /// Values so large or small that the equations would overflow or lose them in `f64`.
+    Range,
 }
 
 impl ErrorKind {
     pub fn as_str(self) -> &'static str {
         match self {
+            ErrorKind::File => "file",
             ErrorKind::Syntax => "syntax",
             ErrorKind::UnknownKey => "unknown_key",
             ErrorKind::WrongType => "wrong_type",
@@ -77,6 +84,8 @@ impl ErrorKind {
             ErrorKind::Topology => "topology",
             ErrorKind::Parameter => "parameter",
             ErrorKind::Initial => "initial",
+            ErrorKind::Text => "text",
+            ErrorKind::Range => "range",
         }
     }
 }

@@ -7,6 +7,7 @@ mod layout;
 mod params;
 mod parse;
 mod pose;
+mod revalidate;
 mod spec;
 mod types;
 mod validate;
@@ -18,24 +19,25 @@ pub use params::{ParamRef, Parameter};
 pub use pose::{Pose, axis_angle_matrix, quat_to_matrix};
 pub use spec::{BodySpec, InitialSpec, JointSpec, LoadSpec};
 pub use types::*;
-pub use validate::{UNIT_TOLERANCE, is_identifier, is_snake_case, shape_inertia, symmetric_eigenvalues};
+pub use validate::{LARGEST, SMALLEST, UNIT_TOLERANCE, is_identifier, is_snake_case, scaled_norm, shape_inertia, symmetric_eigenvalues};
 
 use std::path::Path;
 
 /// Reads and validates a model file. Errors name the file as `path` is written.
+/// Only a regular file of at most [`crate::files::MODEL_FILE_LIMIT`] bytes is read.
 pub fn load_file(path: impl AsRef<Path>) -> Result<Model, ModelErrors> {
+    use crate::files::{MODEL_FILE_LIMIT, ReadError, read_regular_text};
     let path = path.as_ref();
     let file = path.display().to_string();
-    match std::fs::read_to_string(path) {
+    match read_regular_text(path, MODEL_FILE_LIMIT) {
         Ok(src) => parse_str(&src, &file),
-        Err(e) => Err(ModelErrors::new(
-            &file,
-            None,
-            vec![
-                ModelError::new(ErrorKind::Syntax, format!("cannot read the model file: {e}"))
-                    .hint("model files are UTF-8 TOML"),
-            ],
-        )),
+        Err(e) => {
+            let hint = match e {
+                ReadError::Directory(_) => "give a model file; `eomgen check DIR/*.toml` checks every model of a directory",
+                _ => "model files are UTF-8 TOML",
+            };
+            Err(ModelErrors::new(&file, None, vec![ModelError::new(ErrorKind::File, e.to_string()).hint(hint)]))
+        }
     }
 }
 

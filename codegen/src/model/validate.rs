@@ -7,6 +7,11 @@ use super::diagnostics::{ErrorKind, ModelError, Span, did_you_mean, list};
 use super::spec::*;
 use super::types::*;
 
+mod scale;
+mod text_rules;
+
+pub use scale::{LARGEST, SMALLEST, norm as scaled_norm};
+
 /// Tolerance on `|q| - 1` for quaternions written in a model file.
 pub const UNIT_TOLERANCE: f64 = 1e-6;
 
@@ -37,7 +42,7 @@ pub fn is_snake_case(s: &str) -> bool {
 }
 
 fn norm(v: &[f64]) -> f64 {
-    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+    scale::norm(v)
 }
 
 /// A number for messages: as written when short, else rounded to 6 decimals.
@@ -63,7 +68,15 @@ fn fmt_vec(v: &[f64]) -> String {
 /// Eigenvalues of a symmetric 3x3 matrix, ascending (cyclic Jacobi rotations,
 /// Golub & Van Loan §8.5).
 pub fn symmetric_eigenvalues(m: [[f64; 3]; 3]) -> [f64; 3] {
-    let mut a = m;
+    // Scaled to entries of at most 1 first, so that squaring neither
+    // overflows (1e200) nor underflows (1e-200).
+    let s = m.iter().flatten().fold(0.0_f64, |a, x| a.max(x.abs()));
+    if s == 0.0 || !s.is_finite() {
+        let mut e = [m[0][0], m[1][1], m[2][2]];
+        e.sort_by(|x, y| x.total_cmp(y));
+        return e;
+    }
+    let mut a = m.map(|row| row.map(|x| x / s));
     for _sweep in 0..64 {
         let off = a[0][1].powi(2) + a[0][2].powi(2) + a[1][2].powi(2);
         let diag = a[0][0].powi(2) + a[1][1].powi(2) + a[2][2].powi(2);
@@ -93,28 +106,49 @@ pub fn symmetric_eigenvalues(m: [[f64; 3]; 3]) -> [f64; 3] {
             a = r;
         }
     }
-    let mut e = [a[0][0], a[1][1], a[2][2]];
+    let mut e = [a[0][0] * s, a[1][1] * s, a[2][2] * s];
     e.sort_by(|x, y| x.total_cmp(y));
     e
+}
+
+/// `mass (w x² + y²)`, multiplied so that it underflows or overflows only
+/// when the result does (`x` of 1e-160 with a mass of 1e200 is fine).
+fn mass_times_squares(mass: f64, w: f64, x: f64, y: f64) -> f64 {
+    let plain = mass * (w * x * x + y * y);
+    if plain.is_normal() && (w * x * x + y * y).is_normal() {
+        return plain;
+    }
+    let s = x.abs().max(y.abs());
+    if s == 0.0 {
+        return 0.0;
+    }
+    let (x, y) = (x / s, y / s);
+    mass * s * s * (w * x * x + y * y)
+}
+
+/// `mass r²` as [`mass_times_squares`] (same rounding as `mass * r * r` when that is normal).
+fn mass_times_square(mass: f64, r: f64) -> f64 {
+    let plain = mass * r * r;
+    if plain.is_normal() { plain } else { (mass * r.abs()) * r.abs() }
 }
 
 /// Inertia of a homogeneous solid about its CoM (axes of the shape).
 pub fn shape_inertia(shape: &Shape, mass: f64) -> Inertia {
     match *shape {
         Shape::Box { size: [a, b, c] } => Inertia::principal(
-            mass * (b * b + c * c) / 12.0,
-            mass * (a * a + c * c) / 12.0,
-            mass * (a * a + b * b) / 12.0,
+            mass_times_squares(mass, 1.0, b, c) / 12.0,
+            mass_times_squares(mass, 1.0, a, c) / 12.0,
+            mass_times_squares(mass, 1.0, a, b) / 12.0,
         ),
         Shape::Cylinder { radius: r, length: l, axis } => {
-            let about_axis = mass * r * r / 2.0;
-            let across = mass * (3.0 * r * r + l * l) / 12.0;
+            let about_axis = mass_times_square(mass, r) / 2.0;
+            let across = mass_times_squares(mass, 3.0, r, l) / 12.0;
             let mut m = [across; 3];
             m[axis.index()] = about_axis;
             Inertia::principal(m[0], m[1], m[2])
         }
         Shape::Sphere { radius: r } => {
-            let i = 0.4 * mass * r * r;
+            let i = mass_times_square(0.4 * mass, r);
             Inertia::principal(i, i, i)
         }
     }
@@ -235,7 +269,7 @@ pub(crate) fn validate(spec: &ModelSpec, file_span: &Span) -> Result<Model, Vec<
             n.clone()
         }
     };
-    let description = spec.description.value().cloned().unwrap_or_default();
+    let description = text_rules::checked_text(&mut v, &spec.description, "description");
     let gravity = v.vec3(&spec.gravity, [0.0; 3], "gravity.uniform").unwrap_or([0.0; 3]);
 
     // --- bodies ---
@@ -283,6 +317,8 @@ pub(crate) fn validate(spec: &ModelSpec, file_span: &Span) -> Result<Model, Vec<
             loads.push(load);
         }
     }
+
+    scale::check_magnitudes(&mut v, spec, &bodies, &joints, &loads, gravity);
 
     let mut model = Model {
         name,
@@ -378,7 +414,7 @@ fn validate_body(v: &mut Validator, names: &mut Names, b: &BodySpec, i: usize) -
                 );
                 None
             }
-            (_, Some(s), Some(m)) => Some(shape_inertia(&s, m)),
+            (_, Some(s), Some(m)) => scale::shape_inertia_checked(v, &s, m, &key("shape"), &b.shape.span(), &label),
             _ => None, // the shape or the mass is bad and already reported
         },
     };
@@ -553,7 +589,7 @@ fn validate_joint(
         ),
         (Field::Given(a, s), _) if v.finite(a, &key("axis"), s) => {
             let n = norm(a);
-            if n < 1e-12 {
+            if n == 0.0 {
                 v.err(
                     ModelError::new(ErrorKind::Axis, format!("{label}: axis is zero"))
                         .key(key("axis"))
@@ -847,7 +883,7 @@ fn validate_load(
                 Field::Given(d, s) => {
                     if !v.finite(d, &key("direction"), s) {
                         None
-                    } else if norm(d) < 1e-12 {
+                    } else if norm(d) == 0.0 {
                         v.err(
                             ModelError::new(ErrorKind::Axis, format!("{label}: direction is zero"))
                                 .key(key("direction"))
@@ -867,7 +903,7 @@ fn validate_load(
 }
 
 /// Message and hint for a `[parameters] symbolic` path that names nothing.
-fn explain_bad_path(model: &Model, path: &str) -> (String, String) {
+pub(super) fn explain_bad_path(model: &Model, path: &str) -> (String, String) {
     let message = format!("symbolic parameter `{path}` names nothing");
     let first = path.split('.').next().unwrap_or("");
     let body = model.body_index(first);
@@ -1022,7 +1058,7 @@ fn validate_initial(
         let mut values = values.clone();
         if *k == InitialKey::Orientation {
             let n = norm(&values);
-            if n < 1e-12 {
+            if n == 0.0 {
                 ok = false;
                 v.err(
                     ModelError::new(ErrorKind::Orientation, format!("`{vkey}` is a zero quaternion"))

@@ -38,20 +38,8 @@ fn mathml_subscript(sub: &str) -> String {
     }
 }
 
-/// Escape `&`, `<`, `>`, `"` for XML text and attributes.
-pub fn escape(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            _ => out.push(c),
-        }
-    }
-    out
-}
+/// Escape for XML text and attributes (see [`crate::text::xml`]).
+pub use crate::text::xml as escape;
 
 impl Name {
     /// `base` with subscript `sub`: `m1`, `m_{1}`, `<msub><mi>m</mi><mn>1</mn></msub>`.
