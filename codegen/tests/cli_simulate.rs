@@ -234,7 +234,7 @@ fn bad_input_gives_a_clear_error_and_exit_1() {
     let file = dir.join("a_file");
     std::fs::write(&file, "x").unwrap();
     let e = fails(&["simulate", MODEL, "--duration", "1", "-o", file.to_str().unwrap()]);
-    assert!(e.contains("cannot write") && e.contains("a_file"), "{e}");
+    assert!(e.contains("a_file exists and is not a directory; -o names the output directory"), "{e}");
 }
 
 #[test]

@@ -186,14 +186,14 @@ impl SimulationOptions {
             }
             Integrator::Rk4 { step } if (self.t_end - self.t_start) / step > self.max_steps as f64 => {
                 Err(format!(
-                    "RK4 with step {step} s over {} s needs {:.3e} steps, more than the limit of {}",
+                    "RK4 with step {step:e} s over {} s needs {:.3e} steps, more than the limit of {}",
                     self.t_end - self.t_start,
                     (self.t_end - self.t_start) / step,
                     self.max_steps
                 ))
             }
             Integrator::Rk4 { step } if self.t_end + step == self.t_end => Err(format!(
-                "RK4 step {step} s is below the resolution of t near t_end = {}",
+                "RK4 step {step:e} s is below the resolution of t near t_end = {}",
                 self.t_end
             )),
             Integrator::Adaptive { rtol, atol, .. } => self

@@ -23,10 +23,12 @@ pub fn run(args: &CheckArgs) -> ExitCode {
     let all_ok = check_files(&args.models, &mut stdout, &mut |errors: &ModelErrors| {
         super::output::stderr(&super::render_diagnostic(&errors.report()));
     });
-    if let Err(e) = stdout.flush() {
-        return super::output::error(format!("cannot write to standard output: {e}"));
+    // A failed write inside `check_files` is already reported (and makes `all_ok` false).
+    match stdout.flush() {
+        Err(e) if all_ok => super::output::error(format!("cannot write to standard output: {e}")),
+        _ if all_ok => ExitCode::SUCCESS,
+        _ => ExitCode::FAILURE,
     }
-    if all_ok { ExitCode::SUCCESS } else { ExitCode::FAILURE }
 }
 
 /// Checks every file: the summary of each valid model goes to `out`, the

@@ -32,11 +32,14 @@ pub fn load_file(path: impl AsRef<Path>) -> Result<Model, ModelErrors> {
     match read_regular_text(path, MODEL_FILE_LIMIT) {
         Ok(src) => parse_str(&src, &file),
         Err(e) => {
-            let hint = match e {
-                ReadError::Directory(_) => "give a model file; `eomgen check DIR/*.toml` checks every model of a directory",
-                _ => "model files are UTF-8 TOML",
+            let (message, hint) = match &e {
+                ReadError::Directory(_) => {
+                    (e.to_string(), "give a model file; `eomgen check DIR/*.toml` checks every model of a directory")
+                }
+                ReadError::Io { source, .. } => (format!("cannot read the model file: {source}"), "model files are UTF-8 TOML"),
+                _ => (e.to_string(), "model files are UTF-8 TOML"),
             };
-            Err(ModelErrors::new(&file, None, vec![ModelError::new(ErrorKind::File, e.to_string()).hint(hint)]))
+            Err(ModelErrors::new(&file, None, vec![ModelError::new(ErrorKind::File, message).hint(hint)]))
         }
     }
 }

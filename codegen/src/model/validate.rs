@@ -56,7 +56,12 @@ fn fmt_num(x: f64) -> String {
         let r = r.trim_end_matches('0').trim_end_matches('.');
         if r == "-0" { "0".to_string() } else { r.to_string() }
     } else {
-        format!("{x:.6e}")
+        // 6 significant decimals, without trailing zeros: `1e155`, `1.5e-20`.
+        let e = format!("{x:.6e}");
+        match e.split_once('e') {
+            Some((m, exp)) if m.contains('.') => format!("{}e{exp}", m.trim_end_matches('0').trim_end_matches('.')),
+            _ => e,
+        }
     }
 }
 
@@ -259,8 +264,13 @@ pub(crate) fn validate(spec: &ModelSpec, file_span: &Span) -> Result<Model, Vec<
         Field::Bad => String::new(),
         Field::Given(n, s) => {
             if !is_snake_case(n) {
+                let why = if RUST_KEYWORDS.contains(&n.as_str()) {
+                    "is a Rust keyword, so it cannot name the generated module"
+                } else {
+                    "is not snake_case"
+                };
                 v.err(
-                    ModelError::new(ErrorKind::BadName, format!("model name `{n}` is not snake_case"))
+                    ModelError::new(ErrorKind::BadName, format!("model name `{n}` {why}"))
                         .key("name")
                         .span(s)
                         .hint("use lowercase words joined by single underscores, e.g. `satellite_three_wheels`; the generated type is its CamelCase"),
