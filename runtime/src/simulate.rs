@@ -694,6 +694,16 @@ where
         traj.angular_momentum.push(sys.angular_momentum(x));
     };
     record(&mut traj, sys, &mut controller, t0, &x, &u);
+    // A derivative that is not finite at the start would only show as a
+    // collapsed first step; say what it is.
+    {
+        let mut dx = vec![0.0; nx];
+        let mut rhs = ClosedLoop { sys: &mut *sys, controller: &mut controller, u: &mut u, continuous };
+        rhs.rhs(t0, &x, &mut dx);
+        if dx.iter().any(|d| !d.is_finite()) {
+            return Err(fail(SimulationErrorKind::Integration(IntegrationError::NonFinite { t: t0 }), traj));
+        }
+    }
 
     let mut t = t0;
     let (mut output_index, mut sample_index) = (1u64, 1u64);

@@ -70,11 +70,11 @@ fn finite_states(model: &Model, samples: Samples) -> Result<Samples, String> {
         for (i, row) in rows.iter().enumerate() {
             if let Some(k) = row.iter().position(|x| !x.is_finite()) {
                 return Err(format!(
-                    "`{}` is {} at t = {} (sample {}); the trajectory must be finite",
+                    "`{}` at t = {} (sample {}) is {}, not finite; plots and animations need finite states",
                     names[k],
-                    row[k],
                     samples.times[i],
-                    i + 1
+                    i + 1,
+                    row[k]
                 ));
             }
         }

@@ -335,7 +335,9 @@ const PROGRESS_TICKS: u64 = 1000;
 /// [`PROGRESS_LINE_INTERVAL`] (so a long run in a log or CI says what it does).
 struct Reporter {
     bar: Option<indicatif::ProgressBar>,
+    /// When the last line was written; `None`: no lines.
     lines: Option<std::cell::Cell<Instant>>,
+    interval: Duration,
     model: String,
 }
 
@@ -345,6 +347,7 @@ impl Reporter {
         Reporter {
             bar: progress_bar(!quiet && terminal),
             lines: (!quiet && !terminal).then(|| std::cell::Cell::new(Instant::now())),
+            interval: PROGRESS_LINE_INTERVAL,
             model: model.to_string(),
         }
     }
@@ -354,22 +357,29 @@ impl Reporter {
             bar.set_position((p.fraction() * PROGRESS_TICKS as f64) as u64);
             bar.set_message(format!("t = {:.1} s, {} steps", p.t, p.steps));
         }
-        if let Some(last) = &self.lines
-            && last.get().elapsed() >= PROGRESS_LINE_INTERVAL
-        {
-            last.set(Instant::now());
-            super::output::stderr(&format!(
-                "simulate {}: t = {} s of {} s ({:.1}%), {} steps ({} rejected), last step {:.2e} s\n",
-                self.model,
-                crate::text::number(p.t),
-                crate::text::number(p.t_end),
-                100.0 * p.fraction(),
-                p.steps,
-                p.rejected_steps,
-                p.h
-            ));
+        if let Some(line) = self.line(p) {
+            super::output::stderr(&line);
         }
         true
+    }
+
+    /// The progress line due now, if one is.
+    fn line(&self, p: &Progress) -> Option<String> {
+        let last = self.lines.as_ref()?;
+        if last.get().elapsed() < self.interval {
+            return None;
+        }
+        last.set(Instant::now());
+        Some(format!(
+            "simulate {}: t = {} s of {} s ({:.1}%), {} steps ({} rejected), last step {:.2e} s\n",
+            self.model,
+            crate::text::number(p.t),
+            crate::text::number(p.t_end),
+            100.0 * p.fraction(),
+            p.steps,
+            p.rejected_steps,
+            p.h
+        ))
     }
 
     fn finish(&self) {
@@ -402,9 +412,11 @@ fn non_finite_cause(
 ) -> Option<String> {
     use eomgen_runtime::integrate::IntegrationError;
     use eomgen_runtime::simulate::SimulationErrorKind;
-    if !matches!(error.kind, SimulationErrorKind::Integration(IntegrationError::NonFinite { .. })) {
-        return None;
-    }
+    let non_finite = match error.kind {
+        SimulationErrorKind::Integration(IntegrationError::NonFinite { .. }) => true,
+        SimulationErrorKind::Integration(IntegrationError::StepSizeTooSmall { .. }) => false,
+        _ => return None,
+    };
     let diverged = last_state.iter().any(|x| !x.is_finite());
     let (q, v) = last_finite.split_at(model.nq());
     let evaluation = system.evaluate(q, v, &plan.inputs).ok()?;
@@ -420,10 +432,13 @@ fn non_finite_cause(
     let valued = model.with_param_values(&overrides).unwrap_or_else(|_| model.clone());
     let problem = super::nonfinite::problem(&valued, &evaluation, q, v, &plan.inputs);
     let at = if diverged { "the step diverged; at the last finite state" } else { "at the state of the failing evaluation" };
-    Some(match problem {
-        Some(p) => format!("{at}, {p}"),
-        None => format!("{at} every quantity is finite: the step size is too large for the dynamics (try a smaller --step or --tol)"),
-    })
+    match problem {
+        Some(p) => Some(format!("{at}, {p}")),
+        None if non_finite => Some(format!(
+            "{at} every quantity is finite: the step size is too large for the dynamics (try a smaller --step or --tol)"
+        )),
+        None => None,
+    }
 }
 
 /// Drift as a relative figure when the initial value is non-zero, absolute otherwise.
@@ -600,4 +615,24 @@ pub fn report(o: &Outcome) -> String {
         let _ = writeln!(r, "wrote {} (open it in a web browser to watch the motion)", viewer.display());
     }
     r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn progress_lines_without_a_terminal_say_where_the_run_is() {
+        let r = Reporter {
+            bar: None,
+            lines: Some(std::cell::Cell::new(Instant::now())),
+            interval: Duration::ZERO,
+            model: "m".into(),
+        };
+        let p = Progress { t: 5.0, t_start: 0.0, t_end: 10.0, steps: 1200, rejected_steps: 3, h: 1e-3 };
+        let line = r.line(&p).expect("a line is due");
+        assert_eq!(line, "simulate m: t = 5 s of 10 s (50.0%), 1200 steps (3 rejected), last step 1.00e-3 s\n");
+        let quiet = Reporter { lines: None, ..r };
+        assert_eq!(quiet.line(&p), None);
+    }
 }
