@@ -79,6 +79,8 @@ bad_models! {
     bad_symbolic: Parameter,
     bad_initial: Initial,
     many_problems: Mass,
+    hostile_text: Text,
+    out_of_range: Range,
 }
 
 #[test]
