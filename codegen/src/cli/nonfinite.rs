@@ -63,15 +63,16 @@ fn largest(names: &[String], x: &[f64]) -> String {
 }
 
 /// The first coordinate at which the `L D Lᵀ` factorisation of `m` finds no
-/// pivot: `d_k` not above `1e-14` of the largest diagonal entry.
+/// pivot: `d_k` not above `1e-14` of its own diagonal entry `m_kk` (so a
+/// well-conditioned matrix of widely different scales is regular).
 fn singular_pivot(m: &[Vec<f64>]) -> Option<usize> {
     let n = m.len();
-    let scale = (0..n).fold(0.0_f64, |a, i| a.max(m[i][i].abs()));
     let mut l = vec![vec![0.0; n]; n];
     let mut d = vec![0.0; n];
     for k in 0..n {
         d[k] = m[k][k] - (0..k).map(|j| l[k][j] * l[k][j] * d[j]).sum::<f64>();
-        if !(d[k] > 1e-14 * scale) {
+        let pivot_lost = d[k].partial_cmp(&(1e-14 * m[k][k].abs())) != Some(std::cmp::Ordering::Greater);
+        if pivot_lost {
             return Some(k);
         }
         for i in k + 1..n {
@@ -114,5 +115,39 @@ mod tests {
         assert_eq!(singular_pivot(&[vec![1.0, 1.0], vec![1.0, 1.0]]), Some(1));
         assert_eq!(singular_pivot(&[vec![0.0, 0.0], vec![0.0, 1.0]]), Some(0));
         assert_eq!(singular_pivot(&[vec![f64::NAN]]), Some(0));
+        assert_eq!(singular_pivot(&[vec![1e100, 0.0], vec![0.0, 1e-100]]), None);
+    }
+
+    #[test]
+    fn a_singular_mass_matrix_names_its_body() {
+        use crate::model::{BodySpec, JointSpec, Model};
+        let model = Model::builder()
+            .name("two_links")
+            .body(BodySpec::new("link1", 2.0).inertia_principal([1.0, 1.0, 1.0]))
+            .body(BodySpec::new("link2", 1.0).inertia_principal([0.5, 0.5, 0.5]))
+            .joint(JointSpec::revolute("shoulder", "world", "link1", [0.0, 0.0, 1.0]))
+            .joint(JointSpec::revolute("elbow", "link1", "link2", [0.0, 0.0, 1.0]))
+            .build()
+            .unwrap();
+        let e = Evaluation {
+            mass_matrix: vec![vec![1.0, 1.0], vec![1.0, 1.0]],
+            bias: vec![0.0; 2],
+            generalized_forces: vec![0.0; 2],
+            vdot: vec![f64::NAN; 2],
+            qdot: vec![0.0; 2],
+            kinetic_energy: 0.0,
+            potential_energy: 0.0,
+            linear_momentum: [0.0; 3],
+            angular_momentum: [0.0; 3],
+            com: [0.0; 3],
+            joint_reactions: vec![[0.0; 6]; 2],
+        };
+        let p = problem(&model, &e, &[0.0; 2], &[0.0; 2], &[0.0; 2]).expect("vdot is NaN");
+        assert_eq!(
+            p,
+            "vdot is not finite: the mass matrix is singular: no inertia along `elbow.rate`: joint `elbow` moves body `link2`, which has mass 1 kg and principal moments [0.5, 0.5, 0.5] kg m²"
+        );
+        let fine = Evaluation { vdot: vec![0.0; 2], ..e };
+        assert_eq!(problem(&model, &fine, &[0.0; 2], &[0.0; 2], &[0.0; 2]), None);
     }
 }

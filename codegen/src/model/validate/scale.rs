@@ -64,8 +64,9 @@ fn out_of_range(v: &mut Validator, what: String, value: f64, key: String, span: 
     );
 }
 
+/// Above [`LARGEST`], or NaN.
 fn too_large(x: f64) -> bool {
-    !(x <= LARGEST)
+    x.is_nan() || x > LARGEST
 }
 
 /// Every magnitude and inertia-like product of a model (bodies, joints and
@@ -74,14 +75,14 @@ pub(super) fn check_magnitudes(v: &mut Validator, spec: &ModelSpec, bodies: &[Bo
     let mut lever_sum = 0.0;
     let mut lengths: Vec<(f64, String, Span)> = Vec::new();
     for (i, b) in bodies.iter().enumerate() {
-        lengths.push((norm(&b.com), format!("bodies[{i}].com"), spec.bodies.get(i).map_or(None, |s| s.com.span())));
+        lengths.push((norm(&b.com), format!("bodies[{i}].com"), spec.bodies.get(i).and_then(|s| s.com.span())));
     }
     for (i, j) in joints.iter().enumerate() {
         let s = spec.joints.get(i);
-        lengths.push((norm(&j.parent_point), format!("joints[{i}].parent_point"), s.map_or(None, |s| s.parent_point.span())));
-        lengths.push((norm(&j.child_point), format!("joints[{i}].child_point"), s.map_or(None, |s| s.child_point.span())));
+        lengths.push((norm(&j.parent_point), format!("joints[{i}].parent_point"), s.and_then(|s| s.parent_point.span())));
+        lengths.push((norm(&j.child_point), format!("joints[{i}].child_point"), s.and_then(|s| s.child_point.span())));
         if let Some(sp) = j.spring {
-            let at = s.map_or(None, |s| s.spring.span());
+            let at = s.and_then(|s| s.spring.span());
             for (x, n) in [(sp.stiffness, "stiffness"), (sp.damping, "damping"), (sp.rest.abs(), "rest")] {
                 if too_large(x) {
                     out_of_range(v, format!("joint `{}`: spring {n}", j.name), x, format!("joints[{i}].spring.{n}"), &at);
@@ -91,7 +92,7 @@ pub(super) fn check_magnitudes(v: &mut Validator, spec: &ModelSpec, bodies: &[Bo
     }
     for (i, l) in loads.iter().enumerate() {
         if let LoadKind::Force { point, .. } = l.kind {
-            lengths.push((norm(&point), format!("loads[{i}].point"), spec.loads.get(i).map_or(None, |s| s.point.span())));
+            lengths.push((norm(&point), format!("loads[{i}].point"), spec.loads.get(i).and_then(|s| s.point.span())));
         }
     }
     for (len, key, span) in &lengths {
@@ -108,7 +109,7 @@ pub(super) fn check_magnitudes(v: &mut Validator, spec: &ModelSpec, bodies: &[Bo
     let mut total_mass = 0.0;
     let mut composite = 0.0;
     for (i, b) in bodies.iter().enumerate() {
-        let at = spec.bodies.get(i).map_or(None, |s| s.mass.span());
+        let at = spec.bodies.get(i).and_then(|s| s.mass.span());
         let label = format!("body `{}`", b.name);
         if too_large(b.mass) || b.mass < SMALLEST {
             out_of_range(v, format!("{label}: mass"), b.mass, format!("bodies[{i}].mass"), &at);
@@ -154,12 +155,13 @@ pub(super) fn check_magnitudes(v: &mut Validator, spec: &ModelSpec, bodies: &[Bo
 /// positive-definite rule itself is validate.rs's).
 fn check_inertia_range(v: &mut Validator, spec: &ModelSpec, b: &Body, i: usize, label: &str) {
     let e = symmetric_eigenvalues(b.inertia.matrix());
-    if !(e[0] > 0.0) {
+    // Not positive definite (or NaN): the positive-definite rule reports it.
+    if e[0].is_nan() || e[0] <= 0.0 {
         return;
     }
     let (key, at) = match spec.bodies.get(i).map(|s| &s.inertia) {
         Some(Field::Given(_, s)) => (format!("bodies[{i}].inertia"), s.clone()),
-        _ => (format!("bodies[{i}].shape"), spec.bodies.get(i).map_or(None, |s| s.shape.span())),
+        _ => (format!("bodies[{i}].shape"), spec.bodies.get(i).and_then(|s| s.shape.span())),
     };
     if too_large(e[2]) {
         out_of_range(v, format!("{label}: the largest principal moment of inertia"), e[2], key, &at);
