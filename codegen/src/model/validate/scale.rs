@@ -72,6 +72,21 @@ fn too_large(x: f64) -> bool {
 /// Every magnitude and inertia-like product of a model (bodies, joints and
 /// loads as validated, their places from `spec`).
 pub(super) fn check_magnitudes(v: &mut Validator, spec: &ModelSpec, bodies: &[Body], joints: &[Joint], loads: &[Load], gravity: [f64; 3]) {
+    let lever_sum = check_lengths(v, spec, bodies, joints, loads);
+    let g = norm(&gravity);
+    if too_large(g) {
+        out_of_range(v, "|gravity|".into(), g, "gravity.uniform".into(), &spec.gravity.span());
+    }
+    let total_mass = check_bodies(v, spec, bodies, lever_sum);
+    let weight_moment = total_mass * g * lever_sum;
+    if g > 0.0 && !too_large(g) && too_large(weight_moment) {
+        out_of_range(v, "the moment of gravity m·g·r (N m)".into(), weight_moment, "gravity.uniform".into(), &spec.gravity.span());
+    }
+}
+
+/// Every length (CoM offsets, joint and load points) and spring value; the
+/// sum of the lengths, a bound on every lever arm of the tree.
+fn check_lengths(v: &mut Validator, spec: &ModelSpec, bodies: &[Body], joints: &[Joint], loads: &[Load]) -> f64 {
     let mut lever_sum = 0.0;
     let mut lengths: Vec<(f64, String, Span)> = Vec::new();
     for (i, b) in bodies.iter().enumerate() {
@@ -102,10 +117,11 @@ pub(super) fn check_magnitudes(v: &mut Validator, spec: &ModelSpec, bodies: &[Bo
             lever_sum += len;
         }
     }
-    let g = norm(&gravity);
-    if too_large(g) {
-        out_of_range(v, "|gravity|".into(), g, "gravity.uniform".into(), &spec.gravity.span());
-    }
+    lever_sum
+}
+
+/// Masses, principal moments and `m r²` of every body; the total mass.
+fn check_bodies(v: &mut Validator, spec: &ModelSpec, bodies: &[Body], lever_sum: f64) -> f64 {
     let mut total_mass = 0.0;
     let mut composite = 0.0;
     for (i, b) in bodies.iter().enumerate() {
@@ -135,7 +151,7 @@ pub(super) fn check_magnitudes(v: &mut Validator, spec: &ModelSpec, bodies: &[Bo
                 .span(&at)
                 .hint(HINT),
             );
-            return;
+            return total_mass;
         }
     }
     if too_large(composite) {
@@ -145,10 +161,7 @@ pub(super) fn check_magnitudes(v: &mut Validator, spec: &ModelSpec, bodies: &[Bo
                 .hint(HINT),
         );
     }
-    let weight_moment = total_mass * g * lever_sum;
-    if g > 0.0 && !too_large(g) && too_large(weight_moment) {
-        out_of_range(v, "the moment of gravity m·g·r (N m)".into(), weight_moment, "gravity.uniform".into(), &spec.gravity.span());
-    }
+    total_mass
 }
 
 /// Principal moments of a positive-definite inertia inside the window (the
