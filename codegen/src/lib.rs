@@ -8,6 +8,8 @@
 
 pub mod joint;
 pub mod model;
+pub mod text;
+pub mod files;
 #[cfg(feature = "cli")]
 pub mod cli;
 #[cfg(feature = "cli")]
