@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 use clap::Args;
 
-use crate::import::{ImportError, Mount, UrdfOptions, import_urdf_file};
+use crate::import::{ImportError, MimicMode, Mount, UrdfOptions, import_urdf_file};
 use crate::model::{is_snake_case, load_file};
 
 #[derive(Debug, Args)]
@@ -39,6 +39,23 @@ pub struct ImportArgs {
     /// Uniform gravity in the inertial frame, m/s^2 (default: none, or the mount file's).
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub gravity: Option<[f64; 3]>,
+    /// URDF <mimic> joints: `independent` (a coordinate of their own), `fixed` (locked at zero) or `refuse`.
+    #[arg(long, value_enum, default_value_t = Mimic::Independent)]
+    pub mimic: Mimic,
+    /// Keep each link on a fixed joint with its own mass instead of lumping it into its moving parent.
+    #[arg(long)]
+    pub keep_fixed_links: bool,
+    /// Folder holding ROS packages for `package://NAME/...` mesh paths (repeatable; tried before the URDF's folders).
+    #[arg(long = "package-dir", value_name = "DIR")]
+    pub package_dirs: Vec<PathBuf>,
+}
+
+/// `--mimic`: see [`MimicMode`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Mimic {
+    Independent,
+    Fixed,
+    Refuse,
 }
 
 /// `x,y,z` as three finite numbers.
@@ -89,6 +106,13 @@ pub fn run(args: &ImportArgs) -> ExitCode {
         rpy: args.rpy.unwrap_or([0.0; 3]),
         name: args.name.clone(),
         gravity: args.gravity,
+        mimic: match args.mimic {
+            Mimic::Independent => MimicMode::Independent,
+            Mimic::Fixed => MimicMode::Fixed,
+            Mimic::Refuse => MimicMode::Refuse,
+        },
+        keep_fixed_links: args.keep_fixed_links,
+        package_dirs: args.package_dirs.clone(),
     };
     let imported = match import_urdf_file(&args.urdf, &options) {
         Ok(imported) => imported,
@@ -112,6 +136,12 @@ pub fn run(args: &ImportArgs) -> ExitCode {
                 let _ = writeln!(stderr, "error: cannot write {}: {e}", path.display());
                 return ExitCode::FAILURE;
             }
+            if !imported.visuals.items.is_empty()
+                && let Err(message) = write_visuals(path, &imported, &args.urdf)
+            {
+                let _ = writeln!(stderr, "error: {message}");
+                return ExitCode::FAILURE;
+            }
             let m = &imported.model;
             let fragment = options.mount.as_ref().is_some_and(|m| m.base.is_none());
             let _ = writeln!(
@@ -128,7 +158,26 @@ pub fn run(args: &ImportArgs) -> ExitCode {
         }
         None => {
             let _ = std::io::stdout().lock().write_all(imported.toml.as_bytes());
+            if !imported.visuals.items.is_empty() {
+                let _ = writeln!(stderr, "note: the robot's meshes go to MODEL.visuals.toml only with -o MODEL");
+            }
         }
     }
     ExitCode::SUCCESS
+}
+
+/// Writes `NAME.visuals.toml` beside the model file `path` (read by `animate` and `simulate --animate`).
+fn write_visuals(path: &std::path::Path, imported: &crate::import::Imported, urdf: &std::path::Path) -> Result<(), String> {
+    let side = crate::viz::visuals_path(path);
+    let header = format!(
+        "Visual elements of {} (from {} by `eomgen import`): meshes and primitives in each body's\n\
+         mechanical frame; read by `eomgen animate` and `simulate --animate` next to the model file.",
+        path.display(),
+        urdf.display()
+    );
+    let text = imported.visuals.to_toml(&header).map_err(|e| e.to_string())?;
+    std::fs::write(&side, text).map_err(|e| format!("cannot write {}: {e}", side.display()))?;
+    let meshes = imported.visuals.items.iter().filter(|v| matches!(v.geometry, crate::viz::Geometry::Mesh { .. })).count();
+    eprintln!("wrote {}: {} visual elements ({meshes} meshes)", side.display(), imported.visuals.items.len());
+    Ok(())
 }

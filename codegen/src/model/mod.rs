@@ -2,6 +2,7 @@
 //! model files and the Rust builder produce the same validated [`Model`].
 
 mod builder;
+mod composite;
 mod diagnostics;
 mod layout;
 mod params;
@@ -12,6 +13,7 @@ mod types;
 mod validate;
 
 pub use builder::{BUILDER_FILE, ModelBuilder};
+pub use composite::{MassProperties, composites, fixed_child_frame, principal_axes};
 pub use diagnostics::{ErrorKind, ModelError, ModelErrors, ModelReport, Span};
 pub use layout::JointSlots;
 pub use params::{ParamRef, Parameter};

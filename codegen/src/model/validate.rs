@@ -319,6 +319,10 @@ pub(crate) fn validate(spec: &ModelSpec, file_span: &Span) -> Result<Model, Vec<
     initial.sort_by_key(|s: &InitialState| s.joint);
     model.initial = initial;
 
+    if v.errors.is_empty() {
+        // Needs a valid tree: only once everything else holds.
+        v.errors.extend(super::composite::check_composites(&model, spec));
+    }
     if v.errors.is_empty() { Ok(model) } else { Err(v.errors) }
 }
 
@@ -347,12 +351,12 @@ fn validate_body(v: &mut Validator, names: &mut Names, b: &BodySpec, i: usize) -
         Field::Given(m, s) => {
             if !v.finite(&[*m], &key("mass"), s) {
                 None
-            } else if *m <= 0.0 {
+            } else if *m < 0.0 {
                 v.err(
-                    ModelError::new(ErrorKind::Mass, format!("{label} has mass {m}; it must be > 0"))
+                    ModelError::new(ErrorKind::Mass, format!("{label} has mass {m}; it must be >= 0"))
                         .key(key("mass"))
                         .span(s)
-                        .hint("every body needs a positive mass (kg); a massless part belongs to its neighbour"),
+                        .hint("masses are >= 0 kg; only a body on a fixed joint may be massless (see the composite rule)"),
                 );
                 None
             } else {
@@ -432,18 +436,9 @@ fn validate_inertia(
         return None;
     }
     let e = symmetric_eigenvalues(m);
-    let scale = e.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
     let what = if inertia.principal { "principal moments" } else { "eigenvalues" };
-    if e[0] <= 1e-12 * scale || scale == 0.0 {
-        v.err(
-            ModelError::new(
-                ErrorKind::Inertia,
-                format!("{label}: inertia is not positive definite ({what} {})", fmt_vec(&e)),
-            )
-            .key(key)
-            .span(span)
-            .hint("every principal moment of inertia about the CoM must be > 0 (kg m^2)"),
-        );
+    if let Some(error) = super::composite::negative_moment(&e, what, label) {
+        v.err(error.key(key).span(span));
         return None;
     }
     // Triangle inequality of the principal moments: I1 + I2 >= I3 for a real mass distribution.

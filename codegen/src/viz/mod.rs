@@ -20,6 +20,7 @@ mod mesh;
 mod plot;
 mod scene;
 mod viewer;
+mod visual;
 
 pub use data::Samples;
 pub use glb::{GLB_FILE_NAME, glb_bytes, write_glb};
@@ -27,6 +28,7 @@ pub use mesh::{Mesh, body_mesh};
 pub use plot::plot_trajectory;
 pub use scene::{AnimationOptions, BodyTrack, SceneTracks, body_color};
 pub use viewer::{VIEWER_FILE_NAME, viewer_html, write_viewer};
+pub use visual::{Geometry, Visual, Visuals, visuals_path};
 
 /// Why a plot or an animation could not be made.
 #[derive(Debug, thiserror::Error)]
