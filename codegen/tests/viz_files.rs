@@ -202,7 +202,7 @@ fn glb_reads_back_with_nodes_channels_and_poses() {
 #[test]
 fn long_trajectories_are_thinned_to_max_frames() {
     let m = model();
-    let options = AnimationOptions { max_frames: 50 };
+    let options = AnimationOptions { max_frames: 50, ..AnimationOptions::default() };
     let bytes = viz::glb_bytes(&m, &samples(1001, 10.0), &options).unwrap();
     let gltf = gltf::Gltf::from_slice(&bytes).unwrap();
     let anim = gltf.document.animations().next().unwrap();

@@ -33,7 +33,18 @@ pub fn run(args: &AnimateArgs) -> ExitCode {
         return ExitCode::FAILURE;
     };
     let dir = output_dir(args.output.as_deref(), &args.trajectory);
-    let options = AnimationOptions { max_frames: args.max_frames as usize };
+    let options = match AnimationOptions::for_model_file(&model, &args.model) {
+        Ok((options, notes)) => {
+            for note in notes {
+                eprintln!("note: {note}");
+            }
+            AnimationOptions { max_frames: args.max_frames as usize, ..options }
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
     let written = viz::write_glb(&model, &samples, &dir, &options)
         .and_then(|glb| Ok([glb, viz::write_viewer(&model, &samples, &dir, &options)?]));
     match written {

@@ -318,7 +318,9 @@ fn visualize(args: &SimulateArgs, model: &Model, trajectory: &Trajectory, dir: &
         plots = crate::viz::plot_trajectory(model, &samples, dir).map_err(viz_error)?;
     }
     if args.animate {
-        let options = crate::viz::AnimationOptions::default();
+        // Meshes from `NAME.visuals.toml` beside the model file, when `eomgen import` wrote one.
+        let (options, notes) = crate::viz::AnimationOptions::for_model_file(model, &args.model).map_err(viz_error)?;
+        notes.iter().for_each(|n| eprintln!("note: {n}"));
         let glb = crate::viz::write_glb(model, &samples, dir, &options).map_err(viz_error)?;
         let viewer = crate::viz::write_viewer(model, &samples, dir, &options).map_err(viz_error)?;
         animation = Some((glb, viewer));

@@ -548,14 +548,6 @@ impl<'a> Converter<'a> {
                 vec_text(&*inertial.origin.rpy)
             ));
         }
-        if mass == 0.0 && i_link.iter().flatten().any(|&x| x != 0.0) {
-            return Err(self.error_at(
-                "link",
-                &l.name,
-                format!("link `{}` has mass 0 but a nonzero inertia", l.name),
-                "no mass distribution has one: give the link its mass, or a zero inertia",
-            ));
-        }
         Ok(MassProperties { mass, com: *inertial.origin.xyz, inertia: i_link })
     }
 

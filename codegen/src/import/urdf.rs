@@ -148,7 +148,9 @@ pub fn import_urdf_str(text: &str, file: &str, options: &UrdfOptions) -> Result<
             message: format!("elements nested {depth} deep (more than {MAX_DEPTH}); a URDF nests a few levels"),
         });
     }
-    let robot = urdf_rs::read_from_string(text)
+    // `<texture/>` without a filename (icub) is refused by the parser; textures are not drawn.
+    let cleaned = text.replace("<texture />", "").replace("<texture/>", "");
+    let robot = urdf_rs::read_from_string(&cleaned)
         .map_err(|e| ImportError::Urdf { file: file.to_string(), message: e.to_string() })?;
     Converter::new(&robot, text, file, options)?.run()
 }

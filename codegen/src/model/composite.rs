@@ -201,28 +201,10 @@ pub(crate) fn negative_moment(eigenvalues: &[f64; 3], what: &str, label: &str) -
     })
 }
 
-/// A body of mass 0 with a nonzero inertia: no mass distribution has one.
-fn massless_with_inertia(model: &Model, spec: &ModelSpec) -> Vec<ModelError> {
-    let mut errors = Vec::new();
-    for (i, b) in model.bodies.iter().enumerate() {
-        let m = b.inertia.matrix();
-        if b.mass == 0.0 && m.iter().flatten().any(|&x| x != 0.0) {
-            let mut e = ModelError::new(ErrorKind::Inertia, format!("body `{}` has mass 0 but a nonzero inertia", b.name))
-                .key(format!("bodies[{i}].inertia"))
-                .hint("a massless body (a frame on a fixed joint) has `inertia = [0.0, 0.0, 0.0]`");
-            if let Some(s) = spec.bodies.get(i) {
-                e = e.span(&s.span);
-            }
-            errors.push(e);
-        }
-    }
-    errors
-}
-
 /// The composite rule of every moving joint, and a model with some mass.
 /// Messages name the joint and the bodies of its composite.
 pub(crate) fn check_composites(model: &Model, spec: &ModelSpec) -> Vec<ModelError> {
-    let mut errors = massless_with_inertia(model, spec);
+    let mut errors = Vec::new();
     let all = composites(model);
     for (i, joint) in model.joints.iter().enumerate() {
         let (c, members) = &all[joint.child];

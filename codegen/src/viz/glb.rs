@@ -16,8 +16,9 @@ use std::path::{Path, PathBuf};
 use gltf_json as json;
 use json::validation::{Checked::Valid, USize64};
 
-use super::mesh::{Mesh, body_mesh};
-use super::scene::{AnimationOptions, SceneTracks, body_color};
+use super::drawing::Part;
+use super::mesh::Mesh;
+use super::scene::{AnimationOptions, SceneTracks};
 use super::{Samples, VizError, ensure_dir};
 use crate::model::Model;
 
@@ -51,12 +52,12 @@ pub fn glb_bytes(model: &Model, samples: &Samples, options: &AnimationOptions) -
 
     let mut body_nodes = Vec::with_capacity(model.bodies.len());
     for (i, body) in model.bodies.iter().enumerate() {
-        let mesh = body_mesh(body, tracks.marker_radius());
-        let mesh_index = doc.mesh(&body.name, &mesh, body_color(i));
+        let parts = options.parts(model, i, tracks.marker_radius());
+        let mesh_index = (!parts.is_empty()).then(|| doc.mesh(&body.name, &parts));
         let track = &tracks.bodies[i];
         let node = doc.root.push(json::Node {
             name: Some(body.name.clone()),
-            mesh: Some(mesh_index),
+            mesh: mesh_index,
             translation: Some(track.translations[0].map(|x| x as f32)),
             rotation: Some(json::scene::UnitQuaternion(unit_f32(track.rotations[0]))),
             ..Default::default()
@@ -212,8 +213,14 @@ impl Document {
         })
     }
 
-    /// A mesh with one triangle primitive and its own material of colour `rgb`.
-    fn mesh(&mut self, name: &str, mesh: &Mesh, rgb: [f32; 3]) -> json::Index<json::Mesh> {
+    /// A mesh with one triangle primitive per part, each with a material of its colour.
+    fn mesh(&mut self, name: &str, parts: &[Part]) -> json::Index<json::Mesh> {
+        let primitives = parts.iter().map(|p| self.primitive(name, &p.mesh, p.color)).collect();
+        self.root.push(json::Mesh { extensions: None, extras: Default::default(), name: Some(name.to_owned()), primitives, weights: None })
+    }
+
+    /// One triangle primitive with its own material of colour `rgb`.
+    fn primitive(&mut self, name: &str, mesh: &Mesh, rgb: [f32; 3]) -> json::mesh::Primitive {
         use json::buffer::Target::{ArrayBuffer, ElementArrayBuffer};
         let flat = |v: &[[f32; 3]]| v.iter().flatten().copied().collect::<Vec<f32>>();
         let positions = self.accessor_f32(&flat(&mesh.positions), json::accessor::Type::Vec3, true, Some(ArrayBuffer));
@@ -250,21 +257,15 @@ impl Document {
         ]
         .into_iter()
         .collect();
-        self.root.push(json::Mesh {
+        json::mesh::Primitive {
+            attributes,
             extensions: None,
             extras: Default::default(),
-            name: Some(name.to_owned()),
-            primitives: vec![json::mesh::Primitive {
-                attributes,
-                extensions: None,
-                extras: Default::default(),
-                indices: Some(indices),
-                material: Some(material),
-                mode: Valid(json::mesh::Mode::Triangles),
-                targets: None,
-            }],
-            weights: None,
-        })
+            indices: Some(indices),
+            material: Some(material),
+            mode: Valid(json::mesh::Mode::Triangles),
+            targets: None,
+        }
     }
 
     /// The GLB container: header, JSON chunk, BIN chunk.

@@ -15,8 +15,10 @@
 use std::path::{Path, PathBuf};
 
 mod data;
+mod drawing;
 mod glb;
 mod mesh;
+mod mesh_file;
 mod plot;
 mod scene;
 mod viewer;
@@ -24,7 +26,9 @@ mod visual;
 
 pub use data::Samples;
 pub use glb::{GLB_FILE_NAME, glb_bytes, write_glb};
+pub use drawing::{Drawing, Part, TRIANGLE_BUDGET, inertia_box};
 pub use mesh::{Mesh, body_mesh};
+pub use mesh_file::{RawMesh, decimate, read_mesh};
 pub use plot::plot_trajectory;
 pub use scene::{AnimationOptions, BodyTrack, SceneTracks, body_color};
 pub use viewer::{VIEWER_FILE_NAME, viewer_html, write_viewer};

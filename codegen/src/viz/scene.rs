@@ -3,20 +3,50 @@
 
 use eomgen_runtime::rotation::dcm_to_quat;
 
+use std::path::Path;
+use std::sync::Arc;
+
+use super::drawing::{Drawing, Part};
+use super::mesh::body_mesh;
+use super::visual::{Visuals, visuals_path};
 use super::{Samples, VizError};
 use crate::model::{Model, Shape};
 
 /// How a trajectory becomes an animation.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct AnimationOptions {
     /// At most this many keyframes (evenly spaced samples, always including
     /// the first and the last); at least 2.
     pub max_frames: usize,
+    /// The bodies' meshes (from a visuals side file); `None`: each body's `shape`.
+    pub drawing: Option<Arc<Drawing>>,
 }
 
 impl Default for AnimationOptions {
     fn default() -> Self {
-        AnimationOptions { max_frames: 2000 }
+        AnimationOptions { max_frames: 2000, drawing: None }
+    }
+}
+
+impl AnimationOptions {
+    /// The defaults, drawing the model with the side file `NAME.visuals.toml`
+    /// beside `model_file` when there is one; the notes name what could not be drawn.
+    pub fn for_model_file(model: &Model, model_file: &Path) -> Result<(AnimationOptions, Vec<String>), VizError> {
+        let side = visuals_path(model_file);
+        if !side.is_file() {
+            return Ok((AnimationOptions::default(), Vec::new()));
+        }
+        let visuals = Visuals::from_file(&side)?;
+        let (drawing, notes) = Drawing::load(model, &visuals);
+        Ok((AnimationOptions { drawing: Some(drawing), ..AnimationOptions::default() }, notes))
+    }
+
+    /// The coloured parts of body `i`: from the drawing, else its shape (or a marker sphere).
+    pub(crate) fn parts(&self, model: &Model, i: usize, marker_radius: f64) -> Vec<Part> {
+        match &self.drawing {
+            Some(d) => d.bodies.get(i).cloned().unwrap_or_default(),
+            None => vec![Part { mesh: body_mesh(&model.bodies[i], marker_radius), color: body_color(i) }],
+        }
     }
 }
 

@@ -1,5 +1,5 @@
 // eomgen trajectory viewer: plain WebGL 1, no libraries, no network.
-// Data (id "trajectory"): times, per body a mesh in its mechanical frame and
+// Data (id "trajectory"): times, per body coloured meshes (parts) in its mechanical frame and
 // keyframes of that frame in the inertial frame (translation, quaternion
 // [x, y, z, w]), the system CoM per keyframe, and the model size.
 // URL hash: #t=5 shows t = 5 s paused; also speed=2, frames=0|1, trail=0|1, xray=0|1.
@@ -109,11 +109,13 @@
 
   // ---- scene ----
   const bodies = data.bodies.map((b) => ({
-    color: b.color,
-    position: buffer(new Float32Array(b.positions)),
-    normal: buffer(new Float32Array(b.normals)),
-    index: buffer(new Uint16Array(b.indices), gl.ELEMENT_ARRAY_BUFFER),
-    count: b.indices.length,
+    parts: b.parts.map((p) => ({
+      color: p.color,
+      position: buffer(new Float32Array(p.positions)),
+      normal: buffer(new Float32Array(p.normals)),
+      index: buffer(new Uint16Array(p.indices), gl.ELEMENT_ARRAY_BUFFER),
+      count: p.indices.length,
+    })),
     axes: axesTriad(b.axis_length),
     translation: b.translation,
     rotation: b.rotation,
@@ -179,11 +181,13 @@
     const poses = bodies.map((b) => poseMatrix(rotationAt(b.rotation, k, s), lerp3(b.translation, k, s)));
     bodies.forEach((b, i) => {
       gl.uniformMatrix4fv(shaded.loc.uModel, false, poses[i]);
-      gl.uniform3fv(shaded.loc.uColor, b.color);
-      attribute(shaded.loc.aPos, b.position, 3);
-      attribute(shaded.loc.aNormal, b.normal, 3);
-      gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, b.index);
-      gl.drawElements(gl.TRIANGLES, b.count, gl.UNSIGNED_SHORT, 0);
+      for (const p of b.parts) {
+        gl.uniform3fv(shaded.loc.uColor, p.color);
+        attribute(shaded.loc.aPos, p.position, 3);
+        attribute(shaded.loc.aNormal, p.normal, 3);
+        gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, p.index);
+        gl.drawElements(gl.TRIANGLES, p.count, gl.UNSIGNED_SHORT, 0);
+      }
     });
     if (shaded.loc.aNormal >= 0) gl.disableVertexAttribArray(shaded.loc.aNormal);
     gl.disable(gl.BLEND);

@@ -6,8 +6,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use super::mesh::body_mesh;
-use super::scene::{AnimationOptions, SceneTracks, body_color};
+use super::scene::{AnimationOptions, SceneTracks};
 use super::{Samples, VizError, ensure_dir};
 use crate::model::Model;
 
@@ -32,12 +31,18 @@ struct ViewerData {
 }
 
 #[derive(Serialize)]
-struct ViewerBody {
-    name: String,
+struct ViewerPart {
     color: [f32; 3],
     positions: Vec<f32>,
     normals: Vec<f32>,
     indices: Vec<u32>,
+}
+
+#[derive(Serialize)]
+struct ViewerBody {
+    name: String,
+    /// Coloured meshes in the body's mechanical frame (none: only its axes are drawn).
+    parts: Vec<ViewerPart>,
     /// Length of the body-frame axes triad (m).
     axis_length: f32,
     /// Origin of F_M in F_I per keyframe, flattened.
@@ -67,19 +72,28 @@ pub fn viewer_html(model: &Model, samples: &Samples, options: &AnimationOptions)
     let flat3 = |v: &[[f64; 3]]| v.iter().flatten().map(|&x| x as f32).collect::<Vec<f32>>();
     let mut bodies = Vec::with_capacity(model.bodies.len());
     for (i, (body, track)) in model.bodies.iter().zip(&tracks.bodies).enumerate() {
-        let mesh = body_mesh(body, tracks.marker_radius());
-        if mesh.positions.len() > MAX_VERTICES {
-            return Err(VizError::Mismatch(format!("the mesh of `{}` has too many vertices", body.name)));
+        let mut extent = 0.0_f32;
+        let mut parts = Vec::new();
+        for part in options.parts(model, i, tracks.marker_radius()) {
+            let mesh = &part.mesh;
+            if mesh.positions.len() > MAX_VERTICES {
+                return Err(VizError::Mismatch(format!("a mesh of `{}` has too many vertices", body.name)));
+            }
+            let (lo, hi) = mesh.bounds();
+            extent = (0..3).map(|k| (hi[k] - lo[k]).abs()).fold(extent, f32::max);
+            parts.push(ViewerPart {
+                color: part.color,
+                positions: mesh.positions.iter().flatten().map(|&x| round_mm(x)).collect(),
+                normals: mesh.normals.iter().flatten().map(|&x| (x * 1000.0).round() / 1000.0).collect(),
+                indices: mesh.indices.clone(),
+            });
         }
-        let (lo, hi) = mesh.bounds();
-        let extent = (0..3).map(|k| (hi[k] - lo[k]).abs()).fold(0.0, f32::max);
+        // Frames of a meshed robot stay small; a body drawn by its shape gets a visible triad.
+        let axis_floor = if options.drawing.is_some() { 0.08 } else { 0.25 };
         bodies.push(ViewerBody {
             name: body.name.clone(),
-            color: body_color(i),
-            positions: mesh.positions.iter().flatten().copied().collect(),
-            normals: mesh.normals.iter().flatten().copied().collect(),
-            indices: mesh.indices.clone(),
-            axis_length: (0.8 * extent).max(0.25 * tracks.size as f32),
+            parts,
+            axis_length: (0.8 * extent).max(axis_floor * tracks.size as f32),
             translation: flat3(&track.translations),
             rotation: track.rotations.iter().flatten().map(|&x| x as f32).collect(),
         });
@@ -96,6 +110,11 @@ pub fn viewer_html(model: &Model, samples: &Samples, options: &AnimationOptions)
     let json = json.replace("</", "<\\/");
     let title = html_escape(&model.name);
     Ok(PAGE.replace("{{TITLE}}", &title).replace("{{SCRIPT}}", SCRIPT).replace("{{DATA}}", &json))
+}
+
+/// Positions to 0.01 mm in the page: shorter JSON, invisible on screen.
+fn round_mm(x: f32) -> f32 {
+    (x * 1e5).round() / 1e5
 }
 
 fn html_escape(s: &str) -> String {
