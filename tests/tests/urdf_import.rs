@@ -154,6 +154,11 @@ fn import(options: &UrdfOptions) -> Imported {
     import_urdf_file(arm6(), options).unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// Each link with its own mass (no lumping): the URDF's numbers body by body.
+fn kept() -> UrdfOptions {
+    UrdfOptions { keep_fixed_links: true, ..UrdfOptions::default() }
+}
+
 /// Every link with mass: its body's pose from `Model::body_poses` equals the URDF chain, to 1e-12.
 fn check_poses(model: &Model, q: &[f64], frames: &[(&str, Transform)]) {
     let poses = model.body_poses(q);
@@ -176,25 +181,29 @@ fn structure_names_and_kinds() {
     let m = &out.model;
     assert_eq!(m.name, "arm6_test");
     let bodies: Vec<&str> = m.bodies.iter().map(|b| b.name.as_str()).collect();
-    assert_eq!(bodies, INERTIALS.iter().map(|i| i.1).collect::<Vec<_>>());
-    // the massless `world` root and `wrist_adapter` are no bodies; `adapter_joint` is merged away
+    let mut expect_bodies: Vec<&str> = INERTIALS.iter().map(|i| i.1).collect();
+    expect_bodies.insert(4, "wrist_adapter");
+    assert_eq!(bodies, expect_bodies);
+    // the massless `world` root is the inertial frame; the massless `wrist_adapter` is a frame body
     let joints: Vec<(&str, JointKind)> = m.joints.iter().map(|j| (j.name.as_str(), j.kind)).collect();
     let mut expect = vec![("world_to_base", JointKind::Fixed)];
-    expect.extend(REVOLUTE.iter().map(|n| (*n, JointKind::Revolute)));
+    expect.extend(REVOLUTE[..3].iter().map(|n| (*n, JointKind::Revolute)));
+    expect.push(("adapter_joint", JointKind::Fixed));
+    expect.extend(REVOLUTE[3..].iter().map(|n| (*n, JointKind::Revolute)));
     expect.push(("flange_joint", JointKind::Fixed));
     assert_eq!(joints, expect);
     assert_eq!(m.joints[0].parent, Parent::World);
     assert_eq!((m.nq(), m.nv(), m.nu()), (6, 6, 6));
-    // every joint's parent/child are the URDF's (through the merged adapter for joint4)
+    // every joint's parent/child are the URDF's
+    let name_of = |link: &str| body_name(link).unwrap_or(if link == "wrist_adapter" { "wrist_adapter" } else { "world" });
     for j in &m.joints {
         let u = JOINTS.iter().find(|u| u.name == j.name).unwrap();
-        assert_eq!(m.bodies[j.child].name, body_name(u.child).unwrap());
+        assert_eq!(m.bodies[j.child].name, name_of(u.child));
         let parent = match j.parent {
             Parent::World => "world",
             Parent::Body(p) => m.bodies[p].name.as_str(),
         };
-        let urdf_parent = if u.parent == "wrist_adapter" { "link3" } else { body_name(u.parent).unwrap_or("world") };
-        assert_eq!(parent, urdf_parent, "{}", j.name);
+        assert_eq!(parent, name_of(u.parent), "{}", j.name);
     }
     // the text says where things came from
     for needle in ["arm6.urdf", "URDF link `Link4`", "URDF joint `joint3` (continuous)", "wrist_adapter"] {
@@ -206,7 +215,7 @@ fn structure_names_and_kinds() {
 
 #[test]
 fn masses_com_and_rotated_inertia_tensors() {
-    let m = import(&UrdfOptions::default()).model;
+    let m = import(&kept()).model;
     for &(link, name, mass, xyz, rpy, [ixx, ixy, ixz, iyy, iyz, izz]) in INERTIALS {
         let b = m.bodies.iter().find(|b| b.name == name).unwrap();
         assert_eq!(b.mass, mass, "{link}");
@@ -231,16 +240,10 @@ fn masses_com_and_rotated_inertia_tensors() {
 #[test]
 fn joint_frames_axes_and_springs() {
     let m = import(&UrdfOptions::default()).model;
-    let adapter = JOINTS.iter().find(|u| u.name == "adapter_joint").unwrap();
-    let t_adapter = Transform::new(adapter.xyz, adapter.rpy);
     for j in &m.joints {
         let u = JOINTS.iter().find(|u| u.name == j.name).unwrap();
-        // F_JI in the parent's mechanical frame: the URDF origin, composed with the merged adapter for joint4
-        let t = if u.parent == "wrist_adapter" {
-            t_adapter.then(&Transform::new(u.xyz, u.rpy))
-        } else {
-            Transform::new(u.xyz, u.rpy)
-        };
+        // F_JI in the parent's mechanical frame: the URDF origin
+        let t = Transform::new(u.xyz, u.rpy);
         assert_vec(v3(j.parent_point), t.p, 1e-15, &format!("{} parent_point", j.name));
         assert_mat(quat_matrix(j.orientation), t.r, 1e-15, &format!("{} orientation", j.name));
         assert_eq!(j.child_point, [0.0; 3]);
@@ -317,7 +320,7 @@ fn mounted_on_the_satellite_bus() {
     assert_eq!(m.name, "satellite_three_wheels_with_arm6_test");
     assert!(out.toml.contains("# --- the URDF robot `Arm6 Test` from arm6.urdf ---\nname = \"base_link\""), "{}", out.toml);
     let n = base.bodies.len();
-    assert_eq!(m.bodies.len(), n + INERTIALS.len());
+    assert_eq!(m.bodies.len(), n + INERTIALS.len() + 1);
     assert_eq!(&m.bodies[..n], &base.bodies[..]);
     assert_eq!(&m.joints[..base.joints.len()], &base.joints[..]);
     assert_eq!((&m.loads, &m.symbolic, &m.initial), (&base.loads, &base.symbolic, &base.initial));
@@ -345,7 +348,7 @@ fn fragment_appends_to_a_model_file() {
     let base_text = std::fs::read_to_string(repo("models/satellite_three_wheels.toml")).unwrap();
     let combined = format!("{base_text}\n{}", out.toml);
     let m = parse_str(&combined, "combined.toml").unwrap_or_else(|e| panic!("{e}\n{combined}"));
-    assert_eq!(m.bodies.len(), 4 + INERTIALS.len());
+    assert_eq!(m.bodies.len(), 4 + INERTIALS.len() + 1);
     let root = m.joints.iter().find(|j| j.name == "world_to_base").unwrap();
     assert_eq!(root.parent, Parent::Body(0));
     assert_eq!(m.bodies[0].name, "bus");
@@ -369,9 +372,9 @@ fn floating_base() {
     assert_eq!(m.joints[0].kind, JointKind::Free);
     assert_eq!(m.bodies[m.joints[0].child].name, "base_link");
     assert_eq!((m.nq(), m.nv()), (7 + 6, 6 + 6));
-    // a massless root cannot float
+    // the `world` root link is the inertial frame: it cannot float
     let e = import_urdf_file(arm6(), &options).unwrap_err().to_string();
-    assert!(e.contains("no mass") && e.contains("`world`"), "{e}");
+    assert!(e.contains("root link `world` is the inertial frame"), "{e}");
 }
 
 #[test]
@@ -389,14 +392,127 @@ fn cli_writes_the_same_model() {
         rpy: None,
         name: Some("bus_with_arm".into()),
         gravity: None,
+        mimic: eomgen::cli::import::Mimic::Independent,
+        keep_fixed_links: false,
+        package_dirs: Vec::new(),
     };
     assert_eq!(eomgen::cli::import::run(&args), std::process::ExitCode::SUCCESS);
     let written = load_file(&output).unwrap();
     assert_eq!(written.name, "bus_with_arm");
-    assert_eq!(written.bodies.len(), 4 + INERTIALS.len());
+    assert_eq!(written.bodies.len(), 4 + INERTIALS.len() + 1);
     let missing = eomgen::cli::import::ImportArgs { urdf: dir.join("missing.urdf"), ..args };
     assert_eq!(eomgen::cli::import::run(&missing), std::process::ExitCode::FAILURE);
     let _ = std::fs::remove_dir_all(&dir);
     assert_eq!(eomgen::cli::import::parse_vec3("-0.5, 0,1e-3"), Ok([-0.5, 0.0, 1e-3]));
     assert!(eomgen::cli::import::parse_vec3("1,2").is_err() && eomgen::cli::import::parse_vec3("1,inf,2").is_err());
+}
+
+// --- real robots from example-robot-data (tests/urdf/example-robot-data) ------
+
+fn robot(path: &str) -> PathBuf {
+    repo(&format!("tests/urdf/example-robot-data/robots/{path}"))
+}
+
+/// `max |a - b| / max |b|`, infinite on NaN or a length mismatch.
+fn relative(a: &[f64], b: &[f64]) -> f64 {
+    let scale = b.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let diff = a.iter().zip(b).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+    if a.len() != b.len() || diff.is_nan() || scale == 0.0 { f64::INFINITY } else { diff / scale }
+}
+
+/// The robot imported twice: lumped (the default) and with each link's own
+/// mass on its fixed joint (the URDF's numbers, link by link). eomgen's
+/// derivation of the lumped model must agree with the independent reference
+/// implementation (tests/src) over the unlumped one: M, h, vdot and the kinetic energy.
+fn check_against_reference(path: &str, floating: bool, seed: u64) -> Imported {
+    let gravity = Some([0.0, 0.0, -9.81]);
+    let lumped = import_urdf_file(robot(path), &UrdfOptions { floating, gravity, ..UrdfOptions::default() }).unwrap_or_else(|e| panic!("{e}"));
+    let own = UrdfOptions { floating, gravity, keep_fixed_links: true, ..UrdfOptions::default() };
+    let kept = import_urdf_file(robot(path), &own).unwrap_or_else(|e| panic!("{e}")).model;
+    let m = &lumped.model;
+    assert_eq!((m.nq(), m.nv(), m.nu()), (kept.nq(), kept.nv(), kept.nu()), "{path}");
+    assert_eq!(m.bodies.len(), kept.bodies.len(), "every link stays a body");
+    let total = |model: &Model| model.bodies.iter().map(|b| b.mass).sum::<f64>();
+    assert!((total(m) - total(&kept)).abs() < 1e-12 * total(&kept), "{path}: total mass");
+    let mut eom = eomgen::interp::Interpreted::new(m);
+    let mut r = eomgen_tests::rng(seed);
+    let nv = m.nv();
+    for _ in 0..3 {
+        let (q, v) = eomgen_tests::random_state(&kept, &mut r);
+        let u = eomgen_tests::random_inputs(&kept, &mut r);
+        let (q, v, u) = (q.as_slice(), v.as_slice(), u.as_slice());
+        let m_ref = eomgen_tests::mass_matrix(&kept, q);
+        let m_ref: Vec<f64> = m_ref.transpose().as_slice().to_vec(); // row-major
+        let mut m_eom = vec![0.0; nv * nv];
+        eom.mass_matrix(q, &mut m_eom).unwrap();
+        assert!(relative(&m_eom, &m_ref) < 1e-9, "{path}: M differs by {:e}", relative(&m_eom, &m_ref));
+        let mut h = vec![0.0; nv];
+        eom.bias(q, v, &mut h).unwrap();
+        let h_ref = eomgen_tests::bias(&kept, q, v);
+        assert!(relative(&h, h_ref.as_slice()) < 1e-9, "{path}: h differs by {:e}", relative(&h, h_ref.as_slice()));
+        let mut vdot = vec![0.0; nv];
+        eom.vdot(q, v, u, &mut vdot).unwrap();
+        let vdot_ref = eomgen_tests::forward_dynamics(&kept, q, v, u);
+        assert!(relative(&vdot, vdot_ref.as_slice()) < 1e-9, "{path}: vdot differs by {:e}", relative(&vdot, vdot_ref.as_slice()));
+        let t = eom.kinetic_energy(q, v).unwrap();
+        let t_ref = eomgen_tests::kinetic_energy(&kept, q, v);
+        assert!(relative(&[t], &[t_ref]) < 1e-9, "{path}: T {t} vs {t_ref}");
+    }
+    lumped
+}
+
+#[test]
+fn talos_arm_with_zero_inertia_sensor_links() {
+    let out = check_against_reference("talos_data/robots/talos_left_arm.urdf", false, 1);
+    let m = &out.model;
+    // the force/torque sensor links have zero inertia and are lumped into the last arm link
+    let ft = m.bodies.iter().find(|b| b.name == "wrist_left_ft_link").unwrap();
+    assert_eq!((ft.mass, ft.inertia.matrix()), (0.0, [[0.0; 3]; 3]));
+    let arm7 = m.bodies.iter().find(|b| b.name == "arm_left_7_link").unwrap();
+    assert!(out.toml.contains("`wrist_left_ft_link` (0.1 kg)"), "{}", out.toml);
+    assert!(arm7.mass > 0.2);
+}
+
+#[test]
+fn a1_floats_on_its_massless_root() {
+    let out = check_against_reference("a1_description/urdf/a1.urdf", true, 2);
+    let m = &out.model;
+    assert_eq!(m.joints[0].kind, JointKind::Free);
+    assert_eq!(m.bodies[m.joints[0].child].name, "base");
+    // the massless root carries the trunk and the IMU fixed to it
+    let own = import_urdf_file(robot("a1_description/urdf/a1.urdf"), &kept()).unwrap().model;
+    let mass = |n: &str| own.bodies.iter().find(|b| b.name == n).unwrap().mass;
+    assert_eq!((mass("base"), mass("trunk"), mass("imu_link")), (0.0, 6.0, 0.001));
+    assert_eq!(m.bodies[0].mass, 6.001);
+    // its Collada meshes are not in tests/urdf: notes name them, and boxes stand in
+    assert!(out.notes.iter().any(|n| n.contains("mesh `package://example-robot-data/robots/a1_description/meshes/trunk.dae` not found")), "{:?}", out.notes);
+    assert!(out.visuals.items.iter().all(|v| matches!(v.geometry, eomgen::viz::Geometry::Box { .. })));
+}
+
+#[test]
+fn finger_with_a_slender_link_and_meshes() {
+    let out = check_against_reference("finger_edu_description/robots/finger_edu.urdf", false, 3);
+    let meshes: Vec<&std::path::Path> = out
+        .visuals
+        .items
+        .iter()
+        .filter_map(|v| match &v.geometry {
+            eomgen::viz::Geometry::Mesh { file, .. } => Some(file.as_path()),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(meshes.len(), 3, "{:?}", out.visuals);
+    assert!(meshes.iter().all(|f| f.is_file() && f.to_string_lossy().contains("finger_edu_description/meshes")));
+}
+
+#[test]
+fn panda_mimic_finger_is_independent_by_default_or_refused() {
+    let out = check_against_reference("panda_description/urdf/panda.urdf", false, 4);
+    assert!(out.notes.iter().any(|n| n.contains("`panda_finger_joint2` mimics `panda_finger_joint1`")), "{:?}", out.notes);
+    assert_eq!(out.model.nv(), 9);
+    let refuse = UrdfOptions { mimic: eomgen::import::MimicMode::Refuse, ..UrdfOptions::default() };
+    let e = import_urdf_file(robot("panda_description/urdf/panda.urdf"), &refuse).unwrap_err().to_string();
+    assert!(e.contains("panda.urdf:") && e.contains("mimics joint `panda_finger_joint1`"), "{e}");
+    let fixed = UrdfOptions { mimic: eomgen::import::MimicMode::Fixed, ..UrdfOptions::default() };
+    assert_eq!(import_urdf_file(robot("panda_description/urdf/panda.urdf"), &fixed).unwrap().model.nv(), 8);
 }

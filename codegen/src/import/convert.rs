@@ -239,6 +239,14 @@ impl<'a> Converter<'a> {
         let root_link = &self.robot.links[self.root];
         let root_frame = Frame { rotation: rpy_quat(self.options.rpy), origin: self.options.at };
         let mass = root_link.inertial.mass.value;
+        if self.options.floating && mass == 0.0 && root_link.name == "world" {
+            return Err(self.error_at(
+                "link",
+                &root_link.name,
+                "the root link `world` is the inertial frame, so it cannot float (--floating)".into(),
+                "remove the `world` link and its joint, so that the robot's base link is the URDF root",
+            ));
+        }
         if self.options.floating {
             let composite = self.fixed_subtree_mass(self.root);
             if composite <= 0.0 {
@@ -334,7 +342,7 @@ impl<'a> Converter<'a> {
         let joint_frame = parent.frame.then(&Frame::from_pose(&uj.origin));
         let (mut kind, type_name) = self.kind(uj)?;
         let mut comments = Comments::new();
-        if let Some(m) = &uj.mimic {
+        if let Some(m) = uj.mimic.as_ref().filter(|_| kind != JointKind::Fixed) {
             match self.options.mimic {
                 MimicMode::Independent => self.note(
                     &mut comments,
