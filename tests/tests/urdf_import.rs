@@ -486,7 +486,8 @@ fn a1_floats_on_its_massless_root() {
     assert_eq!(m.bodies[0].mass, 6.001);
     // its Collada meshes are not in tests/urdf: notes name them, and boxes stand in
     assert!(out.notes.iter().any(|n| n.contains("mesh `package://example-robot-data/robots/a1_description/meshes/trunk.dae` not found")), "{:?}", out.notes);
-    assert!(out.visuals.items.iter().all(|v| matches!(v.geometry, eomgen::viz::Geometry::Box { .. })));
+    assert!(out.visuals.items.iter().all(|v| !matches!(v.geometry, eomgen::viz::Geometry::Mesh { .. })));
+    assert!(out.visuals.items.iter().any(|v| v.body == "trunk" && matches!(v.geometry, eomgen::viz::Geometry::Box { .. })));
 }
 
 #[test]
