@@ -281,4 +281,46 @@ mod tests {
         }
         assert!(moments[0] <= moments[1] && moments[1] <= moments[2]);
     }
+
+    /// A model file: `base` (free or fixed to world) carrying `arm` on a
+    /// revolute joint about z at the origin, and `tip` fixed to `arm`.
+    fn model(base_joint: &str, arm: &str, tip: &str) -> Result<Model, String> {
+        let src = format!(
+            "name = \"t\"\n[[bodies]]\nname = \"base\"\nmass = 1.0\ninertia = [1.0, 1.0, 1.0]\n\
+             [[bodies]]\nname = \"arm\"\n{arm}\n[[bodies]]\nname = \"tip\"\n{tip}\n\
+             [[joints]]\nname = \"root\"\nkind = \"{base_joint}\"\nparent = \"world\"\nchild = \"base\"\n\
+             [[joints]]\nname = \"hinge\"\nkind = \"revolute\"\nparent = \"base\"\nchild = \"arm\"\naxis = [0.0, 0.0, 1.0]\n\
+             [[joints]]\nname = \"weld\"\nkind = \"fixed\"\nparent = \"arm\"\nchild = \"tip\"\nparent_point = [0.5, 0.0, 0.0]\n"
+        );
+        crate::model::parse_str(&src, "t.toml").map_err(|e| e.to_string())
+    }
+
+    const MASSLESS: &str = "mass = 0.0\ninertia = [0.0, 0.0, 0.0]";
+    const POINT: &str = "mass = 2.0\ninertia = [0.0, 0.0, 0.0]";
+
+    #[test]
+    fn the_composite_a_moving_joint_carries_must_move_mass() {
+        // a massless arm carrying a point mass off the axis: fine
+        assert!(model("fixed", MASSLESS, POINT).is_ok());
+        // a point mass on the axis itself has no moment about it
+        let e = model("fixed", POINT, MASSLESS).unwrap_err();
+        assert!(e.contains("revolute joint `hinge` moves body `arm` with the bodies fixed to it (tip), which has no inertia about the joint axis"), "{e}");
+        // a thin rod along the axis: none either; across it: fine
+        assert!(model("fixed", "mass = 1.0\ninertia = [1.0, 1.0, 0.0]", MASSLESS).unwrap_err().contains("`hinge`"));
+        assert!(model("fixed", "mass = 1.0\ninertia = [0.0, 1.0, 1.0]", MASSLESS).is_ok());
+        // a free body needs mass and a positive-definite inertia about its CoM
+        assert!(model("free", MASSLESS, POINT).is_ok());
+        let e = model("free", MASSLESS, POINT).map(|_| ()).and_then(|_| {
+            let src = "name = \"t\"\n[[bodies]]\nname = \"p\"\nmass = 1.0\ninertia = [0.0, 0.0, 0.0]\n\
+                       [[joints]]\nname = \"f\"\nkind = \"free\"\nparent = \"world\"\nchild = \"p\"\n";
+            crate::model::parse_str(src, "t.toml").map(|_| ()).map_err(|e| e.to_string())
+        });
+        assert!(e.unwrap_err().contains("free joint `f` moves body `p`, which has an inertia about its CoM that is not positive definite"));
+        // a negative moment is never a body
+        let e = model("fixed", "mass = 1.0\ninertia = [1.0, 1.0, -0.5]", POINT).unwrap_err();
+        assert!(e.contains("negative principal moment"), "{e}");
+        // negative mass stays an error; mass 0 everywhere is no model
+        assert!(model("fixed", "mass = -1.0\ninertia = [1.0, 1.0, 1.0]", POINT).unwrap_err().contains(">= 0"));
+    }
 }
+
