@@ -185,20 +185,34 @@ fn singular_composite(joint: &Joint, c: &MassProperties) -> Option<String> {
 
 /// A single body's inertia may be positive semi-definite (a point mass, a thin
 /// rod) or zero; a negative principal moment (beyond rounding) is impossible.
-/// `eigenvalues` ascending; `what` names them in the message.
-pub(crate) fn negative_moment(eigenvalues: &[f64; 3], what: &str, label: &str) -> Option<ModelError> {
+/// `eigenvalues` ascending; `shown` is how the message prints them.
+pub(crate) fn negative_moment(eigenvalues: &[f64; 3], shown: &str, label: &str) -> Option<ModelError> {
     let scale = eigenvalues.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
     (eigenvalues[0] < -POSITIVE * scale).then(|| {
-        let e = eigenvalues.map(|x| format!("{x}"));
-        ModelError::new(
-            ErrorKind::Inertia,
-            format!("{label}: inertia has a negative principal moment ({what} [{}])", e.join(", ")),
-        )
+        ModelError::new(ErrorKind::Inertia, format!("{label}: inertia has a negative principal moment ({shown})"))
         .hint(
             "principal moments about the CoM are >= 0 (kg m^2); a single body may have a zero moment \
              (a point mass, a thin rod) as long as the composite a moving joint carries has none",
         )
     })
+}
+
+/// A moving joint whose child, and everything fixed to it, has no mass at all:
+/// reported at the child's `mass`.
+fn massless_moving(model: &Model, spec: &ModelSpec, joint: &Joint, with_fixed: bool) -> ModelError {
+    let b = joint.child;
+    let name = &model.bodies[b].name;
+    let fixed = if with_fixed { " and the bodies fixed to it have" } else { " has" };
+    let mut e = ModelError::new(
+        ErrorKind::Mass,
+        format!("body `{name}`{fixed} mass 0, but {} joint `{}` moves it", joint.kind.as_str(), joint.name),
+    )
+    .key(format!("bodies[{b}].mass"))
+    .hint("only a body on a fixed joint may be massless (a frame): give it a positive mass (kg), or make its joint fixed");
+    if let Some(s) = spec.bodies.get(b) {
+        e = e.span(&s.mass.span());
+    }
+    e
 }
 
 /// The composite rule of every moving joint, and a model with some mass.
@@ -208,6 +222,10 @@ pub(crate) fn check_composites(model: &Model, spec: &ModelSpec) -> Vec<ModelErro
     let all = composites(model);
     for (i, joint) in model.joints.iter().enumerate() {
         let (c, members) = &all[joint.child];
+        if joint.kind != JointKind::Fixed && c.mass <= 0.0 && c.inertia.iter().flatten().all(|&x| x == 0.0) {
+            errors.push(massless_moving(model, spec, joint, members.len() > 1));
+            continue;
+        }
         let Some(why) = singular_composite(joint, c) else { continue };
         let names: Vec<&str> = members.iter().map(|&b| model.bodies[b].name.as_str()).collect();
         let what = if names.len() == 1 {

@@ -437,7 +437,7 @@ fn validate_inertia(
     }
     let e = symmetric_eigenvalues(m);
     let what = if inertia.principal { "principal moments" } else { "eigenvalues" };
-    if let Some(error) = super::composite::negative_moment(&e, what, label) {
+    if let Some(error) = super::composite::negative_moment(&e, &format!("{what} {}", fmt_vec(&e)), label) {
         v.err(error.key(key).span(span));
         return None;
     }
