@@ -38,7 +38,7 @@ fn check_prints_every_problem_with_a_snippet_and_fails() {
     assert_eq!(out.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("tests/bad-models/many_problems.toml has 8 problems"), "{stderr}");
-    assert!(stderr.contains("body `bus` has mass -500; it must be > 0"), "{stderr}");
+    assert!(stderr.contains("body `bus` has mass -500; it must be >= 0"), "{stderr}");
     assert!(stderr.contains("mass = -500.0"), "snippet missing:\n{stderr}");
     assert!(stderr.contains("orientation is not a unit quaternion"), "{stderr}");
     // The valid file is still summarised.
