@@ -139,3 +139,54 @@ fn viewer_renders_and_animates_in_headless_chromium() {
 fn differing(a: &[[u8; 3]], b: &[[u8; 3]]) -> usize {
     a.iter().zip(b).filter(|(p, q)| p.iter().zip(q.iter()).any(|(x, y)| x.abs_diff(*y) > 24)).count()
 }
+
+/// An imported robot with STL meshes (tests/urdf: finger_edu of
+/// example-robot-data, three link meshes present, the base's missing): the
+/// page shows the meshes, and they move with the joints.
+#[test]
+fn viewer_shows_the_meshes_of_an_imported_robot() {
+    let Some(chromium) = find_chromium() else {
+        if std::env::var_os("CI").is_some() {
+            panic!("CI is set but no chromium is installed (.ci/run should install Debian's `chromium`)");
+        }
+        eprintln!("NOTICE: skipping the headless-browser mesh test: chromium is not installed");
+        return;
+    };
+    let urdf = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/urdf/example-robot-data/robots/finger_edu_description/robots/finger_edu.urdf");
+    let imported = eomgen::import::import_urdf_file(&urdf, &Default::default()).unwrap_or_else(|e| panic!("{e}"));
+    let m = imported.model;
+    // Only the meshes (not the inertia-equivalent box standing in for the missing base meshes).
+    let meshes_only = viz::Visuals {
+        items: imported.visuals.items.into_iter().filter(|v| matches!(v.geometry, viz::Geometry::Mesh { .. })).collect(),
+    };
+    let (drawing, notes) = viz::Drawing::load(&m, &meshes_only);
+    assert!(notes.is_empty(), "{notes:?}");
+    let meshed: usize = drawing.bodies.iter().flatten().filter(|p| p.mesh.indices.len() > 300).count();
+    assert_eq!(meshed, 3, "the three link meshes are read");
+    // Two configurations: all joints at 0, then bent.
+    let samples = Samples {
+        times: vec![0.0, 1.0],
+        q: vec![vec![0.0; m.nq()], vec![1.0, -1.2, 1.5]],
+        v: None,
+        energy: None,
+        linear_momentum: None,
+        angular_momentum: None,
+    };
+    let dir = temp_dir("browser-meshes");
+    let with_meshes = AnimationOptions { drawing: Some(drawing), ..AnimationOptions::default() };
+    let page = viz::write_viewer(&m, &samples, &dir, &with_meshes).unwrap();
+    let url = format!("file://{}", page.canonicalize().unwrap().display());
+    // Body frames and trail off: what is drawn is the meshes (and the small world triad).
+    let (w, h, at_0) = screenshot(&chromium, &format!("{url}#t=0&frames=0&trail=0"), &dir.join("m0.png"));
+    let (_, _, at_1) = screenshot(&chromium, &format!("{url}#t=1&frames=0&trail=0"), &dir.join("m1.png"));
+    let background = [30u8, 33, 40];
+    let lit = |v: &[[u8; 3]]| v.iter().filter(|p| p.iter().zip(background).any(|(a, b)| a.abs_diff(b) > 24)).count();
+    let (view_0, view_1) = (view_region(w, h, &at_0), view_region(w, h, &at_1));
+    for (name, view) in [("t=0", &view_0), ("t=1", &view_1)] {
+        assert!(lit(view) > view.len() / 500, "{name}: only {} pixels drawn: no meshes", lit(view));
+        assert!(variance(view) > 20.0, "{name}: the meshes are not shaded");
+    }
+    let changed = differing(&view_0, &view_1);
+    assert!(changed > view_0.len() / 200, "the bent finger looks the same ({changed} pixels)");
+}
