@@ -111,8 +111,8 @@ fn cluster(mesh: &RawMesh, lo: [f32; 3], cell: f32) -> RawMesh {
                 (sums.len() - 1) as u32
             });
             let s = &mut sums[id as usize];
-            for k in 0..3 {
-                s.0[k] += p[k] as f64;
+            for (sum, &x) in s.0.iter_mut().zip(p) {
+                *sum += x as f64;
             }
             s.1 += 1.0;
             id
