@@ -49,6 +49,8 @@ def joint_blocks(toml_text):
 
 def rel(a, b):
     a, b = np.asarray(a, float).ravel(), np.asarray(b, float).ravel()
+    if a.size == 0 and b.size == 0:
+        return 0.0
     scale = np.max(np.abs(b)) if b.size else 0.0
     if a.shape != b.shape or not np.all(np.isfinite(a)):
         return np.inf

@@ -527,7 +527,7 @@ mod tests {
         let massless = format!(r#"<robot name="r"><link name="a">{LINK}</link><link name="b"/>
             <joint name="j" type="continuous"><parent link="a"/><child link="b"/></joint></robot>"#);
         let e = import(&massless).unwrap_err().to_string();
-        assert!(e.contains("revolute joint `j` moves body `b`") && e.contains("no inertia about the joint axis"), "{e}");
+        assert!(e.contains("body `b` has mass 0, but revolute joint `j` moves it"), "{e}");
         assert!(matches!(import("<robot name=\"r\"><link"), Err(ImportError::Urdf { .. })));
         let bad_inertia = r#"<robot name="r"><link name="a"><inertial><mass value="1"/>
             <inertia ixx="1" iyy="1" izz="3" ixy="0" ixz="0" iyz="0"/></inertial></link></robot>"#;
