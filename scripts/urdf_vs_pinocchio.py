@@ -67,8 +67,10 @@ def compare(eomgen, urdf, floating, states, rng, work):
     cmd = [eomgen, "import", urdf, "-o", out, "--gravity", "0,0,-9.81"] + (["--floating"] if floating else [])
     run = subprocess.run(cmd, capture_output=True, text=True)
     if run.returncode != 0:
-        first = next((l for l in run.stderr.splitlines() if "×" in l or l.startswith("error")), run.stderr[:200])
-        return "eomgen refuses", first.strip()[:160]
+        lines = run.stderr.splitlines()
+        problems = [l for l in lines if "×" in l and "problems" not in l]
+        first = (problems or [l for l in lines if l.startswith("error")] or [run.stderr[:200]])[0]
+        return "eomgen refuses", first.replace(os.path.dirname(urdf) + "/", "").strip()[:200]
     text = open(out).read()
     joints = [j for j in joint_blocks(text) if j[2] != "fixed"]
     worst = 0.0

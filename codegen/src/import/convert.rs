@@ -26,6 +26,9 @@ pub(super) struct Placement {
     pub frame: Frame,
 }
 
+/// Fraction of the robot's largest inertia entry below which a body's inertia is noise.
+const NEGLIGIBLE_INERTIA: f64 = 1e-12;
+
 /// The mount body of a fragment import: stands in for the user's body while validating.
 const PLACEHOLDER_MASS: f64 = 1.0;
 
@@ -515,12 +518,22 @@ impl<'a> Converter<'a> {
     fn apply_carried(&mut self) {
         let mut ids: Vec<usize> = self.carried.keys().copied().collect();
         ids.sort_unstable();
+        // Inertias this far below the robot's largest entry are rounding noise
+        // (URDFs write 1e-20 for "none"): zero, so no noise-level eigenvalue is negative.
+        let largest = ids.iter().flat_map(|id| self.carried[id].0.inertia.into_iter().flatten()).fold(0.0_f64, |m, x| m.max(x.abs()));
         for id in ids {
             let (mp, lumped) = &self.carried[&id];
             let body = &mut self.bodies[id];
             body.mass = mp.mass;
             body.com = if mp.mass > 0.0 { mp.com } else { [0.0; 3] };
-            body.inertia = if lumped.is_empty() && mp.inertia.iter().flatten().all(|&x| x == 0.0) {
+            let negligible = mp.inertia.iter().flatten().all(|&x| x.abs() <= NEGLIGIBLE_INERTIA * largest);
+            body.inertia = if negligible {
+                if mp.inertia.iter().flatten().any(|&x| x != 0.0) {
+                    self.body_comments[id].push(format!(
+                        "URDF inertia below {NEGLIGIBLE_INERTIA:e} of the robot's largest entry ({}): taken as zero",
+                        num(largest)
+                    ));
+                }
                 Inertia::principal(0.0, 0.0, 0.0)
             } else {
                 mp.as_inertia()
