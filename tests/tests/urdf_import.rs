@@ -372,9 +372,11 @@ fn floating_base() {
     assert_eq!(m.joints[0].kind, JointKind::Free);
     assert_eq!(m.bodies[m.joints[0].child].name, "base_link");
     assert_eq!((m.nq(), m.nv()), (7 + 6, 6 + 6));
-    // the `world` root link is the inertial frame: it cannot float
-    let e = import_urdf_file(arm6(), &options).unwrap_err().to_string();
-    assert!(e.contains("root link `world` is the inertial frame"), "{e}");
+    // a massless `world` root link floats too, carrying everything fixed to it (as in Pinocchio)
+    let m = import_urdf_file(arm6(), &options).unwrap_or_else(|e| panic!("{e}")).model;
+    assert_eq!((m.joints[0].kind, m.bodies[0].name.as_str()), (JointKind::Free, "world_link"));
+    assert_eq!(m.bodies[0].mass, INERTIALS[0].2, "base_link's mass is lumped into the floating root");
+    assert_eq!((m.nq(), m.nv()), (7 + 6, 6 + 6));
 }
 
 #[test]

@@ -242,14 +242,6 @@ impl<'a> Converter<'a> {
         let root_link = &self.robot.links[self.root];
         let root_frame = Frame { rotation: rpy_quat(self.options.rpy), origin: self.options.at };
         let mass = root_link.inertial.mass.value;
-        if self.options.floating && mass == 0.0 && root_link.name == "world" {
-            return Err(self.error_at(
-                "link",
-                &root_link.name,
-                "the root link `world` is the inertial frame, so it cannot float (--floating)".into(),
-                "remove the `world` link and its joint, so that the robot's base link is the URDF root",
-            ));
-        }
         if self.options.floating {
             let composite = self.fixed_subtree_mass(self.root);
             if composite <= 0.0 {
@@ -483,7 +475,9 @@ impl<'a> Converter<'a> {
     fn link_body(&mut self, link: usize, lump_into: Option<(usize, Frame)>) -> Result<usize, ImportError> {
         let l = &self.robot.links[link];
         let mut comments = Comments::new();
-        let name = self.body_names.take(identifier(&l.name, "link"));
+        // `world` is the inertial frame's name; a floating `world` root link is a body.
+        let wanted = identifier(&l.name, "link");
+        let name = self.body_names.take(if wanted == "world" { "world_link".into() } else { wanted });
         if name != l.name {
             comments.push(format!("URDF link `{}`", l.name));
         }
