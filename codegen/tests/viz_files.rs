@@ -323,3 +323,39 @@ fn samples_come_from_an_in_memory_trajectory() {
     resized.nq -= 1;
     assert!(Samples::from_trajectory(&m, &resized).is_err());
 }
+
+/// An imported robot with meshes: each mesh is a primitive of its body's glTF
+/// mesh with its own material, its vertices are the STL file's (scaled and
+/// placed), and the bodies without visuals (massless frames) have no mesh.
+#[test]
+fn glb_embeds_the_meshes_of_an_imported_robot() {
+    let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/urdf/example-robot-data/robots/finger_edu_description/robots/finger_edu.urdf");
+    let imported = eomgen::import::import_urdf_file(&urdf, &Default::default()).unwrap_or_else(|e| panic!("{e}"));
+    let m = imported.model;
+    let (drawing, notes) = viz::Drawing::load(&m, &imported.visuals);
+    assert!(notes.is_empty(), "{notes:?}");
+    let samples = Samples { times: vec![0.0, 1.0], q: vec![vec![0.0; m.nq()], vec![0.5; m.nq()]], v: None, energy: None, linear_momentum: None, angular_momentum: None };
+    let options = AnimationOptions { drawing: Some(drawing.clone()), ..AnimationOptions::default() };
+    let bytes = viz::glb_bytes(&m, &samples, &options).unwrap();
+    let gltf = gltf::Gltf::from_slice(&bytes).expect("valid glTF");
+    let doc = &gltf.document;
+    for (body, parts) in m.bodies.iter().zip(&drawing.bodies) {
+        let node = doc.nodes().find(|n| n.name() == Some(body.name.as_str())).unwrap();
+        match node.mesh() {
+            None => assert!(parts.is_empty(), "{}", body.name),
+            Some(mesh) => {
+                assert_eq!(mesh.primitives().count(), parts.len(), "{}", body.name);
+                for (prim, part) in mesh.primitives().zip(parts) {
+                    assert_eq!(prim.indices().unwrap().count(), part.mesh.indices.len());
+                    assert!(prim.material().index().is_some());
+                }
+            }
+        }
+    }
+    // the upper link's mesh is the STL file's triangles (small enough not to be decimated)
+    let stl = viz::read_mesh(&urdf.parent().unwrap().join("../meshes/upper_link.stl")).unwrap();
+    let upper = m.bodies.iter().position(|b| b.name == "finger_upper_link").unwrap();
+    let triangles: usize = drawing.bodies[upper].iter().map(|p| p.mesh.indices.len() / 3).sum();
+    assert_eq!(triangles, stl[0].triangles.len());
+}
