@@ -36,7 +36,15 @@ pub fn run(args: &AnimateArgs) -> ExitCode {
     if let Err(e) = super::output_dir(&dir) {
         return super::output::error(e);
     }
-    let options = AnimationOptions { max_frames: args.max_frames as usize };
+    let options = match AnimationOptions::for_model_file(&model, &args.model) {
+        Ok((options, notes)) => {
+            for note in notes {
+                eprintln!("note: {note}");
+            }
+            AnimationOptions { max_frames: args.max_frames as usize, ..options }
+        }
+        Err(e) => return super::output::error(e),
+    };
     let written = viz::write_glb(&model, &samples, &dir, &options)
         .and_then(|glb| Ok([glb, viz::write_viewer(&model, &samples, &dir, &options)?]));
     match written {
