@@ -17,6 +17,9 @@ macro_rules! generated {
 generated! {
     /// Bus with a hinged panel and a two-link arm, all hinges about z (thesis §4.3.1).
     four_body,
+    /// Test model: trolley on a rail, swinging telescopic boom, welded tool
+    /// (prismatic and fixed joints, loads on child bodies).
+    gantry_telescope,
     /// Fixed-base planar two-link arm under gravity (thesis §5.2).
     planar_2dof_manipulator,
     /// Free-floating bus with a two-link arm and a skewed momentum wheel (thesis §6.4).

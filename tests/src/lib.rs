@@ -13,6 +13,7 @@ pub mod dynamics;
 pub mod energy;
 pub mod joints;
 pub mod kinematics;
+pub mod params;
 pub mod random;
 pub mod spatial;
 

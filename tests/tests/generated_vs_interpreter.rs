@@ -17,16 +17,9 @@ fn model_file(name: &str) -> eomgen::model::Model {
     eomgen::model::load_file(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// Relative agreement: max |a - b| over the entries, divided by the largest
-/// magnitude among them (or 1 when everything is smaller).
+/// The shared comparison (fails on a non-finite entry on either side).
 fn assert_close(model: &str, what: &str, compiled: &[f64], interpreted: &[f64]) {
-    assert_eq!(compiled.len(), interpreted.len(), "{model} {what}: lengths");
-    let scale = compiled.iter().chain(interpreted).fold(1.0f64, |m, x| m.max(x.abs()));
-    let err = compiled.iter().zip(interpreted).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-    assert!(
-        err <= TOL * scale && compiled.iter().all(|x| x.is_finite()),
-        "{model} {what}: compiled {compiled:?} vs interpreted {interpreted:?} (error {err:e}, scale {scale:e})"
-    );
+    eomgen_tests::compare::assert_close(&format!("{model} {what} (compiled vs interpreted)"), compiled, interpreted, TOL);
 }
 
 /// A random state: angles and positions in [-2, 2], unit quaternions, rates in [-3, 3].
@@ -107,6 +100,7 @@ macro_rules! generated_matches_interpreter {
 
 generated_matches_interpreter! {
     four_body::FourBody,
+    gantry_telescope::GantryTelescope,
     planar_2dof_manipulator::Planar2dofManipulator,
     satellite_arm_wheel::SatelliteArmWheel,
     satellite_three_link_arm::SatelliteThreeLinkArm,

@@ -18,6 +18,7 @@ const MODELS: &[&str] = &[
     "satellite_three_link_arm",
     "satellite_arm_wheel",
     "solar_array_deployment",
+    "gantry_telescope",
 ];
 
 fn root() -> PathBuf {

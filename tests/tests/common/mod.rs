@@ -1,66 +1,128 @@
 //! Shared cross-check of a derivation against the independent reference.
 
+#![allow(dead_code)] // each test binary uses a different part
+
 use eomgen::derive::Derived;
 use eomgen::symbolic::{Env, Expr, Tape};
-use eomgen_tests::compare::relative_error;
+use eomgen_tests::compare::check_close;
 use eomgen_tests::random::{random_inputs, random_state, rng};
 use eomgen_tests::{dynamics, energy, kinematics};
 
 pub const TOL: f64 = 1e-10;
 
-pub fn eval(d: &Derived, outs: &[Expr], q: &[f64], v: &[f64], u: &[f64], a: &[f64]) -> Vec<f64> {
-    Tape::new(&d.ctx, outs).eval(&Env { q, v, u, a, ..Default::default() })
+/// The values of `d`'s symbolic parameters from the model file, in `Sym::P`
+/// order (without them a parameter evaluates to NaN).
+pub fn param_values(d: &Derived) -> Vec<f64> {
+    d.params.iter().map(|p| p.value).collect()
 }
 
+/// Evaluate `outs` at a state, with the model file's parameter values.
+pub fn eval(d: &Derived, outs: &[Expr], q: &[f64], v: &[f64], u: &[f64], a: &[f64]) -> Vec<f64> {
+    let p = param_values(d);
+    Tape::new(&d.ctx, outs).eval(&Env { q, v, u, p: &p, a })
+}
+
+/// A bug planted on the symbolic side, for the tests of the tests: applied to
+/// evaluated numbers and parameter values, not to the derivation itself, so
+/// that it stays meaningful however the derivation is written.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Plant {
+    None,
+    /// Negate entry `entry` of the output named `output` (as in the error
+    /// messages: "M", "h", "Q", "direct vdot", ...).
+    FlipSign { output: &'static str, entry: usize },
+    /// Evaluate with parameter `index` (in `Sym::P` order) set to `value`
+    /// while the reference keeps the file value.
+    Param { index: usize, value: f64 },
+}
+
+/// Every output of `d`, one tape each; names as in the mismatch messages.
+struct Outputs {
+    /// Functions of `q, v, u` only.
+    plain: Vec<(&'static str, Tape)>,
+    /// Functions of `q, v, u` and `vdot` (`Sym::A`).
+    with_vdot: Vec<(&'static str, Tape)>,
+}
+
+impl Outputs {
+    fn new(d: &Derived) -> Outputs {
+        let tape = |outs: &[Expr]| Tape::new(&d.ctx, outs);
+        let m_flat: Vec<Expr> = d.mass_matrix.iter().flatten().copied().collect();
+        let reactions: Vec<Expr> = d.joint_reactions.iter().flatten().copied().collect();
+        let plain = vec![
+            ("M", tape(&m_flat)),
+            ("h", tape(&d.bias)),
+            ("Q", tape(&d.generalized_forces)),
+            ("direct vdot", tape(&d.forward_dynamics)),
+            ("ABA vdot", tape(&d.forward_dynamics_recursive)),
+            ("qdot", tape(&d.qdot)),
+            ("T", tape(&[d.kinetic_energy])),
+            ("V", tape(&[d.potential_energy])),
+            ("p", tape(&d.linear_momentum)),
+            ("L", tape(&d.angular_momentum)),
+            ("CoM", tape(&d.com)),
+        ];
+        let with_vdot = vec![("ID", tape(&d.inverse_dynamics)), ("joint reactions", tape(&reactions))];
+        Outputs { plain, with_vdot }
+    }
+}
+
+/// The reference values of the outputs named in [`Outputs`] at one state.
+fn reference(model: &eomgen::model::Model, q: &[f64], v: &[f64], u: &[f64], vdot: &[f64], name: &str) -> Vec<f64> {
+    match name {
+        "M" => dynamics::mass_matrix(model, q).transpose().as_slice().to_vec(), // row-major
+        "h" => dynamics::bias(model, q, v).as_slice().to_vec(),
+        "Q" => dynamics::generalized_forces(model, q, v, u).as_slice().to_vec(),
+        "direct vdot" | "ABA vdot" => vdot.to_vec(),
+        "qdot" => kinematics::qdot(model, q, v).as_slice().to_vec(),
+        "T" => vec![energy::kinetic_energy(model, q, v)],
+        "V" => vec![energy::potential_energy(model, q)],
+        "p" => energy::linear_momentum(model, q, v).as_slice().to_vec(),
+        "L" => energy::angular_momentum(model, q, v).as_slice().to_vec(),
+        "CoM" => energy::com(model, q).as_slice().to_vec(),
+        "ID" => dynamics::inverse_dynamics(model, q, v, vdot).as_slice().to_vec(),
+        "joint reactions" => dynamics::joint_reactions(model, q, v, u).into_iter().flatten().collect(),
+        other => unreachable!("no reference for {other}"),
+    }
+}
+
+/// [`try_check_model`] without a planted bug; panics on the first mismatch.
 pub fn check_model(d: &Derived, seed: u64, states: usize) {
+    if let Err(e) = try_check_model(d, seed, states, Plant::None) {
+        panic!("{e}");
+    }
+}
+
+/// Every output of `d` (M, h, Q, vdot by both routes, ID, qdot, reactions,
+/// energies, momenta, CoM) against the reference at `states` random states,
+/// to [`TOL`] relative. The first mismatch (a non-finite entry counts) is the error.
+pub fn try_check_model(d: &Derived, seed: u64, states: usize, plant: Plant) -> Result<(), String> {
     let model = &d.model;
+    let mut p = param_values(d);
+    if let Plant::Param { index, value } = plant {
+        p[index] = value;
+    }
+    let outputs = Outputs::new(d);
     let mut r = rng(seed ^ 0x5eed);
-    let m_flat: Vec<Expr> = d.mass_matrix.iter().flatten().copied().collect();
-    let reactions: Vec<Expr> = d.joint_reactions.iter().flatten().copied().collect();
     for _ in 0..states {
         let (q, v) = random_state(model, &mut r);
         let u = random_inputs(model, &mut r);
         let (q, v, u) = (q.as_slice(), v.as_slice(), u.as_slice());
-        let ctx = format!("model seed {seed}, q = {q:?}, v = {v:?}");
-
-        let m_ref = dynamics::mass_matrix(model, q);
-        let m_sym = eval(d, &m_flat, q, v, u, &[]);
-        let m_ref_flat: Vec<f64> = m_ref.transpose().as_slice().to_vec(); // row-major
-        assert!(relative_error(&m_sym, &m_ref_flat) < TOL, "M differs: {ctx}");
-
-        let h_ref = dynamics::bias(model, q, v);
-        assert!(relative_error(&eval(d, &d.bias, q, v, u, &[]), h_ref.as_slice()) < TOL, "h differs: {ctx}");
-
-        let q_ref = dynamics::generalized_forces(model, q, v, u);
-        let q_sym = eval(d, &d.generalized_forces, q, v, u, &[]);
-        assert!(relative_error(&q_sym, q_ref.as_slice()) < TOL, "Q differs: {ctx}");
-
-        let vdot_ref = dynamics::forward_dynamics(model, q, v, u);
-        let vdot_direct = eval(d, &d.forward_dynamics, q, v, u, &[]);
-        let vdot_aba = eval(d, &d.forward_dynamics_recursive, q, v, u, &[]);
-        assert!(relative_error(&vdot_direct, vdot_ref.as_slice()) < TOL, "direct vdot differs: {ctx}");
-        assert!(relative_error(&vdot_aba, vdot_ref.as_slice()) < TOL, "ABA vdot differs: {ctx}");
-
-        let id_ref = dynamics::inverse_dynamics(model, q, v, vdot_ref.as_slice());
-        let id_sym = eval(d, &d.inverse_dynamics, q, v, u, vdot_ref.as_slice());
-        assert!(relative_error(&id_sym, id_ref.as_slice()) < TOL, "ID differs: {ctx}");
-
-        let qdot_ref = kinematics::qdot(model, q, v);
-        assert!(relative_error(&eval(d, &d.qdot, q, v, u, &[]), qdot_ref.as_slice()) < TOL, "qdot differs: {ctx}");
-
-        let rx_ref: Vec<f64> = dynamics::joint_reactions(model, q, v, u).into_iter().flatten().collect();
-        let rx_sym = eval(d, &reactions, q, v, u, vdot_ref.as_slice());
-        assert!(relative_error(&rx_sym, &rx_ref) < TOL, "joint reactions differ: {ctx}\n{rx_sym:?}\n{rx_ref:?}");
-
-        let scalars = eval(d, &[d.kinetic_energy, d.potential_energy], q, v, u, &[]);
-        assert!(relative_error(&scalars[..1], &[energy::kinetic_energy(model, q, v)]) < TOL, "T differs: {ctx}");
-        assert!(relative_error(&scalars[1..], &[energy::potential_energy(model, q)]) < TOL, "V differs: {ctx}");
-        let lin = eval(d, &d.linear_momentum, q, v, u, &[]);
-        assert!(relative_error(&lin, energy::linear_momentum(model, q, v).as_slice()) < TOL, "p differs: {ctx}");
-        let ang = eval(d, &d.angular_momentum, q, v, u, &[]);
-        assert!(relative_error(&ang, energy::angular_momentum(model, q, v).as_slice()) < TOL, "L differs: {ctx}");
-        let com = eval(d, &d.com, q, v, u, &[]);
-        assert!(relative_error(&com, energy::com(model, q).as_slice()) < TOL, "CoM differs: {ctx}");
+        let vdot = dynamics::forward_dynamics(model, q, v, u);
+        let vdot = vdot.as_slice();
+        let plain = Env { q, v, u, p: &p, a: &[] };
+        let with_vdot = Env { a: vdot, ..plain };
+        let tapes = outputs.plain.iter().map(|(n, t)| (*n, t, &plain));
+        for (name, tape, env) in tapes.chain(outputs.with_vdot.iter().map(|(n, t)| (*n, t, &with_vdot))) {
+            let mut ours = tape.eval(env);
+            if let Plant::FlipSign { output, entry } = plant
+                && output == name
+            {
+                ours[entry] = -ours[entry];
+            }
+            check_close(&ours, &reference(model, q, v, u, vdot, name), TOL)
+                .map_err(|m| format!("{name} differs: {m}: model seed {seed}, q = {q:?}, v = {v:?}, u = {u:?}"))?;
+        }
     }
+    Ok(())
 }
-
