@@ -132,9 +132,8 @@ fn four_body_mass_properties_match_hand_computation() {
     let model = load("four_body");
     let mass = 500.0 + 15.0 + 8.0 + 6.0;
     let xs = [0.0, 1.1, -1.0, -1.9];
-    let ms = [500.0, 15.0, 8.0, 6.0];
-    let cx = (0..4).map(|i| ms[i] * xs[i]).sum::<f64>() / mass;
-    assert!(close(cx, -2.9 / 529.0));
+    // By hand: (500 * 0 + 15 * 1.1 - 8 * 1.0 - 6 * 1.9) / 529 = (16.5 - 8 - 11.4) / 529.
+    let cx = -2.9 / 529.0;
     let cube = 500.0 * (1.0 + 1.0) / 12.0;
     let panel = [15.0 * (0.64 + 0.0016) / 12.0, 15.0 * (1.44 + 0.0016) / 12.0, 15.0 * (1.44 + 0.64) / 12.0];
     let rod = |m: f64, r: f64, l: f64| [m * r * r / 2.0, m * (3.0 * r * r + l * l) / 12.0, m * (3.0 * r * r + l * l) / 12.0];

@@ -4,17 +4,21 @@
 //! stay within 1e-9 relative, quaternions within 1e-12 of unit norm. Once
 //! through the tape interpreter on the model file (what `eomgen simulate`
 //! runs), once through the compiled generated code of `eomgen-models`; the
-//! two trajectories agree.
+//! two trajectories agree to 1e-11 per state component, relative to that
+//! component's largest magnitude over the run.
 
 use eomgen::interp::Interpreted;
 use eomgen_models::satellite_three_wheels::SatelliteThreeWheels;
 use eomgen_runtime::simulate::{Integrator, SimulationOptions, Trajectory, simulate};
 use eomgen_runtime::{DynamicsSystem, System};
+use eomgen_tests::compare::assert_close;
 
 const DURATION: f64 = 1000.0;
 const TOL: f64 = 1e-12;
 const DRIFT_LIMIT: f64 = 1e-9;
 const QUATERNION_LIMIT: f64 = 1e-12;
+/// Interpreted and compiled trajectories, per component relative to its magnitude.
+const TRAJECTORY_TOL: f64 = 1e-11;
 
 fn model() -> eomgen::model::Model {
     let path = format!("{}/../models/satellite_three_wheels.toml", env!("CARGO_MANIFEST_DIR"));
@@ -95,12 +99,20 @@ fn interpreted_and_compiled_trajectories_agree() {
     assert_eq!(interpreted.names, compiled.names, "CSV columns");
     assert_eq!(interpreted.times, compiled.times);
     // Same expressions evaluated in a different order: rounding differences,
-    // amplified by the step-size controller, stay far below the tolerance scale.
-    let scale = x0.iter().fold(1.0f64, |m, x| m.max(x.abs())) * DURATION;
-    for i in 0..interpreted.len() {
-        let (a, b) = (interpreted.state(i), compiled.state(i));
-        let err = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-        assert!(err < 1e-8 * scale, "sample {i}: max state difference {err:e}");
-        assert!((interpreted.energy[i] - compiled.energy[i]).abs() < 1e-10 * compiled.energy[0].abs());
+    // amplified by the step-size controller. Per state component, relative to
+    // that component's own largest magnitude over the run (the bus rates are
+    // 0.04 rad/s while the wheel angles pass 1000 rad), and the energies.
+    // (Measured: at most 4e-14; the old bound, 1e-8 times max|x0| times the
+    // duration, allowed 2e-4 absolute on rates of 0.04.)
+    let n = x0.len();
+    let names: Vec<&String> = interpreted.names.q.iter().chain(&interpreted.names.v).collect();
+    let magnitude = |i: usize| (0..compiled.len()).map(|k| compiled.state(k)[i].abs()).fold(0.0, f64::max);
+    for i in 0..n {
+        let a: Vec<f64> = (0..interpreted.len()).map(|k| interpreted.state(k)[i]).collect();
+        let b: Vec<f64> = (0..compiled.len()).map(|k| compiled.state(k)[i]).collect();
+        let scale = magnitude(i).max(1e-300);
+        let scaled = |x: &[f64]| x.iter().map(|x| x / scale).collect::<Vec<f64>>();
+        assert_close(&format!("{} (relative to {scale:e})", names[i]), &scaled(&a), &scaled(&b), TRAJECTORY_TOL);
     }
+    assert_close("energy", &interpreted.energy, &compiled.energy, 1e-12);
 }

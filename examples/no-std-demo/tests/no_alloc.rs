@@ -8,6 +8,7 @@ use std::cell::Cell;
 use std::hint::black_box;
 
 use eomgen_runtime::Dynamics;
+use eomgen_tests::compare::assert_close;
 
 /// Counts allocations of the current thread (tests run on parallel threads).
 struct Counting;
@@ -180,67 +181,55 @@ fn std_generated_dynamics_do_not_allocate() {
     );
 }
 
-/// Largest relative difference of two equally long value lists.
-fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs() / (1.0 + x.abs().max(y.abs())))
-        .fold(0.0, f64::max)
-}
-
-fn compare<A, B, const NQ: usize, const NV: usize, const NU: usize>(a: &A, b: &B) -> f64
+/// Every output of `a` against `b` at 50 states, by the shared comparison
+/// of the test suite (a non-finite entry on either side fails).
+fn compare<A, B, const NQ: usize, const NV: usize, const NU: usize>(label: &str, a: &A, b: &B)
 where
     A: Dynamics<NQ, NV, NU>,
     B: Dynamics<NQ, NV, NU>,
 {
     assert_eq!(A::QUATERNIONS, B::QUATERNIONS);
     assert_eq!(A::Q_NAMES, B::Q_NAMES);
-    let mut worst: f64 = 0.0;
+    // libm and the platform's libm differ by an ulp or so per call.
+    let close = |what: &str, x: &[f64], y: &[f64]| assert_close(&format!("{label} {what}"), x, y, 1e-12);
     for seed in 0..50 {
         let (q, v, u) = state::<NQ, NV, NU>(A::QUATERNIONS, seed);
-        let (ma, mb) = (a.mass_matrix(&q), b.mass_matrix(&q));
-        worst = worst.max(rel_diff(ma.as_flattened(), mb.as_flattened()));
-        worst = worst.max(rel_diff(&a.bias(&q, &v), &b.bias(&q, &v)));
-        worst = worst.max(rel_diff(
-            &a.forward_dynamics(&q, &v, &u),
-            &b.forward_dynamics(&q, &v, &u),
-        ));
-        worst = worst.max(rel_diff(
-            &a.angular_momentum(&q, &v),
-            &b.angular_momentum(&q, &v),
-        ));
-        worst = worst.max(rel_diff(
+        close("M", a.mass_matrix(&q).as_flattened(), b.mass_matrix(&q).as_flattened());
+        close("h", &a.bias(&q, &v), &b.bias(&q, &v));
+        close("Q", &a.generalized_forces(&q, &v, &u), &b.generalized_forces(&q, &v, &u));
+        close("vdot", &a.forward_dynamics(&q, &v, &u), &b.forward_dynamics(&q, &v, &u));
+        close("L", &a.angular_momentum(&q, &v), &b.angular_momentum(&q, &v));
+        close("p", &a.linear_momentum(&q, &v), &b.linear_momentum(&q, &v));
+        close(
+            "T, V",
             &[a.kinetic_energy(&q, &v), a.potential_energy(&q)],
             &[b.kinetic_energy(&q, &v), b.potential_energy(&q)],
-        ));
+        );
     }
-    worst
 }
 
 #[test]
 fn no_std_and_std_modules_agree() {
-    let d = [
-        compare(
-            &no_std_demo::satellite_three_wheels::SatelliteThreeWheels::new(),
-            &eomgen_models::satellite_three_wheels::SatelliteThreeWheels::new(),
-        ),
-        compare(
-            &no_std_demo::satellite_three_link_arm::SatelliteThreeLinkArm::new(),
-            &eomgen_models::satellite_three_link_arm::SatelliteThreeLinkArm::new(),
-        ),
-        compare(
-            &no_std_demo::planar_2dof_manipulator::Planar2dofManipulator::new(),
-            &eomgen_models::planar_2dof_manipulator::Planar2dofManipulator::new(),
-        ),
-        compare(
-            &no_std_demo::two_body_spherical::TwoBodySpherical::new(),
-            &eomgen_models::two_body_spherical::TwoBodySpherical::new(),
-        ),
-    ];
-    // libm and the platform's libm differ by an ulp or so per call.
-    for (i, worst) in d.iter().enumerate() {
-        assert!(*worst < 1e-12, "model {i}: relative difference {worst}");
-    }
+    compare(
+        "satellite_three_wheels",
+        &no_std_demo::satellite_three_wheels::SatelliteThreeWheels::new(),
+        &eomgen_models::satellite_three_wheels::SatelliteThreeWheels::new(),
+    );
+    compare(
+        "satellite_three_link_arm",
+        &no_std_demo::satellite_three_link_arm::SatelliteThreeLinkArm::new(),
+        &eomgen_models::satellite_three_link_arm::SatelliteThreeLinkArm::new(),
+    );
+    compare(
+        "planar_2dof_manipulator",
+        &no_std_demo::planar_2dof_manipulator::Planar2dofManipulator::new(),
+        &eomgen_models::planar_2dof_manipulator::Planar2dofManipulator::new(),
+    );
+    compare(
+        "two_body_spherical",
+        &no_std_demo::two_body_spherical::TwoBodySpherical::new(),
+        &eomgen_models::two_body_spherical::TwoBodySpherical::new(),
+    );
 }
 
 #[test]
