@@ -87,11 +87,26 @@ fn symbolic_override_changes_the_params_struct() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
+/// Set in the child process of [`no_out_dir_is_an_error_not_a_panic`].
+const CHILD: &str = "EOMGEN_BUILDER_TEST_CHILD";
+
 #[test]
 fn no_out_dir_is_an_error_not_a_panic() {
-    // Test binaries do not run under cargo's build-script environment.
-    if std::env::var_os("OUT_DIR").is_none() {
+    if std::env::var_os(CHILD).is_some() {
+        assert!(std::env::var_os("OUT_DIR").is_none(), "the parent removed OUT_DIR");
         let err = eomgen::Builder::new().model(models_dir().join("four_body.toml")).quiet(true).generate();
-        assert!(matches!(err, Err(eomgen::Error::NoOutDir)));
+        assert!(matches!(err, Err(eomgen::Error::NoOutDir)), "{err:?}");
+        return;
     }
+    // Whether or not this process has OUT_DIR (cargo may set it for tests),
+    // run this test again in a child process without it.
+    let out = std::process::Command::new(std::env::current_exe().unwrap())
+        .args(["--exact", "no_out_dir_is_an_error_not_a_panic", "--test-threads=1"])
+        .env_remove("OUT_DIR")
+        .env(CHILD, "1")
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("1 passed"), "the child ran the check: {stdout}");
 }

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use eomgen::derive::{Derived, derive};
 use eomgen::model::{JointKind, load_file};
-use eomgen::symbolic::{CanonOptions, Ctx, Expr, Flavor, Poly, RenderOptions, Sym, render_entries};
+use eomgen::symbolic::{CanonOptions, Ctx, Env, Expr, Flavor, Poly, RenderOptions, Sym, Tape, render_entries};
 
 fn derived(name: &str) -> Derived {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../models").join(format!("{name}.toml"));
@@ -133,6 +133,48 @@ fn spherical_pair_models_agree_under_the_unit_quaternion_norm() {
     eprintln!("{need_norm} rows need |q| = 1");
 }
 
+/// Deterministic values in [-1, 1) (a 64-bit LCG: no dependency needed).
+fn sequence(seed: u64) -> impl FnMut() -> f64 {
+    let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    move || {
+        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+}
+
+/// The rows in `rows` of `ID(q, v, a) - (M a + h)`, evaluated at 20 random
+/// states with unit quaternions and the model's parameter values; returns the
+/// largest residual relative to `1 + |ID|` (a non-finite value fails).
+fn numeric_residual(d: &mut Derived, residuals: &[Expr], rows: &[usize]) -> f64 {
+    let (nq, nv, nu) = (d.model.nq(), d.model.nv(), d.model.nu());
+    let quats = quaternion_starts(d);
+    let p: Vec<f64> = d.params.iter().map(|p| p.value).collect();
+    let outs: Vec<Expr> = rows.iter().flat_map(|&i| [residuals[i], d.inverse_dynamics[i]]).collect();
+    let tape = Tape::new(&d.ctx, &outs);
+    let mut next = sequence(rows.len() as u64 + 17);
+    let mut worst = 0.0_f64;
+    for _ in 0..20 {
+        let mut q: Vec<f64> = (0..nq).map(|_| 2.0 * next()).collect();
+        for &k in &quats {
+            let n = q[k..k + 4].iter().map(|x| x * x).sum::<f64>().sqrt();
+            q[k..k + 4].iter_mut().for_each(|x| *x /= n);
+        }
+        let v: Vec<f64> = (0..nv).map(|_| 2.0 * next()).collect();
+        let u: Vec<f64> = (0..nu).map(|_| next()).collect();
+        let a: Vec<f64> = (0..nv).map(|_| 2.0 * next()).collect();
+        let values = tape.eval(&Env { q: &q, v: &v, u: &u, p: &p, a: &a });
+        for pair in values.chunks(2) {
+            let relative = pair[0].abs() / (1.0 + pair[1].abs());
+            assert!(relative.is_finite(), "{}: residual {} at q = {q:?}", d.model.name, pair[0]);
+            worst = worst.max(relative);
+        }
+    }
+    worst
+}
+
+/// Rows the canonical form cannot decide within its term limit are checked
+/// numerically instead (not skipped), and the split is reported; at least
+/// half of all rows over the bundled models must be decided exactly.
 #[test]
 fn every_model_has_no_row_where_direct_and_recursive_differ() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../models");
@@ -144,6 +186,7 @@ fn every_model_has_no_row_where_direct_and_recursive_differ() {
         .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
         .collect();
     names.sort();
+    let (mut decided_total, mut rows_total) = (0, 0);
     for name in names {
         let start = std::time::Instant::now();
         let mut d = derived(&name);
@@ -151,13 +194,49 @@ fn every_model_has_no_row_where_direct_and_recursive_differ() {
         let opts = CanonOptions { unit_quaternions: &quats, max_terms: 5_000 };
         let residuals = inverse_dynamics_residuals(&mut d);
         let results = Poly::from_exprs(&d.ctx, &residuals, &opts);
-        let decided = results.iter().filter(|r| r.is_ok()).count();
+        let mut undecided = Vec::new();
         for (i, r) in results.iter().enumerate() {
-            if let Ok(p) = r {
-                let left: Vec<String> = p.terms().map(|(m, c)| format!("{c:e} {m:?}")).collect();
-                assert!(p.is_zero(), "{name} row {i}: {} terms left: {left:#?}", p.len());
+            match r {
+                Ok(p) => {
+                    let left: Vec<String> = p.terms().map(|(m, c)| format!("{c:e} {m:?}")).collect();
+                    assert!(p.is_zero(), "{name} row {i}: {} terms left: {left:#?}", p.len());
+                }
+                Err(_) => undecided.push(i),
             }
         }
-        eprintln!("{name}: {decided} of {} rows decided in {:?}", residuals.len(), start.elapsed());
+        let numeric = if undecided.is_empty() { 0.0 } else { numeric_residual(&mut d, &residuals, &undecided) };
+        assert!(numeric < 1e-9, "{name}: undecided rows {undecided:?} differ numerically by {numeric:e}");
+        let decided = residuals.len() - undecided.len();
+        eprintln!(
+            "{name}: {decided} of {} rows decided exactly, {} checked numerically (worst {numeric:e}), {:?}",
+            residuals.len(),
+            undecided.len(),
+            start.elapsed()
+        );
+        decided_total += decided;
+        rows_total += residuals.len();
     }
+    eprintln!("all models: {decided_total} of {rows_total} rows decided exactly");
+    assert!(2 * decided_total >= rows_total, "only {decided_total} of {rows_total} rows decided exactly");
+}
+
+/// The numeric fallback itself: with a term limit too small to decide rows,
+/// they are checked numerically, and a planted error in one row is found.
+#[test]
+fn undecided_rows_are_checked_numerically() {
+    let mut d = derived("satellite_three_link_arm");
+    let quats = quaternion_starts(&d);
+    let opts = CanonOptions { unit_quaternions: &quats, max_terms: 20 };
+    let mut residuals = inverse_dynamics_residuals(&mut d);
+    let undecided: Vec<usize> =
+        Poly::from_exprs(&d.ctx, &residuals, &opts).iter().enumerate().filter(|(_, r)| r.is_err()).map(|(i, _)| i).collect();
+    assert!(undecided.len() >= 3, "the small limit leaves rows undecided: {undecided:?}");
+    assert!(numeric_residual(&mut d, &residuals, &undecided) < 1e-9);
+    // A wrong term of relative size 1e-6 in one undecided row.
+    let row = undecided[0];
+    let v0 = d.ctx.sym(Sym::V(0));
+    let small = d.ctx.num(1e-6);
+    let wrong = d.ctx.mul(small, v0);
+    residuals[row] = d.ctx.add(residuals[row], wrong);
+    assert!(numeric_residual(&mut d, &residuals, &undecided) > 1e-8);
 }
