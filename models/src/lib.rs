@@ -15,6 +15,10 @@ macro_rules! generated {
 }
 
 generated! {
+    /// Test model: torque-free axisymmetric body (closed-form precession).
+    axisymmetric_top,
+    /// Test model: momentum wheel on a free bus (counter-rotation).
+    bus_wheel,
     /// Bus with a hinged panel and a two-link arm, all hinges about z (thesis §4.3.1).
     four_body,
     /// Test model: trolley on a rail, swinging telescopic boom, welded tool

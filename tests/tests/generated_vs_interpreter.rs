@@ -99,6 +99,8 @@ macro_rules! generated_matches_interpreter {
 }
 
 generated_matches_interpreter! {
+    axisymmetric_top::AxisymmetricTop,
+    bus_wheel::BusWheel,
     four_body::FourBody,
     gantry_telescope::GantryTelescope,
     planar_2dof_manipulator::Planar2dofManipulator,

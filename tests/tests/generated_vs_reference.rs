@@ -145,6 +145,8 @@ macro_rules! compiled_matches_reference {
 }
 
 compiled_matches_reference! {
+    axisymmetric_top::AxisymmetricTop {},
+    bus_wheel::BusWheel {},
     four_body::FourBody {},
     gantry_telescope::GantryTelescope {
         tool_mass => "tool.mass",

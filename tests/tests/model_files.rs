@@ -19,6 +19,8 @@ const MODELS: &[&str] = &[
     "satellite_arm_wheel",
     "solar_array_deployment",
     "gantry_telescope",
+    "axisymmetric_top",
+    "bus_wheel",
 ];
 
 fn root() -> PathBuf {
