@@ -1,6 +1,6 @@
 //! Fuzzes the model-file parser and validator: any input must give a model
 //! or a clean list of errors, never a panic.
-//! Run: `cd codegen/fuzz && cargo +nightly fuzz run parse` (seed corpus: models/*.toml).
+//! Run: `cd codegen/fuzz && cargo +nightly fuzz run parse corpus/parse` (corpus seeded with models/*.toml).
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
