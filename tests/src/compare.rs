@@ -68,10 +68,7 @@ pub fn assert_close(what: &str, a: &[f64], b: &[f64], tol: f64) {
 /// The relative error of [`check_close`] with no tolerance:
 /// `f64::INFINITY` if the lengths differ or any entry is not finite.
 pub fn relative_error(a: &[f64], b: &[f64]) -> f64 {
-    match check_close(a, b, f64::INFINITY) {
-        Ok(e) => e,
-        Err(_) => f64::INFINITY,
-    }
+    check_close(a, b, f64::INFINITY).unwrap_or(f64::INFINITY)
 }
 
 /// [`relative_error`] of two matrices of the same shape.

@@ -104,15 +104,15 @@ fn interpreted_and_compiled_trajectories_agree() {
     // 0.04 rad/s while the wheel angles pass 1000 rad), and the energies.
     // (Measured: at most 4e-14; the old bound, 1e-8 times max|x0| times the
     // duration, allowed 2e-4 absolute on rates of 0.04.)
-    let n = x0.len();
-    let names: Vec<&String> = interpreted.names.q.iter().chain(&interpreted.names.v).collect();
+    let names = interpreted.names.q.iter().chain(&interpreted.names.v);
+    assert_eq!(names.clone().count(), x0.len());
     let magnitude = |i: usize| (0..compiled.len()).map(|k| compiled.state(k)[i].abs()).fold(0.0, f64::max);
-    for i in 0..n {
+    for (i, name) in names.enumerate() {
         let a: Vec<f64> = (0..interpreted.len()).map(|k| interpreted.state(k)[i]).collect();
         let b: Vec<f64> = (0..compiled.len()).map(|k| compiled.state(k)[i]).collect();
         let scale = magnitude(i).max(1e-300);
         let scaled = |x: &[f64]| x.iter().map(|x| x / scale).collect::<Vec<f64>>();
-        assert_close(&format!("{} (relative to {scale:e})", names[i]), &scaled(&a), &scaled(&b), TRAJECTORY_TOL);
+        assert_close(&format!("{name} (relative to {scale:e})"), &scaled(&a), &scaled(&b), TRAJECTORY_TOL);
     }
     assert_close("energy", &interpreted.energy, &compiled.energy, 1e-12);
 }
