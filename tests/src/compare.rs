@@ -71,6 +71,20 @@ pub fn relative_error(a: &[f64], b: &[f64]) -> f64 {
     check_close(a, b, f64::INFINITY).unwrap_or(f64::INFINITY)
 }
 
+/// `max |x_i|`, or `f64::INFINITY` if any entry is not finite: the size of a
+/// residual for a `< tolerance` test (nalgebra's `amax` and `f64::max` folds
+/// drop NaN, so a NaN residual would pass).
+pub fn max_abs(x: &[f64]) -> f64 {
+    let mut m = 0.0_f64;
+    for &e in x {
+        if !e.is_finite() {
+            return f64::INFINITY;
+        }
+        m = m.max(e.abs());
+    }
+    m
+}
+
 /// [`relative_error`] of two matrices of the same shape.
 pub fn relative_error_matrix(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
     if a.shape() != b.shape() {
@@ -123,6 +137,7 @@ mod tests {
             assert!(matches!(check_close(&[1.0, 2.0], &[1.0, bad], 1.0), Err(Mismatch::NonFinite { index: 1, .. })));
             assert!(matches!(check_close(&[bad], &[bad], f64::INFINITY), Err(Mismatch::NonFinite { .. })));
             assert_eq!(relative_error(&[bad, 0.0], &[bad, 0.0]), f64::INFINITY);
+        assert_eq!(max_abs(&[0.0, bad]), f64::INFINITY);
         }
         // What the old fold did: NaN differences vanish in `f64::max`.
         let old = [f64::NAN, 0.0].iter().fold(0.0_f64, |m, x| m.max(*x));

@@ -2,6 +2,7 @@
 //! planar two-link manipulator, a free rigid body (Newton + Euler equations)
 //! and the quaternion conventions of the contract.
 
+use eomgen_tests::compare::max_abs;
 use eomgen::model::{Body, Inertia, Joint, JointKind, Load, LoadKind, Model, Parent};
 use eomgen_tests::compare::relative_error;
 use eomgen_tests::spatial::{Mat3, Vec3, quaternion_matrix, skew};
@@ -386,7 +387,7 @@ fn quaternion_matrix_is_hamilton_scalar_last() {
         let reference = UnitQuaternion::from_quaternion(Quaternion::new(q[3], q[0], q[1], q[2]))
             .to_rotation_matrix();
         let ours = quaternion_matrix(&q);
-        assert!((ours - reference.matrix()).abs().max() < 1e-14);
+        assert!(max_abs((ours - reference.matrix()).as_slice()) < 1e-14);
     }
     // A rotation by +90° about z maps the child's x axis onto the parent's y axis.
     let h = std::f64::consts::FRAC_PI_4;
@@ -417,9 +418,9 @@ fn quaternion_rate_is_child_frame_angular_velocity() {
     let r_dot = (r(&(&q + &rate * dt)) - r(&(&q - &rate * dt))) / (2.0 * dt);
     let expected = r(&q) * skew(&Vec3::from(omega));
     assert!(
-        (r_dot - expected).abs().max() < 1e-9,
+        max_abs((r_dot - expected).as_slice()) < 1e-9,
         "{r_dot} vs {expected}"
     );
     let poses = body_poses(&m, q.as_slice());
-    assert!((poses[0].rotation - r(&q)).abs().max() < 1e-15);
+    assert!(max_abs((poses[0].rotation - r(&q)).as_slice()) < 1e-15);
 }

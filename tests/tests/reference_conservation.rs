@@ -4,6 +4,7 @@
 //! algorithms' own algebra (only poses, velocities and energies), so they
 //! check the joint models, `c_J` of the free joint and the quaternion rates.
 
+use eomgen_tests::compare::max_abs;
 use eomgen_tests::compare::time_derivative;
 use eomgen_tests::*;
 use nalgebra::DVector;
@@ -99,7 +100,7 @@ fn free_floating_tree_conserves_linear_and_angular_momentum() {
             let scale =
                 1.0 + spatial_momentum(&model, q.as_slice(), v.as_slice()).amax() + vdot.amax();
             assert!(
-                momentum_rate.amax() < 1e-7 * scale,
+                max_abs(momentum_rate.as_slice()) < 1e-7 * scale,
                 "{}: d[L; p]/dt = {momentum_rate}",
                 model.name
             );
@@ -123,7 +124,7 @@ fn free_floating_tree_under_gravity_falls_with_g() {
         });
         let expected = nalgebra::Vector3::from(model.gravity) * total_mass(&model);
         assert!(
-            (rate - DVector::from_column_slice(expected.as_slice())).amax()
+            max_abs((rate - DVector::from_column_slice(expected.as_slice())).as_slice())
                 < 1e-7 * (1.0 + vdot.amax()),
             "{}",
             model.name

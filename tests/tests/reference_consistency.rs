@@ -3,6 +3,7 @@
 //! inverse dynamics, energy and momentum computed body by body, and the point
 //! Jacobian against finite differences of the poses.
 
+use eomgen_tests::compare::max_abs;
 use eomgen::model::JointKind;
 use eomgen_tests::compare::{relative_error, relative_error_matrix};
 use eomgen_tests::spatial::{Mat3, Vec3, skew};
@@ -260,7 +261,7 @@ fn point_jacobian_matches_finite_differences_of_poses() {
                 Mat3::from_column_slice(rotation_rate.as_slice()) * rotation.transpose();
             let expected_skew = skew(&Vec3::new(twist[0], twist[1], twist[2]));
             assert!(
-                (omega_cross - expected_skew).abs().max() < 1e-7 * (1.0 + twist.amax()),
+                max_abs((omega_cross - expected_skew).as_slice()) < 1e-7 * (1.0 + twist.amax()),
                 "{} body {index}",
                 model.name
             );
@@ -349,7 +350,7 @@ fn results_do_not_depend_on_the_order_of_the_body_list() {
         );
         let (poses, poses_permuted) = (body_poses(&model, q), body_poses(&permuted, q));
         for b in 0..n {
-            assert!((poses[b].position - poses_permuted[perm[b]].position).amax() < 1e-15);
+            assert!(max_abs((poses[b].position - poses_permuted[perm[b]].position).as_slice()) < 1e-15);
         }
         let jacobian = point_jacobian(&model, 0, &[0.1, 0.2, 0.3], q);
         let jacobian_permuted = point_jacobian(&permuted, perm[0], &[0.1, 0.2, 0.3], q);

@@ -3,6 +3,7 @@
 //! children's joints, gravity and the loads; the reaction's component along
 //! the joint's free directions is exactly the joint's applied force.
 
+use eomgen_tests::compare::max_abs;
 use eomgen::model::{JointKind, LoadKind, Model, Parent};
 use eomgen_tests::compare::time_derivative;
 use eomgen_tests::spatial::{Mat3, Vec3};
@@ -83,7 +84,7 @@ fn every_body_obeys_newton_and_euler_with_the_joint_reactions() {
                     1.0 + force.abs().max() + moment.abs().max() + body.mass * a_com.abs().max();
                 // Newton: m a_com = Σ F.
                 assert!(
-                    (body.mass * a_com - force).amax() < 1e-6 * scale,
+                    max_abs((body.mass * a_com - force).as_slice()) < 1e-6 * scale,
                     "{} body {b}: m a {} vs F {}",
                     model.name,
                     body.mass * a_com,
@@ -92,7 +93,7 @@ fn every_body_obeys_newton_and_euler_with_the_joint_reactions() {
                 // Euler about the CoM: I α + ω × I ω = Σ M_com.
                 let euler = inertia * alpha + omega.cross(&(inertia * omega));
                 assert!(
-                    (euler - moment).amax() < 1e-6 * scale,
+                    max_abs((euler - moment).as_slice()) < 1e-6 * scale,
                     "{} body {b}: dH/dt {euler} vs M {moment}",
                     model.name
                 );
@@ -137,12 +138,12 @@ fn reaction_along_the_joint_freedom_is_the_applied_joint_force() {
                     model.name
                 ),
                 JointKind::Spherical => assert!(
-                    torque.amax() < tolerance,
+                    max_abs(torque.as_slice()) < tolerance,
                     "{} joint {j}: {torque}",
                     model.name
                 ),
                 JointKind::Free => assert!(
-                    force.amax().max(torque.amax()) < tolerance,
+                    max_abs(force.as_slice()).max(max_abs(torque.as_slice())) < tolerance,
                     "{} joint {j}: {r:?}",
                     model.name
                 ),

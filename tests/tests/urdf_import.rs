@@ -3,6 +3,7 @@
 //! against a URDF forward-kinematics chain composed directly from the
 //! xyz/rpy origins and axis rotations (nalgebra, independent of eomgen).
 
+use eomgen_tests::compare::max_abs;
 use std::path::PathBuf;
 
 use eomgen::import::{Imported, Mount, UrdfOptions, import_urdf_file};
@@ -143,11 +144,11 @@ fn assert_close(a: f64, b: f64, tol: f64, what: &str) {
 }
 
 fn assert_vec(a: Vector3<f64>, b: Vector3<f64>, tol: f64, what: &str) {
-    assert!((a - b).amax() <= tol, "{what}: {a} vs {b}");
+    assert!(max_abs((a - b).as_slice()) <= tol, "{what}: {a} vs {b}");
 }
 
 fn assert_mat(a: Matrix3<f64>, b: Matrix3<f64>, tol: f64, what: &str) {
-    assert!((a - b).amax() <= tol, "{what}: {a} vs {b}");
+    assert!(max_abs((a - b).as_slice()) <= tol, "{what}: {a} vs {b}");
 }
 
 fn import(options: &UrdfOptions) -> Imported {
