@@ -447,8 +447,8 @@ mod tests {
         assert_eq!(snake_case("_", "robot"), "robot");
         assert_eq!(snake_case("UR5e", "robot"), "ur5e");
         for s in ["Link1", "2nd", "type", "a.b/c", "Ωmega", "_"] {
-            assert!(is_identifier(&identifier(s, "link")), "{s}");
-            assert!(is_snake_case(&snake_case(s, "robot")), "{s}");
+            assert!(crate::model::is_identifier(&identifier(s, "link")), "{s}");
+            assert!(crate::model::is_snake_case(&snake_case(s, "robot")), "{s}");
         }
     }
 

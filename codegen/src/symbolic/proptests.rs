@@ -246,7 +246,9 @@ proptest! {
     #[test]
     fn simplification_cse_and_printing_keep_values(t in tree(), (q, p, v, u) in point()) {
         let env = Env { q: &q, p: &p, v: &[v], u: &[u], a: &[] };
-        let Some((want, mag)) = naive(&t, &env) else { return Ok(()) };
+        let naive_value = naive(&t, &env);
+        prop_assume!(naive_value.is_some(), "pole of the naive evaluation");
+        let Some((want, mag)) = naive_value else { unreachable!() };
         let mut c = Ctx::new();
         let e = build(&mut c, &t);
         let tape = Tape::new(&c, &[e]).eval(&env)[0];
@@ -269,13 +271,18 @@ proptest! {
     #[test]
     fn canonical_form_is_exact_for_trig_polynomials(t in trig_tree(), (q, p, v, u) in point()) {
         let env = Env { q: &q, p: &p, v: &[v], u: &[u], a: &[] };
-        let Some((want, mag)) = naive(&t, &env) else { return Ok(()) };
+        let naive_value = naive(&t, &env);
+        prop_assume!(naive_value.is_some(), "pole of the naive evaluation");
+        let Some((want, mag)) = naive_value else { unreachable!() };
         let mut c = Ctx::new();
         let e = build(&mut c, &t);
         let opts = CanonOptions { max_terms: 3_000, ..Default::default() };
         let poly = match Poly::from_expr(&c, e, &opts) {
             Ok(p) => p,
-            Err(CanonError::TooLarge(_)) => return Ok(()),
+            Err(CanonError::TooLarge(_)) => {
+                prop_assume!(false, "canonical form too large");
+                unreachable!()
+            }
             Err(err) => return Err(TestCaseError::fail(format!("not representable: {err}: {}", c.display(e)))),
         };
         let poly_mag = mag + poly.eval_magnitude(&env);
@@ -301,9 +308,7 @@ proptest! {
     fn same_construction_gives_identical_program_text(t in tree(), (q, p, v, u) in point()) {
         // Constant division by zero is a derivation bug the constructors assert on: skip poles.
         let env = Env { q: &q, p: &p, v: &[v], u: &[u], a: &[] };
-        if naive(&t, &env).is_none() {
-            return Ok(());
-        }
+        prop_assume!(naive(&t, &env).is_some(), "pole of the naive evaluation");
         let text = |t: &Tree| {
             let mut c = Ctx::new();
             let e = build(&mut c, t);

@@ -34,7 +34,7 @@ pub fn norm(v: &[f64]) -> f64 {
 pub(super) fn shape_inertia_checked(v: &mut Validator, shape: &Shape, mass: f64, key: &str, span: &Span, label: &str) -> Option<Inertia> {
     let inertia = shape_inertia(shape, mass);
     let moments = [inertia.xx, inertia.yy, inertia.zz];
-    if moments.iter().all(|m| m.is_finite() && *m >= SMALLEST && *m <= LARGEST) {
+    if moments.iter().all(|m| m.is_finite() && (*m == 0.0 || (*m >= SMALLEST && *m <= LARGEST))) {
         return Some(inertia);
     }
     v.err(
@@ -127,7 +127,8 @@ fn check_bodies(v: &mut Validator, spec: &ModelSpec, bodies: &[Body], lever_sum:
     for (i, b) in bodies.iter().enumerate() {
         let at = spec.bodies.get(i).and_then(|s| s.mass.span());
         let label = format!("body `{}`", b.name);
-        if too_large(b.mass) || b.mass < SMALLEST {
+        // An exact 0 is a massless body (allowed on fixed joints), not an underflow.
+        if too_large(b.mass) || (b.mass != 0.0 && b.mass < SMALLEST) {
             out_of_range(v, format!("{label}: mass"), b.mass, format!("bodies[{i}].mass"), &at);
             continue;
         }
