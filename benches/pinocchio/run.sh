@@ -61,8 +61,11 @@ PIN_VERSION=$("$PY" -c 'import pinocchio; print(pinocchio.__version__)')
 # 2. The model files: the bundled ones and the imported robots. Written only
 # when changed, so that cargo regenerates nothing on a rerun.
 log "importing robots"
-(cd "$ROOT" && nice -n 10 cargo build --quiet -p eomgen --bin eomgen)
-EOMGEN=$TARGET/debug/eomgen
+# EOMGEN=path/to/eomgen uses an existing binary instead of building one.
+if [ -z "${EOMGEN:-}" ]; then
+    (cd "$ROOT" && nice -n 10 cargo build --quiet -p eomgen --bin eomgen)
+    EOMGEN=$TARGET/debug/eomgen
+fi
 STAGE=$OUT/models.new
 rm -rf "$STAGE" && mkdir -p "$STAGE" "$OUT/models"
 for f in "$ROOT"/models/*.toml; do
