@@ -19,5 +19,6 @@ pub mod derive;
 pub mod emit;
 pub mod builder;
 pub mod interp;
+pub mod runtime_version;
 
 pub use builder::{Builder, Error, generate_rust};

@@ -71,6 +71,7 @@ pub mod dynamics;
 pub mod linalg;
 pub mod rotation;
 pub mod system;
+pub mod version;
 
 #[cfg(feature = "std")]
 pub mod integrate;
