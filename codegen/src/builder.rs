@@ -16,6 +16,7 @@
 //! }
 //! ```
 //! Works with `eomgen = { ..., default-features = false }` (no CLI dependencies).
+#![warn(missing_docs)]
 
 use std::path::{Path, PathBuf};
 
@@ -31,13 +32,18 @@ pub enum Error {
     /// The emitter rejected a derived expression (a generator bug or a non-finite constant).
     #[error("{model}: {source}")]
     Emit {
+        /// The model's name.
         model: String,
+        /// What the emitter rejected.
         #[source]
         source: EmitError,
     },
+    /// A model file could not be read or an output file not written.
     #[error("cannot write {}: {source}", path.display())]
     Io {
+        /// The file.
         path: PathBuf,
+        /// The I/O error.
         #[source]
         source: std::io::Error,
     },
@@ -46,7 +52,14 @@ pub enum Error {
     NoOutDir,
     /// Two models of one build have the same `name` (they would write one file).
     #[error("models {first} and {second} are both named `{name}`")]
-    DuplicateModel { name: String, first: String, second: String },
+    DuplicateModel {
+        /// The shared model name.
+        name: String,
+        /// The first file with that name.
+        first: String,
+        /// The second file with that name.
+        second: String,
+    },
 }
 
 /// Derive and emit a model as a Rust module (see [`crate::emit::rust`]).
@@ -90,6 +103,7 @@ pub struct Builder {
 }
 
 impl Builder {
+    /// A builder without models, writing to `OUT_DIR`.
     pub fn new() -> Self {
         Builder::default()
     }

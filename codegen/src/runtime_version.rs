@@ -5,6 +5,7 @@
 //! `eomgen-runtime` that is not semver-compatible with the one this generator
 //! was built with, it fails with a message that names both sides and the fix
 //! (docs/versioning.md).
+#![warn(missing_docs)]
 
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;

@@ -1,8 +1,5 @@
-//! The trait that eomgen-generated models implement (docs/model-format.md,
-//! "Coordinates and state", "Signs").
-//!
-//! Equations of motion: `M(q) v̇ + h(q, v) = Q(q, v, u)`, state `x = [q, v]`,
-//! `nq = nv + (number of quaternions)`.
+//! The trait that eomgen-generated models implement, and the state layout
+//! rules it relies on.
 
 use crate::linalg::{cholesky_solve, mat_vec};
 use crate::rotation::quat_derivative;
@@ -14,17 +11,44 @@ use crate::rotation::quat_derivative;
 /// object-safe (associated consts), so code that only knows the sizes at run
 /// time uses [`System`](crate::System) through [`DynamicsSystem`](crate::DynamicsSystem).
 ///
-/// Refinements of the draft (and why):
-/// - `params_mut`: parameter sweeps and identification change the symbolic
-///   parameters of one model value in place.
-/// - `forward_dynamics`, `qdot` and `kinetic_energy` have default bodies
-///   (Cholesky solve of `M v̇ = Q − h`; the contract's layout rule; `½ vᵀ M v`), so a
-///   generator may emit only the primitive terms and override these with faster
-///   or independent code (an independent `kinetic_energy` from body velocities is
-///   a better check of `M`).
-/// - `forward_dynamics` cannot return an error through the array signature: a mass
-///   matrix that is not positive definite yields NaN entries, which the
-///   integrators report as a non-finite state.
+/// # Conventions
+///
+/// These are those of the model file format (docs/model-format.md in the
+/// eomgen sources says the same at length).
+///
+/// - **Equations of motion**: `M(q) v̇ + h(q, v) = Q(q, v, u)`. `h` holds the
+///   Coriolis, centrifugal, gyroscopic and gravity terms, `Q` the joint inputs,
+///   springs, dampers and external loads.
+/// - **State** `x = [q, v]`. Joints contribute coordinates in model-file order:
+///   revolute: angle (rad) / rate; prismatic: displacement (m) / rate;
+///   spherical: quaternion of the joint's outer frame `F_JO` w.r.t. its inner
+///   frame `F_JI` / angular velocity of the child relative to the parent in
+///   `F_JO`; free: position of `F_JO`'s origin in `F_JI` (3) then the quaternion
+///   (4) / velocity of that origin in `F_JI` (3) then angular velocity in `F_JO`
+///   (3); fixed: none. So `NQ = NV + (number of quaternions)` and `q̇ = v`
+///   except for quaternions ([`qdot_from_layout`]).
+/// - **Quaternions** are scalar-last `[qx, qy, qz, qs]`, Hamilton product, and
+///   map child to parent coordinates: `R_{parent,child} = R(q)`.
+///   `q̇ = ½ q ⊗ [ω, 0]` with `ω` in the child frame. Integrators keep them
+///   at unit norm ([`normalize_quaternions`](crate::normalize_quaternions)).
+/// - **Frames**: `world` is the inertial frame. Energies, momenta and body
+///   positions are inertial; the angular momentum is about the inertial origin.
+/// - **Inputs** `u`: one per actuated revolute or prismatic joint (file order),
+///   then the loads (file order: a force along its body-fixed direction, one
+///   input; a torque in body axes, three). A joint input is the generalized force
+///   conjugate to its coordinate: positive `u` accelerates `q` positively, the
+///   motor applying `+u·axis` to the child and `−u·axis` to the parent.
+/// - **Units**: SI (kg, m, s, rad, N, N m).
+///
+/// # Provided methods
+///
+/// `forward_dynamics` (Cholesky solve of `M v̇ = Q − h`), `qdot` (the layout
+/// rule) and `kinetic_energy` (`½ vᵀ M v`) have default bodies; generated code
+/// overrides them with faster or independent code (an independent
+/// `kinetic_energy` from the body velocities is a check of `M`).
+/// `forward_dynamics` cannot return an error through its array signature: a
+/// mass matrix that is not positive definite yields NaN entries, which the
+/// integrators report as a non-finite state.
 pub trait Dynamics<const NQ: usize, const NV: usize, const NU: usize> {
     /// Generated struct of the symbolic parameters (defaults = model file values).
     type Params;
@@ -40,7 +64,9 @@ pub trait Dynamics<const NQ: usize, const NV: usize, const NU: usize> {
     /// (free joint: its first q index + 3; spherical: its first q index).
     const QUATERNIONS: &'static [usize];
 
+    /// The symbolic parameters this model value evaluates with.
     fn params(&self) -> &Self::Params;
+    /// The parameters, to change in place (parameter sweeps, identification).
     fn params_mut(&mut self) -> &mut Self::Params;
 
     /// Mass matrix `M(q)`, symmetric positive definite.
@@ -120,13 +146,19 @@ pub fn qdot_from_layout(quaternions: &[usize], q: &[f64], v: &[f64], qdot: &mut 
 pub enum LayoutError {
     /// `NQ != NV + QUATERNIONS.len()`.
     SizeMismatch {
+        /// Declared `NQ`.
         nq: usize,
+        /// Declared `NV`.
         nv: usize,
+        /// Number of declared quaternions.
         quaternions: usize,
     },
     /// A quaternion start index is out of order, overlaps the previous one, or
     /// does not fit in `q`.
-    BadQuaternionIndex { index: usize },
+    BadQuaternionIndex {
+        /// The offending start index.
+        index: usize,
+    },
 }
 
 impl core::fmt::Display for LayoutError {

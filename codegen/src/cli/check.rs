@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use clap::Args;
 
 use crate::model::{Model, ModelErrors, Parent, load_file};
+use crate::number_format::{human, human_list};
 
 #[derive(Debug, Args)]
 pub struct CheckArgs {
@@ -60,7 +61,7 @@ pub fn check_files(
 }
 
 fn vec3(v: [f64; 3]) -> String {
-    format!("[{:.6}, {:.6}, {:.6}]", v[0], v[1], v[2])
+    human_list(&v)
 }
 
 /// Human-readable summary of a valid model: structure, state layout, inputs,
@@ -76,7 +77,7 @@ pub fn summary(model: &Model) -> String {
     }
     let _ = writeln!(s, "bodies ({}):", model.bodies.len());
     for b in &model.bodies {
-        let _ = writeln!(s, "  {:<16} {} kg", b.name, b.mass);
+        let _ = writeln!(s, "  {:<16} {} kg", b.name, human(b.mass));
     }
     let _ = writeln!(s, "joints ({}):", model.joints.len());
     for j in &model.joints {
@@ -121,7 +122,7 @@ pub fn summary(model: &Model) -> String {
     }
     let q0 = zero_configuration(model);
     let (mass, com, inertia) = model.mass_properties(&q0);
-    let _ = writeln!(s, "total mass {mass} kg");
+    let _ = writeln!(s, "total mass {} kg", human(mass));
     let _ = writeln!(s, "centre of mass at q = 0: {} m", vec3(com));
     let _ = writeln!(s, "inertia about the centre of mass at q = 0 (kg m^2, inertial axes):");
     for row in inertia {

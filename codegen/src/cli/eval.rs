@@ -129,7 +129,11 @@ pub fn evaluate(model: &Model, args: &EvalArgs) -> Result<String, String> {
     for &k in interp.quaternions() {
         let n = q[k..k + 4].iter().map(|x| x * x).sum::<f64>().sqrt();
         if (n - 1.0).abs() > 1e-9 {
-            eprintln!("warning: the quaternion at q[{k}..{}] has norm {n}; the equations assume unit quaternions", k + 4);
+            eprintln!(
+                "warning: the quaternion at q[{k}..{}] has norm {}; the equations assume unit quaternions",
+                k + 4,
+                crate::number_format::human(n)
+            );
         }
     }
     let evaluation = interp.evaluate(&q, &v, &u).map_err(|e| e.to_string())?;

@@ -11,6 +11,7 @@ pub mod generate;
 pub mod import;
 pub mod plot;
 pub mod report;
+pub mod schema;
 pub mod show;
 pub mod simulate;
 
@@ -42,6 +43,8 @@ pub enum Command {
     Show(show::ShowArgs),
     /// Write DIR/index.html: topology, parameters, state layout, op counts, equations in MathML.
     Report(report::ReportArgs),
+    /// Print the JSON Schema of model files (or campaign files) for editors' completion and checks.
+    Schema(schema::SchemaArgs),
 }
 
 /// Parses the command line and runs the subcommand.
@@ -57,6 +60,7 @@ pub fn main() -> ExitCode {
         Command::Simulate(args) => simulate::run(&args),
         Command::Show(args) => show::run(&args),
         Command::Report(args) => report::run(&args),
+        Command::Schema(args) => schema::run(&args),
     }
 }
 

@@ -11,6 +11,7 @@ use clap::{Args, ValueEnum};
 use crate::builder::override_symbolic;
 use crate::derive::{Derived, ModelStats, derive};
 use crate::model::{Model, load_file};
+use crate::number_format::human;
 use crate::report::equations::{self, Form, Part, Printed, Section};
 use crate::report::names::Symbols;
 use crate::symbolic::OpCounts;
@@ -146,7 +147,7 @@ fn header(d: &Derived, format: Format, out: &mut String) {
 }
 
 fn value(v: Option<f64>) -> String {
-    v.map(|x| format!("{x}")).unwrap_or_default()
+    v.map(human).unwrap_or_default()
 }
 
 fn legend(symbols: &Symbols, format: Format, out: &mut String) {
@@ -155,7 +156,7 @@ fn legend(symbols: &Symbols, format: Format, out: &mut String) {
             out.push_str("Symbols:\n");
             let width = symbols.legend.iter().map(|r| r.name.text.len()).max().unwrap_or(0);
             for r in &symbols.legend {
-                let v = r.value.map(|x| format!(" = {x}")).unwrap_or_default();
+                let v = r.value.map(|x| format!(" = {}", human(x))).unwrap_or_default();
                 let _ = writeln!(out, "  {:width$}  {}{v} [{}]", r.name.text, r.meaning, r.unit);
             }
             out.push('\n');
@@ -163,7 +164,7 @@ fn legend(symbols: &Symbols, format: Format, out: &mut String) {
         Format::Latex => {
             out.push_str("% Symbols:\n");
             for r in &symbols.legend {
-                let v = r.value.map(|x| format!(" = {x}")).unwrap_or_default();
+                let v = r.value.map(|x| format!(" = {}", human(x))).unwrap_or_default();
                 let _ = writeln!(out, "%   {}  {}{v} [{}]", r.name.latex, r.meaning, r.unit);
             }
             out.push('\n');

@@ -3,6 +3,7 @@
 //! - [`urdf`]: a URDF robot (links, joints, inertials, primitive geometry) to a
 //!   model file, optionally mounted on a body of an existing model.
 //! - [`toml_out`]: writes a [`crate::model::Model`] as model-file TOML.
+#![warn(missing_docs)]
 
 pub mod toml_out;
 pub mod urdf;

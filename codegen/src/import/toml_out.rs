@@ -18,6 +18,7 @@ pub fn num(x: f64) -> String {
     if s.contains(['.', 'e', 'E']) { s } else { format!("{s}.0") }
 }
 
+/// A TOML array of [`num`]s.
 pub fn vec_text(v: &[f64]) -> String {
     let parts: Vec<String> = v.iter().map(|&x| num(x)).collect();
     format!("[{}]", parts.join(", "))

@@ -71,17 +71,42 @@ pub struct Imported {
     pub notes: Vec<String>,
 }
 
+/// Why a URDF could not be imported.
 #[derive(Debug)]
 pub enum ImportError {
     /// The file could not be read.
-    Read { file: String, message: String },
+    Read {
+        /// The URDF file.
+        file: String,
+        /// The I/O error.
+        message: String,
+    },
     /// Not parseable as URDF.
-    Urdf { file: String, message: String },
+    Urdf {
+        /// The URDF file.
+        file: String,
+        /// The parser's message.
+        message: String,
+    },
     /// Valid URDF that has no counterpart in a model file.
-    Convert { file: String, message: String, hint: String },
+    Convert {
+        /// The URDF file.
+        file: String,
+        /// What has no counterpart.
+        message: String,
+        /// What to do about it.
+        hint: String,
+    },
     /// The generated model file does not validate (e.g. an inertia that is not
     /// positive definite): the text and its problems.
-    Invalid { file: String, toml: String, errors: Box<ModelErrors> },
+    Invalid {
+        /// The URDF file.
+        file: String,
+        /// The generated model file.
+        toml: String,
+        /// Its problems.
+        errors: Box<ModelErrors>,
+    },
 }
 
 impl fmt::Display for ImportError {

@@ -29,16 +29,19 @@ pub struct ModelBuilder {
 }
 
 impl Model {
+    /// Starts a model in Rust (see [`ModelBuilder`]).
     pub fn builder() -> ModelBuilder {
         ModelBuilder::default()
     }
 }
 
 impl ModelBuilder {
+    /// Model name (`name`): a snake_case identifier.
     pub fn name(mut self, name: impl Into<String>) -> Self {
         self.spec.name = Field::given(name.into());
         self
     }
+    /// Description (`description`).
     pub fn description(mut self, text: impl Into<String>) -> Self {
         self.spec.description = Field::given(text.into());
         self
@@ -48,6 +51,7 @@ impl ModelBuilder {
         self.spec.gravity = Field::given(g);
         self
     }
+    /// Adds a body (`[[bodies]]`).
     pub fn body(mut self, body: BodySpec) -> Self {
         self.spec.bodies.push(body);
         self
@@ -57,6 +61,7 @@ impl ModelBuilder {
         self.spec.joints.push(joint);
         self
     }
+    /// Adds an external load (`[[loads]]`); its inputs follow the joints'.
     pub fn load(mut self, load: LoadSpec) -> Self {
         self.spec.loads.push(load);
         self
@@ -66,6 +71,7 @@ impl ModelBuilder {
         self.spec.symbolic.push(Field::given(path.into()));
         self
     }
+    /// Initial values of one joint's coordinates (`[initial]`).
     pub fn initial(mut self, initial: InitialSpec) -> Self {
         self.spec.initial.push(initial);
         self
@@ -113,12 +119,15 @@ impl JointSpec {
             ..Default::default()
         }
     }
+    /// 6 DoF: position and quaternion of F_JO in F_JI.
     pub fn free(name: impl Into<String>, parent: impl Into<String>, child: impl Into<String>) -> Self {
         Self::new(name, JointKind::Free, parent, child)
     }
+    /// Rotation only: a quaternion of F_JO w.r.t. F_JI.
     pub fn spherical(name: impl Into<String>, parent: impl Into<String>, child: impl Into<String>) -> Self {
         Self::new(name, JointKind::Spherical, parent, child)
     }
+    /// No motion: the child is rigidly attached.
     pub fn fixed(name: impl Into<String>, parent: impl Into<String>, child: impl Into<String>) -> Self {
         Self::new(name, JointKind::Fixed, parent, child)
     }
@@ -140,6 +149,7 @@ impl JointSpec {
     ) -> Self {
         Self::new(name, JointKind::Prismatic, parent, child).axis(axis)
     }
+    /// Joint axis in F_JI (revolute, prismatic; normalised).
     pub fn axis(mut self, axis: [f64; 3]) -> Self {
         self.axis = Field::given(axis);
         self
@@ -159,6 +169,7 @@ impl JointSpec {
         self.orientation = Field::given(q);
         self
     }
+    /// Whether the coordinate has an input (default true for revolute and prismatic).
     pub fn actuated(mut self, actuated: bool) -> Self {
         self.actuated = Field::given(actuated);
         self

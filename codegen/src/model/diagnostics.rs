@@ -57,6 +57,7 @@ pub enum ErrorKind {
 }
 
 impl ErrorKind {
+    /// The snake_case name, as in the diagnostic code `eomgen::model::<name>`.
     pub fn as_str(self) -> &'static str {
         match self {
             ErrorKind::Syntax => "syntax",
@@ -85,7 +86,9 @@ impl ErrorKind {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{message}")]
 pub struct ModelError {
+    /// What kind of problem.
     pub kind: ErrorKind,
+    /// The message, naming the entry and key.
     pub message: String,
     /// Key path at fault, e.g. `bodies[0].mass`, `joints[2].parent`, `initial.base.rate`.
     pub key: Option<String>,
@@ -98,6 +101,7 @@ pub struct ModelError {
 }
 
 impl ModelError {
+    /// A problem without a key, hint or place yet.
     pub fn new(kind: ErrorKind, message: impl Into<String>) -> Self {
         ModelError {
             kind,
@@ -108,22 +112,27 @@ impl ModelError {
             related_spans: Vec::new(),
         }
     }
+    /// The key path at fault.
     pub fn key(mut self, key: impl Into<String>) -> Self {
         self.key = Some(key.into());
         self
     }
+    /// What to do about it.
     pub fn hint(mut self, hint: impl Into<String>) -> Self {
         self.hint = Some(hint.into());
         self
     }
+    /// [`ModelError::hint`] if there is one.
     pub fn hint_opt(mut self, hint: Option<String>) -> Self {
         self.hint = hint;
         self
     }
+    /// Where the problem is in the source.
     pub fn span(mut self, span: &Span) -> Self {
         self.span = span.clone();
         self
     }
+    /// A further labelled place (ignored when `span` is `None`).
     pub fn also(mut self, span: &Span, label: impl Into<String>) -> Self {
         if let Some(s) = span {
             self.related_spans.push((s.clone(), label.into()));
@@ -160,6 +169,7 @@ pub struct ModelErrors {
     pub file: String,
     source: Option<NamedSource<Arc<String>>>,
     text: Option<Arc<String>>,
+    /// The problems, in source order.
     pub errors: Vec<ModelError>,
 }
 
@@ -172,14 +182,17 @@ impl ModelErrors {
         ModelErrors { file: file.to_string(), source, text, errors }
     }
 
+    /// Number of problems.
     pub fn len(&self) -> usize {
         self.errors.len()
     }
 
+    /// True if there are none (never, for errors returned by this crate).
     pub fn is_empty(&self) -> bool {
         self.errors.is_empty()
     }
 
+    /// The problems, in source order.
     pub fn iter(&self) -> impl Iterator<Item = &ModelError> {
         self.errors.iter()
     }

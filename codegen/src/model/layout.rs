@@ -5,21 +5,26 @@ use super::types::*;
 /// Where one joint's coordinates and inputs sit in `q`, `v` and `u`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct JointSlots {
+    /// Index of this joint's first position coordinate in `q`.
     pub q: usize,
+    /// Index of this joint's first velocity coordinate in `v`.
     pub v: usize,
     /// Index of this joint's input in `u`, if it is actuated.
     pub u: Option<usize>,
 }
 
 impl Model {
+    /// Number of position coordinates (length of `q`).
     pub fn nq(&self) -> usize {
         self.joints.iter().map(|j| j.kind.nq()).sum()
     }
 
+    /// Number of velocity coordinates (length of `v`).
     pub fn nv(&self) -> usize {
         self.joints.iter().map(|j| j.kind.nv()).sum()
     }
 
+    /// Number of inputs (length of `u`): actuated joints, then loads.
     pub fn nu(&self) -> usize {
         self.joints.iter().filter(|j| j.is_actuated()).count()
             + self.loads.iter().map(|l| l.kind.nu()).sum::<usize>()
@@ -134,16 +139,19 @@ impl Model {
         (q, v)
     }
 
+    /// The body named `name`.
     pub fn body_index(&self, name: &str) -> Option<BodyId> {
         self.bodies.iter().position(|b| b.name == name)
     }
 
+    /// Index in [`Model::joints`] of the joint named `name`.
     pub fn joint_index(&self, name: &str) -> Option<usize> {
         self.joints.iter().position(|j| j.name == name)
     }
 }
 
 impl Joint {
+    /// Whether the joint has an input: actuated and revolute or prismatic.
     pub fn is_actuated(&self) -> bool {
         self.actuated && matches!(self.kind, JointKind::Revolute | JointKind::Prismatic)
     }

@@ -1,11 +1,12 @@
 //! The model: types, state layout, parameters; parsing and validation of
 //! model files and the Rust builder produce the same validated [`Model`].
+#![warn(missing_docs)]
 
 mod builder;
 mod diagnostics;
 mod layout;
 mod params;
-mod parse;
+pub(crate) mod parse;
 mod pose;
 mod spec;
 mod types;
@@ -16,7 +17,7 @@ pub use diagnostics::{ErrorKind, ModelError, ModelErrors, ModelReport, Span};
 pub use layout::JointSlots;
 pub use params::{ParamRef, Parameter};
 pub use pose::{Pose, axis_angle_matrix, quat_to_matrix};
-pub use spec::{BodySpec, InitialSpec, JointSpec, LoadSpec};
+pub use spec::{BodySpec, InitialKey, InitialSpec, JointSpec, LoadSpec};
 pub use types::*;
 pub use validate::{UNIT_TOLERANCE, is_identifier, is_snake_case, shape_inertia, symmetric_eigenvalues};
 

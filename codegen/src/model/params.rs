@@ -13,21 +13,30 @@ const XYZ: [&str; 3] = ["x", "y", "z"];
 /// One scalar of the model that derivations may keep as a symbol.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum ParamRef {
+    /// Mass of a body.
     Mass(BodyId),
+    /// Component (0 = x, 1 = y, 2 = z) of a body's centre of mass.
     Com(BodyId, usize),
     /// Inertia entry (row, column) with row <= column.
     Inertia(BodyId, usize, usize),
+    /// Component of a joint's `parent_point` (joint index, component).
     ParentPoint(usize, usize),
+    /// Component of a joint's `child_point` (joint index, component).
     ChildPoint(usize, usize),
+    /// Spring stiffness of a joint.
     Stiffness(usize),
+    /// Damping of a joint.
     Damping(usize),
+    /// Spring rest position of a joint.
     Rest(usize),
+    /// Component of the gravity vector.
     Gravity(usize),
 }
 
 /// A symbolic parameter: a field of the generated `Params`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Parameter {
+    /// The model value it stands for.
     pub target: ParamRef,
     /// Dotted path, e.g. `bus.inertia.xx`.
     pub path: String,

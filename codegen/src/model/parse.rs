@@ -16,14 +16,14 @@ use super::types::{Axis, JointKind, Shape, Spring};
 
 type Value<'i> = Spanned<DeValue<'i>>;
 
-const TOP_KEYS: &[&str] =
+pub(crate) const TOP_KEYS: &[&str] =
     &["name", "description", "gravity", "bodies", "joints", "loads", "parameters", "initial"];
-const BODY_KEYS: &[&str] = &["name", "mass", "com", "inertia", "shape"];
-const INERTIA_KEYS: &[&str] = &["xx", "yy", "zz", "xy", "xz", "yz"];
-const SHAPE_KEYS: &[&str] = &["box", "cylinder", "sphere"];
-const CYLINDER_KEYS: &[&str] = &["radius", "length", "axis"];
-const SPHERE_KEYS: &[&str] = &["radius"];
-const JOINT_KEYS: &[&str] = &[
+pub(crate) const BODY_KEYS: &[&str] = &["name", "mass", "com", "inertia", "shape"];
+pub(crate) const INERTIA_KEYS: &[&str] = &["xx", "yy", "zz", "xy", "xz", "yz"];
+pub(crate) const SHAPE_KEYS: &[&str] = &["box", "cylinder", "sphere"];
+pub(crate) const CYLINDER_KEYS: &[&str] = &["radius", "length", "axis"];
+pub(crate) const SPHERE_KEYS: &[&str] = &["radius"];
+pub(crate) const JOINT_KEYS: &[&str] = &[
     "name",
     "kind",
     "parent",
@@ -35,12 +35,12 @@ const JOINT_KEYS: &[&str] = &[
     "actuated",
     "spring",
 ];
-const SPRING_KEYS: &[&str] = &["stiffness", "damping", "rest"];
-const LOAD_KEYS: &[&str] = &["name", "body", "kind", "point", "direction"];
-const GRAVITY_KEYS: &[&str] = &["uniform"];
-const PARAMETER_KEYS: &[&str] = &["symbolic"];
+pub(crate) const SPRING_KEYS: &[&str] = &["stiffness", "damping", "rest"];
+pub(crate) const LOAD_KEYS: &[&str] = &["name", "body", "kind", "point", "direction"];
+pub(crate) const GRAVITY_KEYS: &[&str] = &["uniform"];
+pub(crate) const PARAMETER_KEYS: &[&str] = &["symbolic"];
 pub(crate) const JOINT_KINDS: &[&str] = &["free", "revolute", "prismatic", "spherical", "fixed"];
-const LOAD_KINDS: &[&str] = &["force", "torque"];
+pub(crate) const LOAD_KINDS: &[&str] = &["force", "torque"];
 
 /// Parses a model file into a spec; the errors are those of the file's form
 /// (the spec holds `Field::Bad` where a value was unusable).

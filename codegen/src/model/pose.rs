@@ -14,6 +14,7 @@ pub struct Pose {
 }
 
 impl Pose {
+    /// The mechanical frame coinciding with the inertial frame.
     pub const IDENTITY: Pose = Pose { position: [0.0; 3], rotation: IDENTITY3 };
 
     /// Maps a point given in the mechanical frame to the inertial frame.

@@ -94,16 +94,24 @@ pub struct LoadSpec {
 /// The keys of an `[initial]` entry.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum InitialKey {
+    /// `position` (free joint, 3 values).
     Position,
+    /// `orientation` (free or spherical joint, quaternion, 4 values).
     Orientation,
+    /// `velocity` (free joint, 3 values).
     Velocity,
+    /// `angular_velocity` (free or spherical joint, 3 values).
     AngularVelocity,
+    /// `angle` (revolute joint).
     Angle,
+    /// `rate` (revolute or prismatic joint).
     Rate,
+    /// `displacement` (prismatic joint).
     Displacement,
 }
 
 impl InitialKey {
+    /// Every key, in the order of this enum.
     pub const ALL: [InitialKey; 7] = [
         InitialKey::Position,
         InitialKey::Orientation,
@@ -114,6 +122,7 @@ impl InitialKey {
         InitialKey::Displacement,
     ];
 
+    /// The key as written in the model file.
     pub fn as_str(self) -> &'static str {
         match self {
             InitialKey::Position => "position",
@@ -126,6 +135,7 @@ impl InitialKey {
         }
     }
 
+    /// The key written `s`, if it is one.
     pub fn from_str(s: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|k| k.as_str() == s)
     }

@@ -15,13 +15,16 @@ pub type BodyId = usize;
 pub struct Model {
     /// snake_case identifier; the generated type is its CamelCase.
     pub name: String,
+    /// One-line description (`description`), possibly empty.
     pub description: String,
     /// Uniform gravity in the inertial frame (m/s^2); zero when absent.
     pub gravity: [f64; 3],
+    /// The bodies, in file order ([`BodyId`] indexes them).
     pub bodies: Vec<Body>,
     /// In file order; this is the order of coordinates. `joints[i].parent` is
     /// `world` or the child of some `joints[k]` with `k < i`.
     pub joints: Vec<Joint>,
+    /// External loads, in file order: their inputs follow the joints'.
     pub loads: Vec<Load>,
     /// Parameter paths that stay symbolic, as written (e.g. `bus.mass`,
     /// `bus.inertia`, `wheel_x.spring.stiffness`), validated to name something.
@@ -30,8 +33,10 @@ pub struct Model {
     pub initial: Vec<InitialState>,
 }
 
+/// A rigid body (`[[bodies]]`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Body {
+    /// Unique name (an identifier, not `world`).
     pub name: String,
     /// kg, > 0.
     pub mass: f64,
@@ -47,11 +52,17 @@ pub struct Body {
 /// tensor matrix: `xy` is the matrix element `I[0][1] = -∫ x y dm`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Inertia {
+    /// `Ixx`.
     pub xx: f64,
+    /// `Iyy`.
     pub yy: f64,
+    /// `Izz`.
     pub zz: f64,
+    /// `Ixy`, the matrix element `I[0][1]`.
     pub xy: f64,
+    /// `Ixz`, the matrix element `I[0][2]`.
     pub xz: f64,
+    /// `Iyz`, the matrix element `I[1][2]`.
     pub yz: f64,
     /// True when the file gave principal moments only (`inertia = [a, b, c]`)
     /// or derived them from a shape: the products are structurally zero.
@@ -59,12 +70,15 @@ pub struct Inertia {
 }
 
 impl Inertia {
+    /// Principal moments about the mechanical axes (products zero).
     pub fn principal(xx: f64, yy: f64, zz: f64) -> Self {
         Inertia { xx, yy, zz, xy: 0.0, xz: 0.0, yz: 0.0, principal: true }
     }
+    /// The full tensor from its matrix entries.
     pub fn full(xx: f64, yy: f64, zz: f64, xy: f64, xz: f64, yz: f64) -> Self {
         Inertia { xx, yy, zz, xy, xz, yz, principal: false }
     }
+    /// The symmetric 3x3 tensor matrix.
     pub fn matrix(&self) -> [[f64; 3]; 3] {
         [
             [self.xx, self.xy, self.xz],
@@ -74,14 +88,19 @@ impl Inertia {
     }
 }
 
+/// A coordinate axis of a body's mechanical frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Axis {
+    /// The x axis.
     X,
+    /// The y axis.
     Y,
+    /// The z axis.
     Z,
 }
 
 impl Axis {
+    /// 0, 1 or 2 for x, y, z.
     pub fn index(self) -> usize {
         match self {
             Axis::X => 0,
@@ -94,22 +113,44 @@ impl Axis {
 /// A homogeneous solid centred on the CoM, axes parallel to the mechanical frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Shape {
-    /// Full side lengths (m).
-    Box { size: [f64; 3] },
-    Cylinder { radius: f64, length: f64, axis: Axis },
-    Sphere { radius: f64 },
+    /// A box.
+    Box {
+        /// Full side lengths `[x, y, z]` (m).
+        size: [f64; 3],
+    },
+    /// A cylinder (a disc is a short one).
+    Cylinder {
+        /// Radius (m).
+        radius: f64,
+        /// Length along `axis` (m).
+        length: f64,
+        /// The mechanical axis it is aligned with.
+        axis: Axis,
+    },
+    /// A sphere.
+    Sphere {
+        /// Radius (m).
+        radius: f64,
+    },
 }
 
+/// The kinds of joint (docs/model-format.md, "Coordinates and state").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum JointKind {
+    /// 6 DoF: position (3) and quaternion (4); velocity (3) and angular velocity (3).
     Free,
+    /// Rotation about `axis`: angle and rate.
     Revolute,
+    /// Translation along `axis`: displacement and rate.
     Prismatic,
+    /// Rotation: quaternion (4) and angular velocity (3).
     Spherical,
+    /// No motion: the child is rigidly attached to the parent.
     Fixed,
 }
 
 impl JointKind {
+    /// Number of position coordinates.
     pub fn nq(self) -> usize {
         match self {
             JointKind::Free => 7,
@@ -118,6 +159,7 @@ impl JointKind {
             JointKind::Fixed => 0,
         }
     }
+    /// Number of velocity coordinates.
     pub fn nv(self) -> usize {
         match self {
             JointKind::Free => 6,
@@ -126,6 +168,7 @@ impl JointKind {
             JointKind::Fixed => 0,
         }
     }
+    /// The `kind` value of the model file.
     pub fn as_str(self) -> &'static str {
         match self {
             JointKind::Free => "free",
@@ -159,10 +202,14 @@ impl JointKind {
 /// The parent side of a joint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Parent {
+    /// The inertial frame `world`.
     World,
+    /// A body of the model.
     Body(BodyId),
 }
 
+/// A linear spring and damper on a revolute or prismatic coordinate:
+/// generalized force `-stiffness (q - rest) - damping qdot`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Spring {
     /// N m / rad or N / m.
@@ -173,11 +220,17 @@ pub struct Spring {
     pub rest: f64,
 }
 
+/// A joint (`[[joints]]`): the motion of its outer frame F_JO, fixed in
+/// the child, relative to its inner frame F_JI, fixed in the parent.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Joint {
+    /// Unique name (an identifier); coordinates are `<name>.<coordinate>`.
     pub name: String,
+    /// Joint kind.
     pub kind: JointKind,
+    /// `world` or a body that an earlier joint moves.
     pub parent: Parent,
+    /// The body this joint moves.
     pub child: BodyId,
     /// Origin of the inner frame F_JI in the parent's mechanical frame (m).
     pub parent_point: [f64; 3],
@@ -193,22 +246,33 @@ pub struct Joint {
     pub spring: Option<Spring>,
 }
 
+/// What a load applies.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum LoadKind {
     /// One input: force `u * direction` at `point`, both in the body's mechanical frame.
-    Force { point: [f64; 3], direction: [f64; 3] },
+    Force {
+        /// Point of application (m).
+        point: [f64; 3],
+        /// Unit direction.
+        direction: [f64; 3],
+    },
     /// Three inputs: torque `[ux, uy, uz]` in the body's mechanical axes.
     Torque,
 }
 
+/// An external load (`[[loads]]`), driven by inputs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Load {
+    /// Unique name: the input is `<name>` (force) or `<name>.x|y|z` (torque).
     pub name: String,
+    /// The body it acts on.
     pub body: BodyId,
+    /// Force or torque.
     pub kind: LoadKind,
 }
 
 impl LoadKind {
+    /// Number of inputs: 1 for a force, 3 for a torque.
     pub fn nu(&self) -> usize {
         match self {
             LoadKind::Force { .. } => 1,

@@ -16,38 +16,51 @@ use super::names::{Name, Symbols};
 /// Which equations to show.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Part {
+    /// The mass matrix `M(q)` (upper triangle).
     MassMatrix,
+    /// The bias forces `h(q, v)`.
     Bias,
+    /// The generalized forces `Q(q, v, u)`.
     Forces,
+    /// `qdot` and the bodies' angular velocities.
     Kinematics,
 }
 
 impl Part {
+    /// Every part, in printing order.
     pub const ALL: [Part; 4] = [Part::MassMatrix, Part::Bias, Part::Forces, Part::Kinematics];
 }
 
 /// One equation `label = expr`.
 #[derive(Clone, Debug)]
 pub struct Entry {
+    /// Left-hand side, e.g. `M12`.
     pub label: Name,
+    /// Right-hand side.
     pub expr: Expr,
 }
 
 /// A group of equations with a heading.
 #[derive(Clone, Debug)]
 pub struct Section {
+    /// Which part of the equations.
     pub part: Part,
+    /// Heading.
     pub title: String,
     /// What the entries are and what is left out (e.g. zero entries).
     pub note: String,
+    /// The nonzero entries.
     pub entries: Vec<Entry>,
 }
 
 /// Output form of [`render`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Form {
+    /// Plain text.
     Text,
+    /// LaTeX (amsmath).
     Latex,
+    /// Presentation MathML.
     MathMl,
 }
 
@@ -55,7 +68,9 @@ pub enum Form {
 /// definitions of the entries too large to print whole.
 #[derive(Clone, Debug, Default)]
 pub struct Printed {
+    /// Per section, each entry's label and printed right-hand side.
     pub sections: Vec<Vec<(Name, String)>>,
+    /// The named intermediates the entries use, in order of definition.
     pub definitions: Vec<(Name, String)>,
 }
 

@@ -7,6 +7,7 @@ use std::fmt::Write as _;
 
 use crate::derive::{Derived, ModelStats};
 use crate::model::{Inertia, JointKind, LoadKind, Model, Parent, Shape};
+use crate::number_format::{human, human_list};
 
 use super::equations::{self, Form, Part};
 use super::names::{Symbols, escape};
@@ -17,14 +18,15 @@ th{background:#eee}td.n{text-align:right;font-variant-numeric:tabular-nums}\
 .eq{overflow-x:auto;overflow-y:hidden;padding:0.3em 0}.note{color:#555;font-size:0.9em}svg text{font-family:sans-serif}";
 
 fn vec3(v: &[f64; 3]) -> String {
-    format!("[{}, {}, {}]", v[0], v[1], v[2])
+    human_list(v)
 }
 
 fn inertia_text(i: &Inertia) -> String {
     if i.principal {
-        format!("principal [{}, {}, {}]", i.xx, i.yy, i.zz)
+        format!("principal {}", human_list(&[i.xx, i.yy, i.zz]))
     } else {
-        format!("xx {}, yy {}, zz {}, xy {}, xz {}, yz {}", i.xx, i.yy, i.zz, i.xy, i.xz, i.yz)
+        let [xx, yy, zz, xy, xz, yz] = [i.xx, i.yy, i.zz, i.xy, i.xz, i.yz].map(human);
+        format!("xx {xx}, yy {yy}, zz {zz}, xy {xy}, xz {xz}, yz {yz}")
     }
 }
 
@@ -33,9 +35,9 @@ fn shape_text(s: &Option<Shape>) -> String {
         None => "none".into(),
         Some(Shape::Box { size }) => format!("box {}", vec3(size)),
         Some(Shape::Cylinder { radius, length, axis }) => {
-            format!("cylinder r {radius}, length {length}, axis {}", ["x", "y", "z"][axis.index()])
+            format!("cylinder r {}, length {}, axis {}", human(*radius), human(*length), ["x", "y", "z"][axis.index()])
         }
-        Some(Shape::Sphere { radius }) => format!("sphere r {radius}"),
+        Some(Shape::Sphere { radius }) => format!("sphere r {}", human(*radius)),
     }
 }
 
@@ -209,7 +211,7 @@ conventions as in <code>docs/model-format.md</code>.</p>\n",
         .bodies
         .iter()
         .map(|b| {
-            vec![cell(&b.name), num_cell(b.mass.to_string()), cell(vec3(&b.com)), cell(inertia_text(&b.inertia)), cell(shape_text(&b.shape))]
+            vec![cell(&b.name), num_cell(human(b.mass)), cell(vec3(&b.com)), cell(inertia_text(&b.inertia)), cell(shape_text(&b.shape))]
         })
         .collect();
     table(&mut o, &["body", "mass [kg]", "CoM [m]", "inertia about CoM [kg m²]", "shape [m]"], &rows);
@@ -222,7 +224,7 @@ conventions as in <code>docs/model-format.md</code>.</p>\n",
             let axis = if matches!(j.kind, JointKind::Revolute | JointKind::Prismatic) { vec3(&j.axis) } else { "-".into() };
             let q = j.orientation;
             let spring = j.spring.map_or("-".to_string(), |s| {
-                format!("stiffness {}, damping {}, rest {}", s.stiffness, s.damping, s.rest)
+                format!("stiffness {}, damping {}, rest {}", human(s.stiffness), human(s.damping), human(s.rest))
             });
             vec![
                 cell(&j.name),
@@ -232,7 +234,7 @@ conventions as in <code>docs/model-format.md</code>.</p>\n",
                 cell(vec3(&j.parent_point)),
                 cell(vec3(&j.child_point)),
                 cell(axis),
-                cell(format!("[{}, {}, {}, {}]", q[0], q[1], q[2], q[3])),
+                cell(human_list(&q)),
                 cell(if j.is_actuated() { "yes" } else { "no" }),
                 cell(spring),
             ]
@@ -272,7 +274,7 @@ conventions as in <code>docs/model-format.md</code>.</p>\n",
         .legend
         .iter()
         .map(|r| {
-            let v = r.value.map(|x| x.to_string()).unwrap_or_default();
+            let v = r.value.map(human).unwrap_or_default();
             vec![(format!("<math>{}</math>", r.name.mathml), false), cell(&r.name.text), cell(&r.meaning), cell(r.unit), num_cell(v)]
         })
         .collect();

@@ -3,6 +3,7 @@
 //! [`Infix`] descriptions of `symbolic::print` (the same structure the text
 //! and LaTeX printers walk). Browsers render MathML natively.
 
+use crate::number_format::human;
 use crate::symbolic::print::{Factor, Func, GroupedTerm, Infix, Sign, Term, infix};
 use crate::symbolic::{Atom, Ctx, Expr, Monomial, Node, Poly, Sym};
 
@@ -20,16 +21,12 @@ fn paren(inner: &str) -> String {
 }
 
 /// A number: `<mn>2</mn>`, `<mn>1.5</mn><mo>&#xB7;</mo><msup><mn>10</mn><mn>-7</mn></msup>`.
+/// Digits as [`human`] rounds them.
 pub fn number(x: f64) -> String {
-    let a = x.abs();
-    let body = if a == 0.0 || (1e-5..1e15).contains(&a) {
-        format!("<mn>{a}</mn>")
-    } else {
-        let s = format!("{a:e}");
-        match s.split_once('e') {
-            Some((m, e)) => format!("<mrow><mn>{m}</mn><mo>&#xB7;</mo><msup><mn>10</mn><mn>{e}</mn></msup></mrow>"),
-            None => format!("<mn>{s}</mn>"),
-        }
+    let s = human(x.abs());
+    let body = match s.split_once('e') {
+        Some((m, e)) => format!("<mrow><mn>{m}</mn><mo>&#xB7;</mo><msup><mn>10</mn><mn>{e}</mn></msup></mrow>"),
+        None => format!("<mn>{s}</mn>"),
     };
     if x < 0.0 { format!("<mrow><mo>&#x2212;</mo>{body}</mrow>") } else { body }
 }
@@ -125,7 +122,9 @@ enum Pos {
 
 /// MathML over [`Infix`] descriptions, with some nodes printed by name.
 pub struct Printer<'a> {
+    /// The expressions' context.
     pub ctx: &'a Ctx,
+    /// Names of the symbols.
     pub symbols: &'a Symbols,
     /// MathML of a node printed by name (`None`: inline it).
     pub named: &'a dyn Fn(Expr) -> Option<String>,

@@ -15,7 +15,9 @@ use crate::symbolic::Sym;
 /// One name in the three output forms.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Name {
+    /// Plain text, e.g. `c1x`.
     pub text: String,
+    /// LaTeX, e.g. `c_{1x}`.
     pub latex: String,
     /// A single MathML element (`<mi>`, `<msub>`, ...), without `<math>`.
     pub mathml: String,
@@ -88,10 +90,13 @@ impl Name {
 /// (for parameters) the value in the model file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LegendRow {
+    /// The symbol.
     pub name: Name,
     /// `<joint>.<coordinate>`, `<joint>.torque`, a parameter path.
     pub meaning: String,
+    /// SI unit.
     pub unit: &'static str,
+    /// The model file's value (parameters only).
     pub value: Option<f64>,
 }
 
@@ -112,6 +117,7 @@ const XYZ: [&str; 3] = ["x", "y", "z"];
 const INERTIA: [[&str; 3]; 3] = [["xx", "xy", "xz"], ["xy", "yy", "yz"], ["xz", "yz", "zz"]];
 
 impl Symbols {
+    /// Names of the coordinates, rates and inputs of `model` and of its symbolic parameters `params`.
     pub fn new(model: &Model, params: &[Parameter]) -> Symbols {
         let mut legend = Vec::new();
         let (mut q, mut v, mut u) = (Vec::new(), Vec::new(), Vec::new());

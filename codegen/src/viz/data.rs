@@ -21,6 +21,7 @@ use crate::model::Model;
 pub struct Samples {
     /// Non-decreasing, finite (s).
     pub times: Vec<f64>,
+    /// Position coordinates per sample.
     pub q: Vec<Vec<f64>>,
     /// `None` when the source had no velocity columns.
     pub v: Option<Vec<Vec<f64>>>,
@@ -33,9 +34,11 @@ pub struct Samples {
 }
 
 impl Samples {
+    /// Number of samples.
     pub fn len(&self) -> usize {
         self.times.len()
     }
+    /// True if there are no samples.
     pub fn is_empty(&self) -> bool {
         self.times.is_empty()
     }

@@ -10,8 +10,11 @@ use crate::model::{Axis, Body, Shape};
 /// Indexed triangles; `positions` and `normals` have one entry per vertex.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Mesh {
+    /// Vertex positions in the body's mechanical frame (m).
     pub positions: Vec<[f32; 3]>,
+    /// Unit vertex normals.
     pub normals: Vec<[f32; 3]>,
+    /// Three vertex indices per triangle.
     pub indices: Vec<u32>,
 }
 

@@ -11,6 +11,7 @@
 //! Input is a [`Samples`], read from the runtime's `trajectory.csv`
 //! ([`Samples::from_csv_file`]) or taken from an in-memory trajectory
 //! ([`Samples::from_trajectory`]).
+#![warn(missing_docs)]
 
 use std::path::{Path, PathBuf};
 
@@ -31,21 +32,51 @@ pub use viewer::{VIEWER_FILE_NAME, viewer_html, write_viewer};
 /// Why a plot or an animation could not be made.
 #[derive(Debug, thiserror::Error)]
 pub enum VizError {
+    /// A file could not be read or written.
     #[error("{path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// A trajectory CSV line is malformed.
     #[error("{}line {line}: {message}", file.as_ref().map(|f| format!("{}: ", f.display())).unwrap_or_default())]
-    Csv { file: Option<PathBuf>, line: usize, message: String },
+    Csv {
+        /// The CSV file, when read from one.
+        file: Option<PathBuf>,
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// The trajectory lacks columns the model needs.
     #[error(
         "{}the trajectory lacks the column(s) {} of the model (found: {})",
         file.as_ref().map(|f| format!("{}: ", f.display())).unwrap_or_default(),
         missing.join(", "),
         found.join(", ")
     )]
-    MissingColumns { file: Option<PathBuf>, missing: Vec<String>, found: Vec<String> },
+    MissingColumns {
+        /// The CSV file, when read from one.
+        file: Option<PathBuf>,
+        /// Columns the model needs that the file lacks.
+        missing: Vec<String>,
+        /// The file's columns.
+        found: Vec<String>,
+    },
+    /// Samples that do not fit the model (sizes, non-finite values, no samples).
     #[error("the trajectory does not fit the model: {0}")]
     Mismatch(String),
+    /// plotters failed to draw a file.
     #[error("drawing {path}: {message}")]
-    Plot { path: PathBuf, message: String },
+    Plot {
+        /// The image file.
+        path: PathBuf,
+        /// plotters' message.
+        message: String,
+    },
+    /// The glTF document could not be built.
     #[error("building the glTF document: {0}")]
     Gltf(String),
 }

@@ -23,6 +23,7 @@ impl Default for AnimationOptions {
 /// Keyframes of one body's mechanical frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BodyTrack {
+    /// The body's name.
     pub name: String,
     /// Origin of F_M in F_I (m).
     pub translations: Vec<[f64; 3]>,
@@ -36,6 +37,7 @@ pub struct BodyTrack {
 pub struct SceneTracks {
     /// Strictly increasing (s).
     pub times: Vec<f64>,
+    /// One track per body, in model order.
     pub bodies: Vec<BodyTrack>,
     /// System centre of mass in F_I (m).
     pub system_com: Vec<[f64; 3]>,
@@ -45,6 +47,7 @@ pub struct SceneTracks {
 }
 
 impl SceneTracks {
+    /// Keyframes of `samples` (at most `options.max_frames`, spread over the time span).
     pub fn new(model: &Model, samples: &Samples, options: &AnimationOptions) -> Result<Self, VizError> {
         if samples.is_empty() {
             return Err(VizError::Mismatch("the trajectory has no samples".into()));
@@ -95,9 +98,11 @@ impl SceneTracks {
         Ok(tracks)
     }
 
+    /// Number of keyframes.
     pub fn len(&self) -> usize {
         self.times.len()
     }
+    /// True if there are no keyframes.
     pub fn is_empty(&self) -> bool {
         self.times.is_empty()
     }
