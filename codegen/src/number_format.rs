@@ -20,8 +20,19 @@ pub fn human(x: f64) -> String {
     }
     // `{:.9e}` rounds to 10 significant digits; reading it back and printing
     // the shortest round-trip text drops the trailing zeros.
-    let rounded: f64 = format!("{:.*e}", SIGNIFICANT_DIGITS - 1, x).parse().unwrap_or(x);
-    if (1e-5..1e15).contains(&rounded.abs()) { format!("{rounded}") } else { format!("{rounded:e}") }
+    let text = format!("{:.*e}", SIGNIFICANT_DIGITS - 1, x);
+    match text.parse::<f64>() {
+        Ok(rounded) if (1e-5..1e15).contains(&rounded.abs()) => format!("{rounded}"),
+        Ok(rounded) if rounded.is_finite() => format!("{rounded:e}"),
+        // Rounded up past f64::MAX: keep the digits, drop the trailing zeros.
+        _ => match text.split_once('e') {
+            Some((mantissa, exponent)) => {
+                let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+                format!("{mantissa}e{exponent}")
+            }
+            None => text,
+        },
+    }
 }
 
 /// `[a, b, c]` with every entry through [`human`].

@@ -374,12 +374,14 @@ fn strip_null(v: &mut Value) {
                     map.insert("type".into(), only);
                 }
             }
-            if let Some(Value::Array(alternatives)) = map.get_mut("anyOf") {
-                alternatives.retain(|a| *a != serde_json::json!({ "type": "null" }));
-                if alternatives.len() == 1 {
-                    let only = alternatives.remove(0);
-                    map.remove("anyOf");
-                    merge_single(map, only);
+            for key in ["anyOf", "oneOf"] {
+                if let Some(Value::Array(alternatives)) = map.get_mut(key) {
+                    alternatives.retain(|a| *a != serde_json::json!({ "type": "null" }));
+                    if alternatives.len() == 1 {
+                        let only = alternatives.remove(0);
+                        map.remove(key);
+                        merge_single(map, only);
+                    }
                 }
             }
             map.values_mut().for_each(strip_null);

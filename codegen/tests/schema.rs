@@ -87,7 +87,9 @@ fn files_with_form_errors_do_not_validate() {
             continue;
         }
         checked += 1;
-        assert!(!v.is_valid(&json_of(&text, &name)), "{name}: the parser finds form errors, the schema none");
+        // A number beyond f64's range is already a TOML error for serde-based readers.
+        let Ok(json) = toml::from_str::<serde_json::Value>(&text) else { continue };
+        assert!(!v.is_valid(&json), "{name}: the parser finds form errors, the schema none");
     }
     assert!(checked >= 5, "only {checked} bad models with form errors");
 }

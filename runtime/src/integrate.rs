@@ -23,6 +23,7 @@ use core::fmt;
 /// Right-hand side `ẋ = f(t, x)` of an ODE. Implemented for closures
 /// `FnMut(t, &x, &mut dx)`.
 pub trait Ode {
+    /// Writes `f(t, x)` into `dx` (same length as `x`).
     fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]);
 }
 
@@ -37,11 +38,24 @@ impl<F: FnMut(f64, &[f64], &mut [f64])> Ode for F {
 pub enum IntegrationError {
     /// The step size fell below the resolution of `t` (error control could not be
     /// satisfied: the tolerance is too strict or the solution is singular).
-    StepSizeTooSmall { t: f64, h: f64 },
+    StepSizeTooSmall {
+        /// Time reached.
+        t: f64,
+        /// The rejected step.
+        h: f64,
+    },
     /// The derivative or the state became NaN or infinite.
-    NonFinite { t: f64 },
+    NonFinite {
+        /// Time at which it happened.
+        t: f64,
+    },
     /// A slice did not have the length the integrator was built for.
-    DimensionMismatch { expected: usize, got: usize },
+    DimensionMismatch {
+        /// The integrator's dimension.
+        expected: usize,
+        /// The slice's length.
+        got: usize,
+    },
     /// Tolerances or step sizes that cannot work (negative, zero, NaN).
     InvalidOptions(&'static str),
 }
@@ -88,6 +102,7 @@ pub struct Rk4 {
 }
 
 impl Rk4 {
+    /// An integrator of `n`-dimensional states (buffers allocated here).
     pub fn new(n: usize) -> Self {
         let z = vec![0.0; n];
         Self {
@@ -548,7 +563,9 @@ impl AdaptiveMethod {
 /// that norm is ≤ 1.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AdaptiveOptions {
+    /// Relative tolerance.
     pub rtol: f64,
+    /// Absolute tolerance.
     pub atol: f64,
     /// First step; `None` = Hairer's starting-step heuristic (`hinit`).
     pub initial_step: Option<f64>,
@@ -563,6 +580,7 @@ pub struct AdaptiveOptions {
 }
 
 impl AdaptiveOptions {
+    /// The given tolerances, Hairer's starting step, no step limit, safety 0.9, no dense output.
     pub fn new(rtol: f64, atol: f64) -> Self {
         Self {
             rtol,
@@ -607,8 +625,11 @@ impl AdaptiveOptions {
 /// Counters of an [`Adaptive`] integrator.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct AdaptiveStats {
+    /// Accepted steps.
     pub accepted: u64,
+    /// Rejected steps.
     pub rejected: u64,
+    /// Derivative evaluations.
     pub evaluations: u64,
 }
 
@@ -646,10 +667,13 @@ pub struct Adaptive {
     h_next: Option<f64>,
     err_old: f64,
     last_rejected: bool,
+    /// Counters since construction.
     pub stats: AdaptiveStats,
 }
 
 impl Adaptive {
+    /// An integrator of `n`-dimensional states (buffers allocated here);
+    /// fails if `options` cannot work.
     pub fn new(
         method: AdaptiveMethod,
         n: usize,
@@ -694,6 +718,7 @@ impl Adaptive {
         }
     }
 
+    /// The method it was built with.
     pub fn method(&self) -> AdaptiveMethod {
         self.method
     }

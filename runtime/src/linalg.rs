@@ -4,6 +4,7 @@
 /// `index` was not positive and finite.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct NotPositiveDefinite {
+    /// Index of the failing pivot.
     pub index: usize,
 }
 

@@ -61,12 +61,16 @@ pub type Mat4 = [[f64; 4]; 4];
 /// about y, `roll` = γ about x.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Euler321 {
+    /// Rotation about z (rad), applied first.
     pub yaw: f64,
+    /// Rotation about the new y (rad).
     pub pitch: f64,
+    /// Rotation about the new x (rad), applied last.
     pub roll: f64,
 }
 
 impl Euler321 {
+    /// The angles, in radians.
     pub const fn new(yaw: f64, pitch: f64, roll: f64) -> Self {
         Self { yaw, pitch, roll }
     }
@@ -76,7 +80,9 @@ impl Euler321 {
 /// (thesis §3.2.3, Euler's rotation theorem).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AxisAngle {
+    /// Unit rotation axis.
     pub axis: Vec3,
+    /// Rotation angle (rad, right-handed about `axis`).
     pub angle: f64,
 }
 
@@ -84,14 +90,17 @@ pub struct AxisAngle {
 // Small vector / matrix helpers
 // ---------------------------------------------------------------------------
 
+/// The 3×3 identity matrix.
 pub const IDENTITY3: Mat3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 /// The identity rotation `[0, 0, 0, 1]`.
 pub const QUAT_IDENTITY: Quat = [0.0, 0.0, 0.0, 1.0];
 
+/// Dot product `a · b`.
 pub fn dot(a: &Vec3, b: &Vec3) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
+/// Cross product `a × b`.
 pub fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
     [
         a[1] * b[2] - a[2] * b[1],
@@ -100,6 +109,7 @@ pub fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
     ]
 }
 
+/// Euclidean norm `|a|`.
 pub fn norm3(a: &Vec3) -> f64 {
     sqrt(dot(a, a))
 }
@@ -109,6 +119,7 @@ pub fn skew(a: &Vec3) -> Mat3 {
     [[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]]
 }
 
+/// Matrix product `a b`.
 pub fn mat3_mul(a: &Mat3, b: &Mat3) -> Mat3 {
     let mut c = [[0.0; 3]; 3];
     for (i, row) in c.iter_mut().enumerate() {
@@ -119,10 +130,12 @@ pub fn mat3_mul(a: &Mat3, b: &Mat3) -> Mat3 {
     c
 }
 
+/// Matrix-vector product `a v`.
 pub fn mat3_vec(a: &Mat3, v: &Vec3) -> Vec3 {
     [dot(&a[0], v), dot(&a[1], v), dot(&a[2], v)]
 }
 
+/// Transpose `aᵀ` (the inverse of a rotation matrix).
 pub fn mat3_transpose(a: &Mat3) -> Mat3 {
     [
         [a[0][0], a[1][0], a[2][0]],
@@ -186,6 +199,7 @@ pub fn dcm_to_euler321(r: &Mat3) -> Euler321 {
 // Quaternions (thesis §3.2.3, §3.3.2)
 // ---------------------------------------------------------------------------
 
+/// Euclidean norm of the four components.
 pub fn quat_norm(q: &Quat) -> f64 {
     sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
 }
@@ -486,28 +500,34 @@ mod nalgebra_conversions {
     use super::{Mat3, Quat, Vec3};
     use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
 
+    /// Our quaternion as nalgebra's (normalised).
     pub fn quat_to_nalgebra(q: &Quat) -> UnitQuaternion<f64> {
         UnitQuaternion::from_quaternion(Quaternion::new(q[3], q[0], q[1], q[2]))
     }
 
+    /// nalgebra's unit quaternion as ours.
     pub fn quat_from_nalgebra(q: &UnitQuaternion<f64>) -> Quat {
         let c = q.coords;
         [c[0], c[1], c[2], c[3]]
     }
 
+    /// A rotation matrix as nalgebra's `Rotation3` (not re-orthogonalised).
     pub fn dcm_to_nalgebra(r: &Mat3) -> Rotation3<f64> {
         Rotation3::from_matrix_unchecked(Matrix3::from_fn(|i, j| r[i][j]))
     }
 
+    /// nalgebra's `Rotation3` as a row-major matrix.
     pub fn dcm_from_nalgebra(r: &Rotation3<f64>) -> Mat3 {
         let m = r.matrix();
         core::array::from_fn(|i| core::array::from_fn(|j| m[(i, j)]))
     }
 
+    /// A vector as nalgebra's `Vector3`.
     pub fn vec3_to_nalgebra(v: &Vec3) -> Vector3<f64> {
         Vector3::new(v[0], v[1], v[2])
     }
 
+    /// nalgebra's `Vector3` as an array.
     pub fn vec3_from_nalgebra(v: &Vector3<f64>) -> Vec3 {
         [v[0], v[1], v[2]]
     }

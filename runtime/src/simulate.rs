@@ -32,11 +32,17 @@ use crate::system::{System, normalize_quaternions, quaternion_norm_error};
 pub enum Integrator {
     /// Classical RK4 with a fixed step (shortened where needed to land on
     /// output and sample times and on `t_end`).
-    Rk4 { step: f64 },
+    Rk4 {
+        /// Step (s).
+        step: f64,
+    },
     /// Embedded Runge-Kutta with error control on `x = [q, v]`.
     Adaptive {
+        /// DOPRI5 or DOP853.
         method: AdaptiveMethod,
+        /// Relative tolerance.
         rtol: f64,
+        /// Absolute tolerance.
         atol: f64,
     },
 }
@@ -58,17 +64,25 @@ pub enum InputMode {
     /// At every derivative evaluation (continuous-time feedback).
     Continuous,
     /// At `t0 + k·period`, held constant in between (zero-order hold).
-    SampleAndHold { period: f64 },
+    SampleAndHold {
+        /// Sample period (s).
+        period: f64,
+    },
 }
 
+/// What [`simulate`] integrates and records.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulationOptions {
+    /// Start time (s), default 0.
     pub t_start: f64,
+    /// End time (s).
     pub t_end: f64,
+    /// Integration method.
     pub integrator: Integrator,
     /// Record every `output_interval` seconds (exactly, the integrator steps to
     /// these times); `None` records every integrator step.
     pub output_interval: Option<f64>,
+    /// When the controller is evaluated (default continuous).
     pub input_mode: InputMode,
     /// Rescale quaternions to unit norm after every step (default true).
     pub renormalize_quaternions: bool,
@@ -95,6 +109,8 @@ impl SimulationOptions {
         o
     }
 
+    /// From 0 to `t_end` with `integrator`: every step recorded, continuous
+    /// inputs, quaternions renormalised, at most 10⁸ steps.
     pub fn new(t_end: f64, integrator: Integrator) -> Self {
         Self {
             t_start: 0.0,
@@ -109,11 +125,13 @@ impl SimulationOptions {
         }
     }
 
+    /// See [`SimulationOptions::output_interval`].
     pub fn with_output_interval(mut self, dt: f64) -> Self {
         self.output_interval = Some(dt);
         self
     }
 
+    /// See [`SimulationOptions::input_mode`].
     pub fn with_input_mode(mut self, mode: InputMode) -> Self {
         self.input_mode = mode;
         self
@@ -125,6 +143,7 @@ impl SimulationOptions {
         self
     }
 
+    /// See [`SimulationOptions::renormalize_quaternions`].
     pub fn with_renormalization(mut self, on: bool) -> Self {
         self.renormalize_quaternions = on;
         self
@@ -175,10 +194,15 @@ impl SimulationOptions {
 /// Reported to the progress callback after every step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Progress {
+    /// Time reached (s).
     pub t: f64,
+    /// Start of the time span (s).
     pub t_start: f64,
+    /// End of the time span (s).
     pub t_end: f64,
+    /// Accepted steps so far.
     pub steps: u64,
+    /// Rejected steps so far.
     pub rejected_steps: u64,
 }
 
@@ -192,8 +216,11 @@ impl Progress {
 /// Column names of a trajectory: `<joint>.<coordinate>` for `q` and `v`, input names for `u`.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct ColumnNames {
+    /// Names of the position coordinates.
     pub q: Vec<String>,
+    /// Names of the velocity coordinates.
     pub v: Vec<String>,
+    /// Names of the inputs.
     pub u: Vec<String>,
 }
 
@@ -214,8 +241,11 @@ impl ColumnNames {
 /// Counters of a simulation run.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct SimulationStats {
+    /// Accepted steps.
     pub steps: u64,
+    /// Rejected steps.
     pub rejected_steps: u64,
+    /// Derivative evaluations.
     pub evaluations: u64,
     /// Largest `| |q| − 1 |` removed by renormalisation after a step (0 when
     /// renormalisation is off: see [`Summary::max_quaternion_norm_error`]).
@@ -226,27 +256,42 @@ pub struct SimulationStats {
 /// `states[i*nx .. (i+1)*nx]`, `inputs[i*nu .. (i+1)*nu]`.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Trajectory {
+    /// The system's name.
     pub name: String,
+    /// Number of position coordinates.
     pub nq: usize,
+    /// Number of velocity coordinates.
     pub nv: usize,
+    /// Number of inputs.
     pub nu: usize,
+    /// Start index in `q` of every quaternion.
     pub quaternions: Vec<usize>,
+    /// Names of the columns.
     pub names: ColumnNames,
+    /// Sample times (s).
     pub times: Vec<f64>,
+    /// States `x = [q, v]`, sample after sample.
     pub states: Vec<f64>,
+    /// Inputs `u`, sample after sample.
     pub inputs: Vec<f64>,
+    /// Kinetic energy per sample (J).
     pub kinetic_energy: Vec<f64>,
+    /// Potential energy per sample (J).
     pub potential_energy: Vec<f64>,
     /// Kinetic + potential.
     pub energy: Vec<f64>,
+    /// Linear momentum per sample, inertial frame (N s).
     pub linear_momentum: Vec<[f64; 3]>,
+    /// Angular momentum about the inertial origin per sample (N m s).
     pub angular_momentum: Vec<[f64; 3]>,
+    /// Counters of the run.
     pub stats: SimulationStats,
 }
 
 /// Deviation of a recorded quantity from its initial value.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Drift {
+    /// `y_0`.
     pub initial: f64,
     /// `max_i |y_i − y_0|`.
     pub max_abs: f64,
@@ -278,16 +323,23 @@ impl Drift {
 /// Summary statistics of a trajectory.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Summary {
+    /// Number of samples.
     pub samples: usize,
+    /// Time of the last sample (s).
     pub t_final: f64,
+    /// Counters of the run.
     pub stats: SimulationStats,
+    /// Total energy.
     pub energy: Drift,
+    /// `|p|`.
     pub linear_momentum_norm: Drift,
+    /// `|H|`.
     pub angular_momentum_norm: Drift,
     /// Per component, relative to the initial norm `|H_0|`.
     pub angular_momentum: [Drift; 3],
     /// Largest `| |q| − 1 |` over the recorded states.
     pub max_quaternion_norm_error: f64,
+    /// The last recorded state.
     pub final_state: Vec<f64>,
 }
 
@@ -334,6 +386,7 @@ fn norm(v: &[f64; 3]) -> f64 {
 }
 
 impl Trajectory {
+    /// Length of a state, `nq + nv`.
     pub fn nx(&self) -> usize {
         self.nq + self.nv
     }
@@ -341,6 +394,7 @@ impl Trajectory {
     pub fn len(&self) -> usize {
         self.times.len()
     }
+    /// True if nothing was recorded.
     pub fn is_empty(&self) -> bool {
         self.times.is_empty()
     }
@@ -348,12 +402,15 @@ impl Trajectory {
     pub fn state(&self, i: usize) -> &[f64] {
         &self.states[i * self.nx()..(i + 1) * self.nx()]
     }
+    /// Position coordinates of sample `i`.
     pub fn q(&self, i: usize) -> &[f64] {
         &self.state(i)[..self.nq]
     }
+    /// Velocity coordinates of sample `i`.
     pub fn v(&self, i: usize) -> &[f64] {
         &self.state(i)[self.nq..]
     }
+    /// Inputs of sample `i`.
     pub fn input(&self, i: usize) -> &[f64] {
         &self.inputs[i * self.nu..(i + 1) * self.nu]
     }
@@ -389,6 +446,7 @@ impl Trajectory {
         Ok(())
     }
 
+    /// Drifts of energy and momenta, quaternion norm error and counters.
     pub fn summary(&self) -> Summary {
         let h0 = self.angular_momentum.first().map_or(0.0, norm);
         let p0 = self.linear_momentum.first().map_or(0.0, norm);
@@ -491,16 +549,28 @@ fn csv_field(s: &str) -> String {
 /// Why a simulation stopped early.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SimulationErrorKind {
+    /// Options or an initial state that cannot work (sizes, non-finite values, time span).
     InvalidInput(String),
+    /// The integrator failed.
     Integration(IntegrationError),
-    MaxSteps { t: f64 },
-    Cancelled { t: f64 },
+    /// [`SimulationOptions::max_steps`] steps were taken.
+    MaxSteps {
+        /// Time reached.
+        t: f64,
+    },
+    /// The progress callback returned `false`.
+    Cancelled {
+        /// Time reached.
+        t: f64,
+    },
 }
 
 /// A failed simulation, with the samples recorded up to the failure.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulationError {
+    /// Why it stopped.
     pub kind: SimulationErrorKind,
+    /// What was recorded until then.
     pub partial: Box<Trajectory>,
 }
 

@@ -16,8 +16,11 @@ pub trait System {
     fn name(&self) -> &str {
         "system"
     }
+    /// Number of position coordinates.
     fn nq(&self) -> usize;
+    /// Number of velocity coordinates.
     fn nv(&self) -> usize;
+    /// Number of inputs.
     fn nu(&self) -> usize;
     /// Length of the state `x = [q, v]`.
     fn nx(&self) -> usize {
@@ -39,7 +42,9 @@ pub trait System {
     }
     /// `dx = [q̇(q, v), v̇(q, v, u)]` for `x = [q, v]`.
     fn derivative(&mut self, x: &[f64], u: &[f64], dx: &mut [f64]);
+    /// Kinetic energy at `x`.
     fn kinetic_energy(&mut self, x: &[f64]) -> f64;
+    /// Potential energy at `x` (gravity and springs).
     fn potential_energy(&mut self, x: &[f64]) -> f64;
     /// Total mechanical energy, kinetic + potential.
     fn energy(&mut self, x: &[f64]) -> f64 {
@@ -105,6 +110,7 @@ impl<S: System + ?Sized> System for &mut S {
 /// `DynamicsSystem::new(model)` (the sizes are inferred from the model's impl).
 #[derive(Debug, Clone)]
 pub struct DynamicsSystem<M, const NQ: usize, const NV: usize, const NU: usize> {
+    /// The wrapped model.
     pub model: M,
 }
 
@@ -112,10 +118,12 @@ impl<M, const NQ: usize, const NV: usize, const NU: usize> DynamicsSystem<M, NQ,
 where
     M: Dynamics<NQ, NV, NU>,
 {
+    /// Wraps `model`; its sizes are inferred from its `Dynamics` impl.
     pub fn new(model: M) -> Self {
         Self { model }
     }
 
+    /// The wrapped model.
     pub fn into_inner(self) -> M {
         self.model
     }

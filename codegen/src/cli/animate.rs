@@ -10,6 +10,7 @@ use clap::Args;
 use super::plot::{load_inputs, output_dir};
 use crate::viz::{self, AnimationOptions};
 
+/// Arguments of `eomgen animate`.
 #[derive(Debug, Args)]
 pub struct AnimateArgs {
     /// Trajectory CSV written by `eomgen simulate` or the runtime (`trajectory.csv`).
@@ -28,6 +29,7 @@ pub struct AnimateArgs {
     pub max_frames: u32,
 }
 
+/// Runs `eomgen animate`; the exit status is failure on any error.
 pub fn run(args: &AnimateArgs) -> ExitCode {
     let Some((model, samples)) = load_inputs(&args.model, &args.trajectory) else {
         return ExitCode::FAILURE;

@@ -11,6 +11,7 @@ use clap::Args;
 use crate::model::{Model, ModelErrors, Parent, load_file};
 use crate::number_format::{human, human_list};
 
+/// Arguments of `eomgen check`.
 #[derive(Debug, Args)]
 pub struct CheckArgs {
     /// Model files (TOML).
@@ -18,6 +19,7 @@ pub struct CheckArgs {
     pub models: Vec<PathBuf>,
 }
 
+/// Runs `eomgen check`; the exit status is failure on any error.
 pub fn run(args: &CheckArgs) -> ExitCode {
     let mut stdout = std::io::stdout().lock();
     let mut stderr = std::io::stderr().lock();

@@ -10,6 +10,7 @@ use clap::Args;
 use crate::interp::Interpreted;
 use crate::model::{Model, ParamRef, load_file};
 
+/// Arguments of `eomgen eval`.
 #[derive(Debug, Args)]
 pub struct EvalArgs {
     /// Model file (TOML).
@@ -38,6 +39,7 @@ pub struct EvalArgs {
     pub compact: bool,
 }
 
+/// Runs `eomgen eval`; the exit status is failure on any error.
 pub fn run(args: &EvalArgs) -> ExitCode {
     let model = match load_file(&args.model) {
         Ok(m) => m,

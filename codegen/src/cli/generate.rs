@@ -10,6 +10,7 @@ use crate::builder::{Error, override_symbolic, write_if_changed};
 use crate::emit::EmitOptions;
 use crate::model::load_file;
 
+/// Arguments of `eomgen generate`.
 #[derive(Debug, Args)]
 pub struct GenerateArgs {
     /// Model file (TOML).
@@ -24,6 +25,7 @@ pub struct GenerateArgs {
     pub symbolic: Option<Vec<String>>,
 }
 
+/// Runs `eomgen generate`; the exit status is failure on any error.
 pub fn run(args: &GenerateArgs) -> ExitCode {
     match generate(args) {
         Ok(()) => ExitCode::SUCCESS,

@@ -10,6 +10,7 @@ use clap::Args;
 use crate::import::{ImportError, Mount, UrdfOptions, import_urdf_file};
 use crate::model::{is_snake_case, load_file};
 
+/// Arguments of `eomgen import`.
 #[derive(Debug, Args)]
 pub struct ImportArgs {
     /// The URDF file (plain URDF; expand xacro first).
@@ -58,6 +59,7 @@ pub fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
     Ok(v)
 }
 
+/// Runs `eomgen import`; the exit status is failure on any error.
 pub fn run(args: &ImportArgs) -> ExitCode {
     let mut stderr = std::io::stderr().lock();
     if let Some(name) = &args.name

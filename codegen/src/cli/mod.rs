@@ -1,4 +1,5 @@
 //! The `eomgen` command line: one file per subcommand, dispatched here.
+#![warn(missing_docs)]
 
 use std::process::ExitCode;
 
@@ -19,10 +20,12 @@ pub mod simulate;
 #[derive(Debug, Parser)]
 #[command(name = "eomgen", version, about)]
 pub struct Cli {
+    /// The subcommand to run.
     #[command(subcommand)]
     pub command: Command,
 }
 
+/// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Validate model files and print a summary of each (bodies, joints, state, inputs, mass properties).

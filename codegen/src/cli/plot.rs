@@ -9,6 +9,7 @@ use clap::Args;
 use crate::model::{Model, load_file};
 use crate::viz::{self, Samples};
 
+/// Arguments of `eomgen plot`.
 #[derive(Debug, Args)]
 pub struct PlotArgs {
     /// Trajectory CSV written by `eomgen simulate` or the runtime (`trajectory.csv`).
@@ -22,6 +23,7 @@ pub struct PlotArgs {
     pub output: Option<PathBuf>,
 }
 
+/// Runs `eomgen plot`; the exit status is failure on any error.
 pub fn run(args: &PlotArgs) -> ExitCode {
     let Some((model, samples)) = load_inputs(&args.model, &args.trajectory) else {
         return ExitCode::FAILURE;

@@ -10,6 +10,7 @@ use clap::Args;
 use crate::builder::override_symbolic;
 use crate::model::load_file;
 
+/// Arguments of `eomgen report`.
 #[derive(Debug, Args)]
 pub struct ReportArgs {
     /// Model file (TOML).
@@ -24,6 +25,7 @@ pub struct ReportArgs {
     pub symbolic: Option<Vec<String>>,
 }
 
+/// Runs `eomgen report`; the exit status is failure on any error.
 pub fn run(args: &ReportArgs) -> ExitCode {
     let mut model = match load_file(&args.model) {
         Ok(m) => m,

@@ -16,6 +16,7 @@ use crate::report::equations::{self, Form, Part, Printed, Section};
 use crate::report::names::Symbols;
 use crate::symbolic::OpCounts;
 
+/// Output format of `eomgen show`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Format {
     /// Plain text: `2*m2*a2x*c2x*cos(q2)`.
@@ -26,11 +27,16 @@ pub enum Format {
     Markdown,
 }
 
+/// A part of the equations (`--only`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Only {
+    /// The mass matrix M(q).
     MassMatrix,
+    /// The bias forces h(q, v).
     Bias,
+    /// The generalized forces Q(q, v, u).
     Forces,
+    /// qdot and the bodies' angular velocities.
     Kinematics,
 }
 
@@ -45,6 +51,7 @@ impl From<Only> for Part {
     }
 }
 
+/// Arguments of `eomgen show`.
 #[derive(Debug, Args)]
 pub struct ShowArgs {
     /// Model file (TOML).
@@ -68,6 +75,7 @@ pub struct ShowArgs {
     pub stats: bool,
 }
 
+/// Runs `eomgen show`; the exit status is failure on any error.
 pub fn run(args: &ShowArgs) -> ExitCode {
     let mut model = match load_file(&args.model) {
         Ok(m) => m,

@@ -35,6 +35,7 @@ pub const DEFAULT_OUTPUT_INTERVAL: f64 = 0.1;
 /// or `--output-interval` should not fill the disk).
 pub const MAX_SAMPLES: f64 = 10_000_000.0;
 
+/// Integration method (`--method`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Method {
     /// Classical Runge-Kutta, fixed step (`--step`).
@@ -55,6 +56,7 @@ impl Method {
     }
 }
 
+/// Arguments of `eomgen simulate`.
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
     /// Model file (TOML). The run starts from its `[initial]` state.
@@ -101,14 +103,29 @@ pub struct SimulateArgs {
 /// Why `eomgen simulate` failed.
 #[derive(Debug, thiserror::Error)]
 pub enum SimulateError {
+    /// The model file is invalid.
     #[error(transparent)]
     Model(Box<ModelErrors>),
+    /// Bad arguments.
     #[error("{0}")]
     Usage(String),
+    /// The integration failed.
     #[error("simulation of `{model}` stopped: {error}")]
-    Simulation { model: String, error: Box<SimulationError> },
+    Simulation {
+        /// The model's name.
+        model: String,
+        /// What the runtime's driver reported.
+        error: Box<SimulationError>,
+    },
+    /// An output file could not be written.
     #[error("cannot write {path}: {error}")]
-    Io { path: PathBuf, error: std::io::Error },
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        error: std::io::Error,
+    },
+    /// A plot or the animation failed.
     #[error("{0}")]
     Viz(String),
 }
@@ -116,25 +133,34 @@ pub enum SimulateError {
 /// The validated run settings.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
+    /// Integration method.
     pub method: Method,
+    /// What the runtime's driver is given.
     pub options: SimulationOptions,
+    /// The constant inputs, in `u` order.
     pub inputs: Vec<f64>,
     /// Parameter overrides `(path, value)`, paths in the model's canonical spelling.
     pub params: Vec<(String, f64)>,
+    /// Where the files go.
     pub output_dir: PathBuf,
 }
 
 /// What a finished run produced.
 #[derive(Debug)]
 pub struct Outcome {
+    /// The simulated model (parameter overrides applied).
     pub model: Model,
+    /// The settings it ran with.
     pub plan: Plan,
+    /// The recorded samples.
     pub trajectory: Trajectory,
+    /// Steps taken and conservation drifts.
     pub summary: Summary,
     /// Deriving the equations and building the interpreter's tapes.
     pub derive_time: Duration,
     /// Integrating.
     pub wall_time: Duration,
+    /// The written `trajectory.csv`.
     pub csv: PathBuf,
     /// Plot files (PNG and SVG) written with `--plot`.
     pub plots: Vec<PathBuf>,
@@ -142,6 +168,7 @@ pub struct Outcome {
     pub animation: Option<(PathBuf, PathBuf)>,
 }
 
+/// Runs `eomgen simulate`; the exit status is failure on any error.
 pub fn run(args: &SimulateArgs) -> ExitCode {
     match simulate_file(args) {
         Ok(outcome) => {
