@@ -470,7 +470,7 @@ mod tests {
         for (what, schema_keys, parser_keys) in pairs {
             assert_eq!(schema_keys, set(parser_keys), "{what}: schema vs parser");
         }
-        let initial: Vec<&str> = crate::model::InitialKey::ALL.iter().map(|k| k.as_str()).collect();
+        let initial: Vec<&str> = crate::model::spec::InitialKey::ALL.iter().map(|k| k.as_str()).collect();
         assert_eq!(keys(definition(&s, "InitialFile")), set(&initial), "initial");
         assert_eq!(choices(definition(&s, "AxisFile")), set(&["x", "y", "z"]), "cylinder axis");
     }

@@ -8,7 +8,7 @@ mod layout;
 mod params;
 pub(crate) mod parse;
 mod pose;
-mod spec;
+pub(crate) mod spec;
 mod types;
 mod validate;
 
@@ -17,7 +17,7 @@ pub use diagnostics::{ErrorKind, ModelError, ModelErrors, ModelReport, Span};
 pub use layout::JointSlots;
 pub use params::{ParamRef, Parameter};
 pub use pose::{Pose, axis_angle_matrix, quat_to_matrix};
-pub use spec::{BodySpec, InitialKey, InitialSpec, JointSpec, LoadSpec};
+pub use spec::{BodySpec, InitialSpec, JointSpec, LoadSpec};
 pub use types::*;
 pub use validate::{UNIT_TOLERANCE, is_identifier, is_snake_case, shape_inertia, symmetric_eigenvalues};
 
