@@ -48,7 +48,7 @@
 //! # Layers
 //!
 //! Bottom up: [`model`] (the validated model), [`symbolic`] (the expression
-//! DAG), [`derive`] (kinematics, direct and recursive dynamics), [`emit`]
+//! DAG), [`derive`](mod@derive) (kinematics, direct and recursive dynamics), [`emit`]
 //! (Rust, text, LaTeX), [`Builder`] (build scripts). With feature `cli`:
 //! `cli`, `report`, `viz`, `import` and `schema` (JSON Schemas of the file
 //! formats).

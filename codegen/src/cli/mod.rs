@@ -1,5 +1,7 @@
 //! The `eomgen` command line: one file per subcommand, dispatched here.
 #![warn(missing_docs)]
+// Argument docs are also `--help` text, where `<model name>` is a placeholder, not HTML.
+#![allow(rustdoc::invalid_html_tags)]
 
 use std::process::ExitCode;
 
