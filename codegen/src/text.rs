@@ -126,9 +126,7 @@ pub fn xml(s: &str) -> String {
 /// A number for people: Rust's shortest round-trip digits, in exponent form
 /// when that is shorter than a long plain form (`1e300`, not 301 digits).
 pub fn number(x: f64) -> String {
-    let plain = format!("{x}");
-    let exp = format!("{x:e}");
-    if plain.len() > 12 && exp.len() < plain.len() { exp } else { plain }
+    crate::number_format::human(x)
 }
 
 #[cfg(test)]

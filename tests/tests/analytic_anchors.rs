@@ -43,6 +43,8 @@ fn simulate_cli(name: &str, inputs: &[&str]) -> Trajectory {
         params: Vec::new(),
         plot: false,
         animate: false,
+        max_steps: 1_000_000,
+        min_step: None,
         quiet: true,
     };
     let outcome = simulate_file(&args).unwrap_or_else(|e| panic!("{name}: {e}"));

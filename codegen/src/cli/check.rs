@@ -9,8 +9,9 @@ use std::process::ExitCode;
 use clap::Args;
 
 use crate::model::{Model, ModelErrors, Parent, load_file};
-use crate::text::number;
+use crate::number_format::{human, human_list};
 
+/// Arguments of `eomgen check`.
 #[derive(Debug, Args)]
 pub struct CheckArgs {
     /// Model files (TOML).
@@ -18,6 +19,7 @@ pub struct CheckArgs {
     pub models: Vec<PathBuf>,
 }
 
+/// Runs `eomgen check`; the exit status is failure on any error.
 pub fn run(args: &CheckArgs) -> ExitCode {
     let mut stdout = std::io::stdout().lock();
     let all_ok = check_files(&args.models, &mut stdout, &mut |errors: &ModelErrors| {
@@ -69,8 +71,7 @@ pub fn check_files(
 
 /// `[x, y, z]` to 6 decimals, in exponent form where that would print zero or hundreds of digits.
 fn vec3(v: [f64; 3]) -> String {
-    let c = |x: f64| if x != 0.0 && !(1e-3..1e9).contains(&x.abs()) { format!("{x:.6e}") } else { format!("{x:.6}") };
-    format!("[{}, {}, {}]", c(v[0]), c(v[1]), c(v[2]))
+    human_list(&v)
 }
 
 /// Human-readable summary of a valid model: structure, state layout, inputs,
@@ -88,7 +89,7 @@ pub fn summary(model: &Model) -> String {
     }
     let _ = writeln!(s, "bodies ({}):", model.bodies.len());
     for b in &model.bodies {
-        let _ = writeln!(s, "  {:<16} {} kg", b.name, number(b.mass));
+        let _ = writeln!(s, "  {:<16} {} kg", b.name, human(b.mass));
     }
     let _ = writeln!(s, "joints ({}):", model.joints.len());
     for j in &model.joints {
@@ -133,7 +134,7 @@ pub fn summary(model: &Model) -> String {
     }
     let q0 = zero_configuration(model);
     let (mass, com, inertia) = model.mass_properties(&q0);
-    let _ = writeln!(s, "total mass {} kg", number(mass));
+    let _ = writeln!(s, "total mass {} kg", human(mass));
     let _ = writeln!(s, "centre of mass at q = 0: {} m", vec3(com));
     let _ = writeln!(s, "inertia about the centre of mass at q = 0 (kg m^2, inertial axes):");
     for row in inertia {

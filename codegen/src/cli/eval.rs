@@ -10,6 +10,7 @@ use clap::Args;
 use crate::interp::Interpreted;
 use crate::model::{Model, ModelErrors, ParamRef, load_file};
 
+/// Arguments of `eomgen eval`.
 #[derive(Debug, Args)]
 pub struct EvalArgs {
     /// Model file (TOML).
@@ -38,6 +39,7 @@ pub struct EvalArgs {
     pub compact: bool,
 }
 
+/// Runs `eomgen eval`; the exit status is failure on any error.
 pub fn run(args: &EvalArgs) -> ExitCode {
     let model = match load_file(&args.model) {
         Ok(m) => m,
@@ -117,8 +119,9 @@ pub fn evaluate(model: &Model, args: &EvalArgs) -> Result<String, EvalError> {
         let n = crate::model::scaled_norm(&q[k..k + 4]);
         if (n - 1.0).abs() > 1e-9 {
             super::output::stderr(&format!(
-                "warning: the quaternion at q[{k}..{}] has norm {n}; the equations assume unit quaternions\n",
-                k + 4
+                "warning: the quaternion at q[{k}..{}] has norm {}; the equations assume unit quaternions\n",
+                k + 4,
+                crate::number_format::human(n)
             ));
         }
     }

@@ -10,6 +10,7 @@ use crate::emit::EmitOptions;
 use crate::model::load_file;
 use crate::outputs::Selection;
 
+/// Arguments of `eomgen generate`.
 #[derive(Debug, Args)]
 pub struct GenerateArgs {
     /// Model file (TOML).
@@ -30,6 +31,7 @@ pub struct GenerateArgs {
     pub functions: Option<Vec<String>>,
 }
 
+/// Runs `eomgen generate`; the exit status is failure on any error.
 pub fn run(args: &GenerateArgs) -> ExitCode {
     match generate(args) {
         Ok(text) => match &args.output {

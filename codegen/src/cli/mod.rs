@@ -1,4 +1,7 @@
 //! The `eomgen` command line: one file per subcommand, dispatched here.
+#![warn(missing_docs)]
+// Argument docs are also `--help` text, where `<model name>` is a placeholder, not HTML.
+#![allow(rustdoc::invalid_html_tags)]
 
 use std::process::ExitCode;
 
@@ -14,6 +17,7 @@ pub mod output;
 pub mod params;
 pub mod plot;
 pub mod report;
+pub mod schema;
 pub mod show;
 pub mod simulate;
 
@@ -21,10 +25,12 @@ pub mod simulate;
 #[derive(Debug, Parser)]
 #[command(name = "eomgen", version, about)]
 pub struct Cli {
+    /// The subcommand to run.
     #[command(subcommand)]
     pub command: Command,
 }
 
+/// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Validate model files and print a summary of each (bodies, joints, state, inputs, mass properties).
@@ -45,6 +51,8 @@ pub enum Command {
     Show(show::ShowArgs),
     /// Write DIR/index.html: topology, parameters, state layout, op counts, equations in MathML.
     Report(report::ReportArgs),
+    /// Print the JSON Schema of model files (or campaign files) for editors' completion and checks.
+    Schema(schema::SchemaArgs),
 }
 
 /// Parses the command line and runs the subcommand.
@@ -60,6 +68,7 @@ pub fn main() -> ExitCode {
         Command::Simulate(args) => simulate::run(&args),
         Command::Show(args) => show::run(&args),
         Command::Report(args) => report::run(&args),
+        Command::Schema(args) => schema::run(&args),
     }
 }
 

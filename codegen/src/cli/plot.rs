@@ -10,6 +10,7 @@ use crate::files::{CSV_FILE_LIMIT, read_regular_text};
 use crate::model::{Model, load_file};
 use crate::viz::{self, Samples};
 
+/// Arguments of `eomgen plot`.
 #[derive(Debug, Args)]
 pub struct PlotArgs {
     /// Trajectory CSV written by `eomgen simulate` or the runtime (`trajectory.csv`).
@@ -23,6 +24,7 @@ pub struct PlotArgs {
     pub output: Option<PathBuf>,
 }
 
+/// Runs `eomgen plot`; the exit status is failure on any error.
 pub fn run(args: &PlotArgs) -> ExitCode {
     let Some((model, samples)) = load_inputs(&args.model, &args.trajectory) else {
         return ExitCode::FAILURE;

@@ -11,10 +11,12 @@ use clap::{Args, ValueEnum};
 use crate::builder::override_symbolic;
 use crate::derive::{DeriveOptions, Derived, ModelStats, derive_with};
 use crate::model::{Model, load_file};
+use crate::number_format::human;
 use crate::report::equations::{self, Form, Part, Printed, Section};
 use crate::report::names::Symbols;
 use crate::symbolic::OpCounts;
 
+/// Output format of `eomgen show`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Format {
     /// Plain text: `2*m2*a2x*c2x*cos(q2)`.
@@ -25,11 +27,16 @@ pub enum Format {
     Markdown,
 }
 
+/// A part of the equations (`--only`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Only {
+    /// The mass matrix M(q).
     MassMatrix,
+    /// The bias forces h(q, v).
     Bias,
+    /// The generalized forces Q(q, v, u).
     Forces,
+    /// qdot and the bodies' angular velocities.
     Kinematics,
 }
 
@@ -44,6 +51,7 @@ impl From<Only> for Part {
     }
 }
 
+/// Arguments of `eomgen show`.
 #[derive(Debug, Args)]
 pub struct ShowArgs {
     /// Model file (TOML).
@@ -72,6 +80,7 @@ pub struct ShowArgs {
     pub direct: bool,
 }
 
+/// Runs `eomgen show`; the exit status is failure on any error.
 pub fn run(args: &ShowArgs) -> ExitCode {
     let mut model = match load_file(&args.model) {
         Ok(m) => m,
@@ -157,7 +166,7 @@ fn header(d: &Derived, format: Format, out: &mut String) {
 }
 
 fn value(v: Option<f64>) -> String {
-    v.map(crate::text::number).unwrap_or_default()
+    v.map(human).unwrap_or_default()
 }
 
 fn legend(symbols: &Symbols, format: Format, out: &mut String) {
@@ -166,7 +175,7 @@ fn legend(symbols: &Symbols, format: Format, out: &mut String) {
             out.push_str("Symbols:\n");
             let width = symbols.legend.iter().map(|r| r.name.text.len()).max().unwrap_or(0);
             for r in &symbols.legend {
-                let v = r.value.map(|x| format!(" = {}", crate::text::number(x))).unwrap_or_default();
+                let v = r.value.map(|x| format!(" = {}", human(x))).unwrap_or_default();
                 let _ = writeln!(out, "  {:width$}  {}{v} [{}]", r.name.text, r.meaning, r.unit);
             }
             out.push('\n');
@@ -174,7 +183,7 @@ fn legend(symbols: &Symbols, format: Format, out: &mut String) {
         Format::Latex => {
             out.push_str("% Symbols:\n");
             for r in &symbols.legend {
-                let v = r.value.map(|x| format!(" = {}", crate::text::number(x))).unwrap_or_default();
+                let v = r.value.map(|x| format!(" = {}", human(x))).unwrap_or_default();
                 let _ = writeln!(out, "%   {}  {}{v} [{}]", r.name.latex, r.meaning, r.unit);
             }
             out.push('\n');

@@ -42,6 +42,7 @@ pub const DEFAULT_MIN_STEP_FRACTION: f64 = 1e-12;
 /// Wall time between progress lines when stderr is not a terminal.
 const PROGRESS_LINE_INTERVAL: Duration = Duration::from_secs(10);
 
+/// Integration method (`--method`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Method {
     /// Classical Runge-Kutta, fixed step (`--step`).
@@ -62,6 +63,7 @@ impl Method {
     }
 }
 
+/// Arguments of `eomgen simulate`.
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
     /// Model file (TOML). The run starts from its `[initial]` state.
@@ -114,14 +116,31 @@ pub struct SimulateArgs {
 /// Why `eomgen simulate` failed.
 #[derive(Debug, thiserror::Error)]
 pub enum SimulateError {
+    /// The model file is invalid.
     #[error(transparent)]
     Model(Box<ModelErrors>),
+    /// Bad arguments.
     #[error("{0}")]
     Usage(String),
+    /// The integration failed (`cause`: what made the state or its derivative non-finite).
     #[error("simulation of `{model}` stopped: {error}{}", cause.as_ref().map(|c| format!("; {c}")).unwrap_or_default())]
-    Simulation { model: String, error: Box<SimulationError>, cause: Option<String> },
+    Simulation {
+        /// The model's name.
+        model: String,
+        /// What the runtime's driver reported.
+        error: Box<SimulationError>,
+        /// The cause named from the last evaluated state, when known.
+        cause: Option<String>,
+    },
+    /// An output file could not be written.
     #[error("cannot write {path}: {error}")]
-    Io { path: PathBuf, error: std::io::Error },
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        error: std::io::Error,
+    },
+    /// A plot or the animation failed.
     #[error("{0}")]
     Viz(String),
 }
@@ -129,25 +148,34 @@ pub enum SimulateError {
 /// The validated run settings.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
+    /// Integration method.
     pub method: Method,
+    /// What the runtime's driver is given.
     pub options: SimulationOptions,
+    /// The constant inputs, in `u` order.
     pub inputs: Vec<f64>,
     /// Parameter overrides `(path, value)`, paths in the model's canonical spelling.
     pub params: Vec<(String, f64)>,
+    /// Where the files go.
     pub output_dir: PathBuf,
 }
 
 /// What a finished run produced.
 #[derive(Debug)]
 pub struct Outcome {
+    /// The simulated model (parameter overrides applied).
     pub model: Model,
+    /// The settings it ran with.
     pub plan: Plan,
+    /// The recorded samples.
     pub trajectory: Trajectory,
+    /// Steps taken and conservation drifts.
     pub summary: Summary,
     /// Deriving the equations and building the interpreter's tapes.
     pub derive_time: Duration,
     /// Integrating.
     pub wall_time: Duration,
+    /// The written `trajectory.csv`.
     pub csv: PathBuf,
     /// Plot files (PNG and SVG) written with `--plot`.
     pub plots: Vec<PathBuf>,
@@ -155,6 +183,7 @@ pub struct Outcome {
     pub animation: Option<(PathBuf, PathBuf)>,
 }
 
+/// Runs `eomgen simulate`; the exit status is failure on any error.
 pub fn run(args: &SimulateArgs) -> ExitCode {
     match simulate_file(args) {
         Ok(outcome) => super::output::stdout(&report(&outcome)),

@@ -95,17 +95,44 @@ pub struct Imported {
     pub visuals: Visuals,
 }
 
+/// Why a URDF could not be imported.
 #[derive(Debug)]
 pub enum ImportError {
     /// The file could not be read.
-    Read { file: String, message: String },
+    Read {
+        /// The URDF file.
+        file: String,
+        /// The I/O error.
+        message: String,
+    },
     /// Not parseable as URDF.
-    Urdf { file: String, message: String },
-    /// Valid URDF that has no counterpart in a model file; `line` of the element when known.
-    Convert { file: String, line: Option<usize>, message: String, hint: String },
+    Urdf {
+        /// The URDF file.
+        file: String,
+        /// The parser's message.
+        message: String,
+    },
+    /// Valid URDF that has no counterpart in a model file.
+    Convert {
+        /// The URDF file.
+        file: String,
+        /// Line of the element, when known.
+        line: Option<usize>,
+        /// What has no counterpart.
+        message: String,
+        /// What to do about it.
+        hint: String,
+    },
     /// The generated model file does not validate (e.g. an inertia that is not
     /// positive definite): the text and its problems.
-    Invalid { file: String, toml: String, errors: Box<ModelErrors> },
+    Invalid {
+        /// The URDF file.
+        file: String,
+        /// The generated model file.
+        toml: String,
+        /// Its problems.
+        errors: Box<ModelErrors>,
+    },
 }
 
 impl fmt::Display for ImportError {

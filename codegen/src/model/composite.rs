@@ -16,7 +16,9 @@ use super::validate::symmetric_eigenvalues;
 /// Mass, centre of mass and inertia about the CoM, all in one frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MassProperties {
+    /// kg.
     pub mass: f64,
+    /// Centre of mass (m).
     pub com: [f64; 3],
     /// About `com`, in the frame's axes.
     pub inertia: [[f64; 3]; 3],
@@ -41,6 +43,7 @@ fn transpose(a: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
 }
 
 impl MassProperties {
+    /// No mass at all.
     pub const ZERO: MassProperties = MassProperties { mass: 0.0, com: [0.0; 3], inertia: [[0.0; 3]; 3] };
 
     /// A body's own mass properties in its mechanical frame.
@@ -75,6 +78,7 @@ impl MassProperties {
         mat_add(&self.inertia, &point_inertia(self.mass, sub(self.com, point)))
     }
 
+    /// The inertia tensor as a model [`Inertia`].
     pub fn as_inertia(&self) -> Inertia {
         let i = &self.inertia;
         Inertia::full(i[0][0], i[1][1], i[2][2], i[0][1], i[0][2], i[1][2])

@@ -1,15 +1,16 @@
 //! The model: types, state layout, parameters; parsing and validation of
 //! model files and the Rust builder produce the same validated [`Model`].
+#![warn(missing_docs)]
 
 mod builder;
 mod composite;
 mod diagnostics;
 mod layout;
 mod params;
-mod parse;
+pub(crate) mod parse;
 mod pose;
 mod revalidate;
-mod spec;
+pub(crate) mod spec;
 mod types;
 mod validate;
 

@@ -22,13 +22,16 @@ const MESH_LIMIT: usize = 40_000;
 /// One coloured mesh of a body, in the body's mechanical frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Part {
+    /// Triangles in the body's mechanical frame.
     pub mesh: Mesh,
+    /// Linear RGB.
     pub color: [f32; 3],
 }
 
 /// The parts of every body of a model (same order as `model.bodies`).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Drawing {
+    /// Per body (model order), its drawn parts.
     pub bodies: Vec<Vec<Part>>,
 }
 

@@ -9,7 +9,9 @@ use std::path::Path;
 /// Indexed triangles of one material, in the file's own frame and units.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct RawMesh {
+    /// Vertex positions.
     pub positions: Vec<[f32; 3]>,
+    /// Vertex indices, counter-clockwise.
     pub triangles: Vec<[u32; 3]>,
     /// The file's diffuse colour for these triangles, if it has one.
     pub color: Option<[f32; 4]>,

@@ -21,6 +21,7 @@ pub fn visuals_path(model_file: &Path) -> PathBuf {
 #[serde(deny_unknown_fields)]
 pub struct Visuals {
     #[serde(default, rename = "visual")]
+    /// Every visual of the model.
     pub items: Vec<Visual>,
 }
 
@@ -30,6 +31,7 @@ pub struct Visuals {
 pub struct Visual {
     /// The body (of the model file) carrying it.
     pub body: String,
+    /// What is drawn.
     pub geometry: Geometry,
     /// Origin of the geometry's frame in the body's mechanical frame (m).
     #[serde(default)]
@@ -52,12 +54,20 @@ fn identity() -> [f64; 4] {
 pub enum Geometry {
     /// A mesh file (STL, OBJ, Collada .dae); relative paths are relative to the side file.
     Mesh {
+        /// The mesh file.
         file: PathBuf,
         #[serde(default = "unit_scale")]
+        /// Scale per axis.
         scale: [f64; 3],
     },
+    /// A box of side lengths `size` (m).
+    #[allow(missing_docs)]
     Box { size: [f64; 3] },
+    /// A cylinder along z (m).
+    #[allow(missing_docs)]
     Cylinder { radius: f64, length: f64 },
+    /// A sphere (m).
+    #[allow(missing_docs)]
     Sphere { radius: f64 },
 }
 

@@ -74,7 +74,10 @@ pub fn emit_with_stats(d: &Derived, opts: &EmitOptions) -> Result<(String, Vec<F
     let params = module::params_item(&cx)?;
     let ty = module::type_items(&d.model, &methods.inherent_fns);
     let dynamics = if with_trait { module::trait_impl(&d.model, &methods.trait_fns) } else { TokenStream::new() };
+    let runtime_check = crate::runtime_version::runtime_check();
     let file = quote! {
+        #runtime_check
+
         #params
 
         #ty
