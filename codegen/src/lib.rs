@@ -19,5 +19,7 @@ pub mod derive;
 pub mod emit;
 pub mod builder;
 pub mod interp;
+#[cfg(feature = "campaign")]
+pub mod campaign;
 
 pub use builder::{Builder, Error, generate_rust};

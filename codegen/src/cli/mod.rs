@@ -5,6 +5,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 pub mod animate;
+pub mod campaign;
 pub mod check;
 pub mod eval;
 pub mod generate;
@@ -42,6 +43,8 @@ pub enum Command {
     Show(show::ShowArgs),
     /// Write DIR/index.html: topology, parameters, state layout, op counts, equations in MathML.
     Report(report::ReportArgs),
+    /// Monte Carlo campaign: dispersed runs on all cores, sharded or as a Slurm array job; `campaign merge DIR` combines shards.
+    Campaign(campaign::CampaignArgs),
 }
 
 /// Parses the command line and runs the subcommand.
@@ -57,6 +60,7 @@ pub fn main() -> ExitCode {
         Command::Simulate(args) => simulate::run(&args),
         Command::Show(args) => show::run(&args),
         Command::Report(args) => report::run(&args),
+        Command::Campaign(args) => campaign::run(&args),
     }
 }
 

@@ -1,0 +1,242 @@
+//! One run's dispersed model: random draws that depend only on (seed, run),
+//! applied to the model and checked by the model's own validation.
+//!
+//! Random numbers: run `k` gets the seed `run_seed(seed, k)`, the first output
+//! of ChaCha8 keyed by `seed` on stream `k`; dispersion `i` of that run draws
+//! from ChaCha8 keyed by the run seed on stream `i`. So a run reproduces from
+//! its `seed` column alone, in any shard, and adding a dispersion does not
+//! change the draws of the others.
+
+use eomgen_runtime::rotation::{AxisAngle, axis_angle_to_quat, quat_mul};
+use rand::{RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution as _, Normal, StandardNormal, Uniform};
+
+use super::file::{Campaign, Dispersion, Distribution, Target};
+use crate::model::{
+    BodySpec, InitialSpec, InitialState, JointKind, JointSpec, LoadKind, LoadSpec, Model, ModelErrors, ParamRef,
+    Parent,
+};
+
+/// The seed of run `run` of a campaign seeded with `seed`.
+pub fn run_seed(seed: u64, run: u64) -> u64 {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(run);
+    rng.next_u64()
+}
+
+/// The random source of dispersion `index` of the run seeded `run_seed`.
+fn dispersion_rng(run_seed: u64, index: usize) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(run_seed);
+    rng.set_stream(index as u64);
+    rng
+}
+
+/// One draw: a scalar, or a small rotation (its angle in degrees and its quaternion).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Draw {
+    Scalar(f64),
+    Rotation { angle_deg: f64, quat: [f64; 4] },
+}
+
+impl Draw {
+    /// The `runs.csv` value: the scalar, or the rotation angle in degrees.
+    pub fn column_value(&self) -> f64 {
+        match *self {
+            Draw::Scalar(x) => x,
+            Draw::Rotation { angle_deg, .. } => angle_deg,
+        }
+    }
+}
+
+/// A draw from `distribution` (its parameters were checked when the file was read).
+pub fn draw(distribution: &Distribution, rng: &mut ChaCha8Rng) -> Draw {
+    match *distribution {
+        Distribution::Normal { mean, std } => {
+            Draw::Scalar(Normal::new(mean, std).map_or(mean, |n| n.sample(rng)))
+        }
+        Distribution::Uniform { low, high } => Draw::Scalar(Uniform::new(low, high).map_or(low, |u| u.sample(rng))),
+        Distribution::Attitude { std_deg } => {
+            let sigma = std_deg.to_radians();
+            let r: [f64; 3] = std::array::from_fn(|_| {
+                let z: f64 = StandardNormal.sample(rng);
+                sigma * z
+            });
+            let angle = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+            let quat = if angle > 0.0 {
+                axis_angle_to_quat(&AxisAngle { axis: r.map(|x| x / angle), angle })
+            } else {
+                [0.0, 0.0, 0.0, 1.0]
+            };
+            Draw::Rotation { angle_deg: angle.to_degrees(), quat }
+        }
+    }
+}
+
+/// What a run starts from.
+#[derive(Debug, Clone)]
+pub struct RunInput {
+    pub run: u64,
+    pub seed: u64,
+    /// The `runs.csv` value of every dispersion, in file order.
+    pub values: Vec<f64>,
+    /// The dispersed model, or why validation refused it.
+    pub model: Result<Model, String>,
+}
+
+/// Draws run `run`'s dispersions and builds its model.
+pub fn prepare(campaign: &Campaign, run: u64) -> RunInput {
+    let seed = run_seed(campaign.seed, run);
+    let draws: Vec<Draw> = campaign
+        .dispersions
+        .iter()
+        .enumerate()
+        .map(|(i, d)| draw(&d.distribution, &mut dispersion_rng(seed, i)))
+        .collect();
+    let values = draws.iter().map(Draw::column_value).collect();
+    let model = dispersed_model(&campaign.model, &campaign.dispersions, &draws);
+    RunInput { run, seed, values, model }
+}
+
+/// The model with the draws applied, validated like a model file.
+pub fn dispersed_model(model: &Model, dispersions: &[Dispersion], draws: &[Draw]) -> Result<Model, String> {
+    let mut m = model.clone();
+    for (d, x) in dispersions.iter().zip(draws) {
+        apply(&mut m, &d.target, *x);
+    }
+    revalidate(&m).map_err(|errors| {
+        let set: Vec<String> = dispersions.iter().zip(draws).map(|(d, x)| format!("{} = {}", d.path, x.column_value())).collect();
+        let why: Vec<String> = errors.iter().map(|e| e.message.clone()).collect();
+        format!("dispersed model is invalid ({}): {}", set.join(", "), why.join("; "))
+    })
+}
+
+fn apply(m: &mut Model, target: &Target, x: Draw) {
+    match (*target, x) {
+        (Target::Param(p), Draw::Scalar(x)) => set_param(m, p, x),
+        (Target::Initial { joint, in_q, at }, Draw::Scalar(x)) => {
+            let state = initial_of(m, joint);
+            if in_q { state.q[at] = x } else { state.v[at] = x }
+        }
+        (Target::Attitude { joint, at }, Draw::Rotation { quat, .. }) => {
+            let state = initial_of(m, joint);
+            let q0 = [state.q[at], state.q[at + 1], state.q[at + 2], state.q[at + 3]];
+            // Rotation in the outer (child) frame: q = q0 ⊗ δq.
+            state.q[at..at + 4].copy_from_slice(&quat_mul(&q0, &quat));
+        }
+        _ => {} // draws match their targets by construction (file.rs)
+    }
+}
+
+/// The `[initial]` entry of `joint`, created at zero / identity when absent.
+fn initial_of(m: &mut Model, joint: usize) -> &mut InitialState {
+    if let Some(i) = m.initial.iter().position(|s| s.joint == joint) {
+        return &mut m.initial[i];
+    }
+    let kind = m.joints[joint].kind;
+    let mut q = vec![0.0; kind.nq()];
+    match kind {
+        JointKind::Free => q[6] = 1.0,
+        JointKind::Spherical => q[3] = 1.0,
+        _ => {}
+    }
+    m.initial.push(InitialState { joint, q, v: vec![0.0; kind.nv()] });
+    m.initial.sort_by_key(|s| s.joint);
+    let i = m.initial.iter().position(|s| s.joint == joint).expect("just inserted");
+    &mut m.initial[i]
+}
+
+/// Sets the model value a parameter path names.
+pub fn set_param(m: &mut Model, p: ParamRef, x: f64) {
+    match p {
+        ParamRef::Mass(b) => m.bodies[b].mass = x,
+        ParamRef::Com(b, k) => m.bodies[b].com[k] = x,
+        ParamRef::Inertia(b, r, c) => {
+            let i = &mut m.bodies[b].inertia;
+            match (r, c) {
+                (0, 0) => i.xx = x,
+                (1, 1) => i.yy = x,
+                (2, 2) => i.zz = x,
+                (0, 1) => i.xy = x,
+                (0, 2) => i.xz = x,
+                _ => i.yz = x,
+            }
+        }
+        ParamRef::ParentPoint(j, k) => m.joints[j].parent_point[k] = x,
+        ParamRef::ChildPoint(j, k) => m.joints[j].child_point[k] = x,
+        ParamRef::Stiffness(j) => m.joints[j].spring.iter_mut().for_each(|s| s.stiffness = x),
+        ParamRef::Damping(j) => m.joints[j].spring.iter_mut().for_each(|s| s.damping = x),
+        ParamRef::Rest(j) => m.joints[j].spring.iter_mut().for_each(|s| s.rest = x),
+        ParamRef::Gravity(k) => m.gravity[k] = x,
+    }
+}
+
+/// Runs a (changed) model through the model's validation again: it is
+/// rebuilt with [`crate::model::ModelBuilder`], which applies every rule of a
+/// model file. A valid model comes back equal to itself.
+pub fn revalidate(m: &Model) -> Result<Model, ModelErrors> {
+    let body_name = |p: Parent| match p {
+        Parent::World => "world".to_string(),
+        Parent::Body(b) => m.bodies[b].name.clone(),
+    };
+    let mut b = Model::builder().name(&m.name).description(&m.description).gravity(m.gravity);
+    for body in &m.bodies {
+        let i = &body.inertia;
+        let mut spec = BodySpec::new(&body.name, body.mass).com(body.com);
+        spec = if i.principal {
+            spec.inertia_principal([i.xx, i.yy, i.zz])
+        } else {
+            spec.inertia_full(i.xx, i.yy, i.zz, i.xy, i.xz, i.yz)
+        };
+        if let Some(shape) = body.shape {
+            spec = spec.shape(shape);
+        }
+        b = b.body(spec);
+    }
+    for j in &m.joints {
+        let (parent, child) = (body_name(j.parent), m.bodies[j.child].name.clone());
+        let mut spec = match j.kind {
+            JointKind::Free => JointSpec::free(&j.name, parent, child),
+            JointKind::Spherical => JointSpec::spherical(&j.name, parent, child),
+            JointKind::Fixed => JointSpec::fixed(&j.name, parent, child),
+            JointKind::Revolute => JointSpec::revolute(&j.name, parent, child, j.axis),
+            JointKind::Prismatic => JointSpec::prismatic(&j.name, parent, child, j.axis),
+        };
+        spec = spec.parent_point(j.parent_point).child_point(j.child_point).orientation(j.orientation);
+        if j.actuated {
+            spec = spec.actuated(true);
+        }
+        if let Some(s) = j.spring {
+            spec = spec.spring(s.stiffness, s.damping, s.rest);
+        }
+        b = b.joint(spec);
+    }
+    for l in &m.loads {
+        let body = m.bodies[l.body].name.clone();
+        b = b.load(match l.kind {
+            LoadKind::Force { point, direction } => LoadSpec::force(&l.name, body, point, direction),
+            LoadKind::Torque => LoadSpec::torque(&l.name, body),
+        });
+    }
+    for path in &m.symbolic {
+        b = b.symbolic(path);
+    }
+    for s in &m.initial {
+        b = b.initial(initial_spec(m, s));
+    }
+    b.build()
+}
+
+fn initial_spec(m: &Model, s: &InitialState) -> InitialSpec {
+    let spec = InitialSpec::new(&m.joints[s.joint].name);
+    let (q, v) = (&s.q, &s.v);
+    let v3 = |x: &[f64]| [x[0], x[1], x[2]];
+    let q4 = |x: &[f64]| [x[0], x[1], x[2], x[3]];
+    match m.joints[s.joint].kind {
+        JointKind::Free => spec.position(v3(q)).orientation(q4(&q[3..])).velocity(v3(v)).angular_velocity(v3(&v[3..])),
+        JointKind::Spherical => spec.orientation(q4(q)).angular_velocity(v3(v)),
+        JointKind::Revolute => spec.angle(q[0]).rate(v[0]),
+        JointKind::Prismatic => spec.displacement(q[0]).rate(v[0]),
+        JointKind::Fixed => spec,
+    }
+}
