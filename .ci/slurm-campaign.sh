@@ -9,7 +9,7 @@
 # usable (root); where they cannot be installed or the daemons cannot start
 # it prints a notice and exits 0 (skipped, not failed).
 #
-# Usage: .ci/slurm-campaign.sh [path/to/eomgen]  (default: builds target/release/eomgen)
+# Usage: .ci/slurm-campaign.sh [path/to/eomgen]  (default: builds target/debug/eomgen)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -30,8 +30,8 @@ fi
 
 EOMGEN=${1:-}
 if [ -z "$EOMGEN" ]; then
-    cargo build --release -p eomgen --bin eomgen
-    EOMGEN="${CARGO_TARGET_DIR:-$PWD/target}/release/eomgen"
+    cargo build -p eomgen --bin eomgen
+    EOMGEN="${CARGO_TARGET_DIR:-$PWD/target}/debug/eomgen"
 fi
 EOMGEN=$(realpath "$EOMGEN")
 
@@ -39,6 +39,7 @@ WORK=$(mktemp -d /tmp/slurm-campaign.XXXXXX)
 chmod 755 "$WORK"
 PIDS=()
 cleanup() {
+    scontrol shutdown >/dev/null 2>&1 || true
     for pid in "${PIDS[@]}"; do kill "$pid" 2>/dev/null || true; done
     wait 2>/dev/null || true
 }
