@@ -203,8 +203,8 @@ pub fn revalidate(m: &Model) -> Result<Model, ModelErrors> {
             JointKind::Prismatic => JointSpec::prismatic(&j.name, parent, child, j.axis),
         };
         spec = spec.parent_point(j.parent_point).child_point(j.child_point).orientation(j.orientation);
-        if j.actuated {
-            spec = spec.actuated(true);
+        if matches!(j.kind, JointKind::Revolute | JointKind::Prismatic) {
+            spec = spec.actuated(j.actuated);
         }
         if let Some(s) = j.spring {
             spec = spec.spring(s.stiffness, s.damping, s.rest);
