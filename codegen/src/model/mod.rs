@@ -16,7 +16,9 @@ pub use diagnostics::{ErrorKind, ModelError, ModelErrors, ModelReport, Span};
 pub use layout::JointSlots;
 pub use params::{ParamRef, Parameter};
 pub use pose::{Pose, axis_angle_matrix, quat_to_matrix};
-pub use spec::{BodySpec, InitialKey, InitialSpec, JointSpec, LoadSpec};
+pub use spec::{BodySpec, InitialSpec, JointSpec, LoadSpec};
+#[cfg(feature = "campaign")]
+pub(crate) use spec::InitialKey;
 pub use types::*;
 pub use validate::{UNIT_TOLERANCE, is_identifier, is_snake_case, shape_inertia, symmetric_eigenvalues};
 
