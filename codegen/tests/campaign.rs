@@ -84,14 +84,29 @@ fn sixty_four_runs_locally_equal_two_merged_shards() {
     assert_eq!(csv.lines().count(), 65);
     assert_eq!(csv, read(&sharded.join("runs.csv")), "merged shards differ from the local run");
     assert_eq!(read(&local.join("summary.json")), read(&sharded.join("summary.json")));
-    assert_eq!(std::fs::read(local.join("runs.parquet")).unwrap(), std::fs::read(sharded.join("runs.parquet")).unwrap());
+    assert_eq!(
+        std::fs::read(local.join("runs.parquet")).unwrap(),
+        std::fs::read(sharded.join("runs.parquet")).unwrap()
+    );
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     assert_eq!(
         header[..7],
-        ["run", "seed", "bus.mass", "initial.wheel_x.rate", "initial.base.angular_velocity[1]", "initial.base.orientation", "final.t"]
+        [
+            "run",
+            "seed",
+            "bus.mass",
+            "initial.wheel_x.rate",
+            "initial.base.angular_velocity[1]",
+            "initial.base.orientation",
+            "final.t"
+        ]
     );
     // Every run moved: the dispersed initial rates reach the final state.
-    let finals: Vec<&str> = csv.lines().skip(1).map(|l| l.split(',').nth(header.iter().position(|h| *h == "final.wheel_x.rate").unwrap()).unwrap()).collect();
+    let finals: Vec<&str> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(header.iter().position(|h| *h == "final.wheel_x.rate").unwrap()).unwrap())
+        .collect();
     let distinct: std::collections::BTreeSet<&str> = finals.iter().copied().collect();
     assert_eq!(distinct.len(), 64, "every run has its own outcome");
 
@@ -130,7 +145,14 @@ fn an_invalid_dispersed_model_is_a_failed_run_with_its_reason() {
     let body = "[[dispersions]]\npath = \"wheel_y.mass\"\nuniform = { low = -2.0, high = 3.0 }\n";
     let campaign = load_campaign(campaign_file(&dir, 40, body)).unwrap();
     let out = dir.join("out");
-    let report = succeed(&eomgen(&["campaign", campaign.file.to_str().unwrap(), "-o", out.to_str().unwrap(), "--quiet", "--no-plots"]));
+    let report = succeed(&eomgen(&[
+        "campaign",
+        campaign.file.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--no-plots",
+    ]));
     let csv = read(&out.join("runs.csv"));
     let failures = read(&out.join("failures.csv"));
     let mut failed = 0;
@@ -141,7 +163,8 @@ fn an_invalid_dispersed_model_is_a_failed_run_with_its_reason() {
         assert_eq!(row_failed, mass <= 0.0, "run {}: mass {mass}", fields[0]);
         if row_failed {
             failed += 1;
-            let reason = failures.lines().find(|l| l.starts_with(&format!("{},", fields[0]))).expect("listed in failures.csv");
+            let reason =
+                failures.lines().find(|l| l.starts_with(&format!("{},", fields[0]))).expect("listed in failures.csv");
             assert!(reason.contains("body `wheel_y` has mass") && reason.contains("must be > 0"), "{reason}");
         }
     }
@@ -203,7 +226,12 @@ fn dispersions_follow_their_distributions() {
     assert!(d < critical, "attitude angle: KS distance {d}");
     // The dispersed quaternion is the file's turned by the recorded angle (an independent reading of it).
     let base = campaign.model.joint_index("base").unwrap();
-    let q_file = campaign.model.initial.iter().find(|s| s.joint == base).map_or([0.0, 0.0, 0.0, 1.0], |s| [s.q[3], s.q[4], s.q[5], s.q[6]]);
+    let q_file = campaign
+        .model
+        .initial
+        .iter()
+        .find(|s| s.joint == base)
+        .map_or([0.0, 0.0, 0.0, 1.0], |s| [s.q[3], s.q[4], s.q[5], s.q[6]]);
     for s in samples.iter().take(50) {
         let m = s.model.as_ref().unwrap();
         let q = &m.initial.iter().find(|st| st.joint == base).unwrap().q[3..7];
@@ -219,7 +247,9 @@ fn a_rotation_draw_is_a_unit_quaternion_of_the_recorded_angle() {
     use rand::SeedableRng;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
     for _ in 0..100 {
-        let Draw::Rotation { angle_deg, quat } = draw(&eomgen::campaign::Distribution::Attitude { std_deg: 5.0 }, &mut rng) else {
+        let Draw::Rotation { angle_deg, quat } =
+            draw(&eomgen::campaign::Distribution::Attitude { std_deg: 5.0 }, &mut rng)
+        else {
             panic!("an attitude dispersion draws a rotation");
         };
         let back = quat_mul(&quat, &[-quat[0], -quat[1], -quat[2], quat[3]]);
@@ -258,7 +288,12 @@ uniform = { low = 2.0, high = 1.0 }
 "#;
     let file = campaign_file(&dir, 10, body);
     let err = stderr_of_failure(&eomgen(&["campaign", file.to_str().unwrap()]));
-    for (needle, line) in [("bus.masss", 8), ("quaternion is dispersed whole", 11), ("`attitude` disperses an orientation", 14), ("low 2, high 1", 18)] {
+    for (needle, line) in [
+        ("bus.masss", 8),
+        ("quaternion is dispersed whole", 11),
+        ("`attitude` disperses an orientation", 14),
+        ("low 2, high 1", 18),
+    ] {
         assert!(err.contains(needle), "missing `{needle}` in\n{err}");
         assert!(err.contains(&format!("campaign.toml:{line}:")), "no line {line} in\n{err}");
     }
@@ -288,7 +323,15 @@ fn outputs_summary_parquet_plots_and_kept_trajectories() {
     let dir = scratch("outputs");
     let file = campaign_file(&dir, 12, DISPERSIONS);
     let out = dir.join("out");
-    succeed(&eomgen(&["campaign", file.to_str().unwrap(), "-o", out.to_str().unwrap(), "--quiet", "--keep-trajectories", "3"]));
+    succeed(&eomgen(&[
+        "campaign",
+        file.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--keep-trajectories",
+        "3",
+    ]));
     let csv = read(&out.join("runs.csv"));
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     let rows: Vec<Vec<f64>> = csv.lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
@@ -415,7 +458,9 @@ attitude = { std_deg = 10.0 }
 fn rigid_body_campaign(name: &str) -> eomgen::campaign::Campaign {
     let dir = scratch(name);
     std::fs::write(dir.join("rigid_body.toml"), RIGID_BODY).unwrap();
-    let text = format!("model = \"rigid_body.toml\"\nruns = 16\nseed = 11\nduration = 20.0\noutput_interval = 1.0\n{RIGID_DISPERSIONS}");
+    let text = format!(
+        "model = \"rigid_body.toml\"\nruns = 16\nseed = 11\nduration = 20.0\noutput_interval = 1.0\n{RIGID_DISPERSIONS}"
+    );
     std::fs::write(dir.join("campaign.toml"), text).unwrap();
     load_campaign(dir.join("campaign.toml")).unwrap()
 }
@@ -443,9 +488,13 @@ fn compiled_run(campaign: &eomgen::campaign::Campaign, k_damp: f64) -> Vec<eomge
 fn compiled_dynamics_with_a_control_law_match_the_interpreter() {
     let campaign = rigid_body_campaign("compiled");
     let interpreted = eomgen::campaign::InterpretedCampaign::new(&campaign);
-    let reference = run_with(&campaign, 0..campaign.runs, &RunOptions { jobs: Some(2), ..Default::default() }, &|_| {}, |_, model| {
-        Ok((interpreted.system(model)?, damper(5.0)))
-    })
+    let reference = run_with(
+        &campaign,
+        0..campaign.runs,
+        &RunOptions { jobs: Some(2), ..Default::default() },
+        &|_| {},
+        |_, model| Ok((interpreted.system(model)?, damper(5.0))),
+    )
     .unwrap();
     let compiled = compiled_run(&campaign, 5.0);
     let columns = eomgen::campaign::final_columns(&campaign.model);
@@ -462,7 +511,9 @@ fn compiled_dynamics_with_a_control_law_match_the_interpreter() {
     }
     // Without the control law the body keeps spinning.
     let free = compiled_run(&campaign, 0.0);
-    let rate = |r: &eomgen::campaign::RunResult| r.outcome.as_ref().unwrap()[w..w + 3].iter().map(|x| x * x).sum::<f64>().sqrt();
+    let rate = |r: &eomgen::campaign::RunResult| {
+        r.outcome.as_ref().unwrap()[w..w + 3].iter().map(|x| x * x).sum::<f64>().sqrt()
+    };
     assert!(free.iter().all(|r| rate(r) > 0.2));
     let table = Table::new(&campaign, &compiled);
     assert_eq!(table.rows.len(), 16);

@@ -14,8 +14,7 @@ use rand_distr::{Distribution as _, Normal, StandardNormal, Uniform};
 
 use super::file::{Campaign, Dispersion, Distribution, Target};
 use crate::model::{
-    BodySpec, InitialSpec, InitialState, JointKind, JointSpec, LoadKind, LoadSpec, Model, ModelErrors, ParamRef,
-    Parent,
+    BodySpec, InitialSpec, InitialState, JointKind, JointSpec, LoadKind, LoadSpec, Model, ModelErrors, ParamRef, Parent,
 };
 
 /// The seed of run `run` of a campaign seeded with `seed`.
@@ -52,9 +51,7 @@ impl Draw {
 /// A draw from `distribution` (its parameters were checked when the file was read).
 pub fn draw(distribution: &Distribution, rng: &mut ChaCha8Rng) -> Draw {
     match *distribution {
-        Distribution::Normal { mean, std } => {
-            Draw::Scalar(Normal::new(mean, std).map_or(mean, |n| n.sample(rng)))
-        }
+        Distribution::Normal { mean, std } => Draw::Scalar(Normal::new(mean, std).map_or(mean, |n| n.sample(rng))),
         Distribution::Uniform { low, high } => Draw::Scalar(Uniform::new(low, high).map_or(low, |u| u.sample(rng))),
         Distribution::Attitude { std_deg } => {
             let sigma = std_deg.to_radians();
@@ -105,7 +102,8 @@ pub fn dispersed_model(model: &Model, dispersions: &[Dispersion], draws: &[Draw]
         apply(&mut m, &d.target, *x);
     }
     revalidate(&m).map_err(|errors| {
-        let set: Vec<String> = dispersions.iter().zip(draws).map(|(d, x)| format!("{} = {}", d.path, x.column_value())).collect();
+        let set: Vec<String> =
+            dispersions.iter().zip(draws).map(|(d, x)| format!("{} = {}", d.path, x.column_value())).collect();
         let why: Vec<String> = errors.iter().map(|e| e.message.clone()).collect();
         format!("dispersed model is invalid ({}): {}", set.join(", "), why.join("; "))
     })

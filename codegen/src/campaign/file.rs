@@ -59,11 +59,19 @@ pub enum Target {
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Distribution {
-    Normal { mean: f64, std: f64 },
-    Uniform { low: f64, high: f64 },
+    Normal {
+        mean: f64,
+        std: f64,
+    },
+    Uniform {
+        low: f64,
+        high: f64,
+    },
     /// A random rotation whose rotation vector (in the joint's outer frame) has
     /// three independent normal components of standard deviation `std_deg`.
-    Attitude { std_deg: f64 },
+    Attitude {
+        std_deg: f64,
+    },
 }
 
 #[derive(Debug, Deserialize)]
@@ -114,7 +122,13 @@ struct RawAttitude {
 struct Problems(Vec<ModelError>);
 
 impl Problems {
-    fn add(&mut self, kind: ErrorKind, key: impl Into<String>, span: Range<usize>, message: impl Into<String>) -> &mut ModelError {
+    fn add(
+        &mut self,
+        kind: ErrorKind,
+        key: impl Into<String>,
+        span: Range<usize>,
+        message: impl Into<String>,
+    ) -> &mut ModelError {
         self.0.push(ModelError::new(kind, message).key(key).span(&Some(span)));
         self.0.last_mut().expect("just pushed")
     }
@@ -141,7 +155,12 @@ pub fn load_campaign(path: impl AsRef<Path>) -> Result<Campaign, CampaignError> 
     for (i, d) in dispersions.iter().enumerate() {
         if dispersions[..i].iter().any(|e| e.target == d.target) {
             let at = raw.dispersions[i].get_ref().path.span();
-            problems.add(ErrorKind::DuplicateName, format!("dispersions[{i}].path"), at, format!("`{}` is dispersed twice", d.path));
+            problems.add(
+                ErrorKind::DuplicateName,
+                format!("dispersions[{i}].path"),
+                at,
+                format!("`{}` is dispersed twice", d.path),
+            );
         }
     }
     if !problems.0.is_empty() {
@@ -188,8 +207,8 @@ fn integration(raw: &RawCampaign, p: &mut Problems) -> SimulationOptions {
         None => "dop853",
         Some((m @ ("rk4" | "dopri5" | "dop853"), _)) => m,
         Some((other, span)) => {
-            p.add(ErrorKind::WrongType, "method", span, format!("unknown method `{other}`"))
-                .hint = Some("one of rk4, dopri5, dop853".into());
+            p.add(ErrorKind::WrongType, "method", span, format!("unknown method `{other}`")).hint =
+                Some("one of rk4, dopri5, dop853".into());
             "dop853"
         }
     };
@@ -200,7 +219,12 @@ fn integration(raw: &RawCampaign, p: &mut Problems) -> SimulationOptions {
         Integrator::Rk4 { step: positive(p, raw.step.as_ref(), "step", DEFAULT_RK4_STEP) }
     } else {
         if let Some(s) = &raw.step {
-            p.add(ErrorKind::KindMismatch, "step", s.span(), format!("`step` is for rk4; {method} adapts its step to `tol`"));
+            p.add(
+                ErrorKind::KindMismatch,
+                "step",
+                s.span(),
+                format!("`step` is for rk4; {method} adapts its step to `tol`"),
+            );
         }
         let tol = positive(p, raw.tol.as_ref(), "tol", DEFAULT_TOL);
         if let Some(t) = raw.tol.as_ref().filter(|_| tol >= 1.0) {
@@ -218,8 +242,13 @@ fn dispersion(model: &Model, i: usize, d: &Spanned<RawDispersion>, p: &mut Probl
     let key = format!("dispersions[{i}]");
     let given = [raw.normal.is_some(), raw.uniform.is_some(), raw.attitude.is_some()];
     if given.iter().filter(|g| **g).count() != 1 {
-        p.add(ErrorKind::MissingKey, key.clone(), d.span(), "a dispersion needs exactly one of `normal`, `uniform`, `attitude`")
-            .hint = Some("e.g. normal = { mean = 500.0, std = 10.0 } or uniform = { low = 0.0, high = 1.0 }".into());
+        p.add(
+            ErrorKind::MissingKey,
+            key.clone(),
+            d.span(),
+            "a dispersion needs exactly one of `normal`, `uniform`, `attitude`",
+        )
+        .hint = Some("e.g. normal = { mean = 500.0, std = 10.0 } or uniform = { low = 0.0, high = 1.0 }".into());
         return None;
     }
     let distribution = distribution(raw, &key, p)?;
@@ -235,12 +264,25 @@ fn dispersion(model: &Model, i: usize, d: &Spanned<RawDispersion>, p: &mut Probl
     let is_attitude = matches!(distribution, Distribution::Attitude { .. });
     match (target, is_attitude) {
         (Target::Attitude { .. }, false) => {
-            p.add(ErrorKind::KindMismatch, format!("{key}.path"), span, format!("`{path}` is a quaternion: disperse it with `attitude = {{ std_deg = .. }}`"))
-                .hint = Some("a random small rotation keeps the quaternion unit; its four numbers are never perturbed one by one".into());
+            p.add(
+                ErrorKind::KindMismatch,
+                format!("{key}.path"),
+                span,
+                format!("`{path}` is a quaternion: disperse it with `attitude = {{ std_deg = .. }}`"),
+            )
+            .hint = Some(
+                "a random small rotation keeps the quaternion unit; its four numbers are never perturbed one by one"
+                    .into(),
+            );
             None
         }
         (Target::Param(_) | Target::Initial { .. }, true) => {
-            p.add(ErrorKind::KindMismatch, format!("{key}.attitude"), span, format!("`attitude` disperses an orientation (`initial.<joint>.orientation`), not `{path}`"));
+            p.add(
+                ErrorKind::KindMismatch,
+                format!("{key}.attitude"),
+                span,
+                format!("`attitude` disperses an orientation (`initial.<joint>.orientation`), not `{path}`"),
+            );
             None
         }
         _ => Some(Dispersion { path, target, distribution }),
@@ -251,7 +293,12 @@ fn distribution(raw: &RawDispersion, key: &str, p: &mut Problems) -> Option<Dist
     if let Some(n) = &raw.normal {
         let RawNormal { mean, std } = *n.get_ref();
         if !(mean.is_finite() && std.is_finite() && std >= 0.0) {
-            p.add(ErrorKind::NonFinite, format!("{key}.normal"), n.span(), format!("`normal` needs a finite mean and std >= 0, got mean {mean}, std {std}"));
+            p.add(
+                ErrorKind::NonFinite,
+                format!("{key}.normal"),
+                n.span(),
+                format!("`normal` needs a finite mean and std >= 0, got mean {mean}, std {std}"),
+            );
             return None;
         }
         return Some(Distribution::Normal { mean, std });
@@ -259,7 +306,12 @@ fn distribution(raw: &RawDispersion, key: &str, p: &mut Problems) -> Option<Dist
     if let Some(u) = &raw.uniform {
         let RawUniform { low, high } = *u.get_ref();
         if !(low.is_finite() && high.is_finite() && low < high) {
-            p.add(ErrorKind::NonFinite, format!("{key}.uniform"), u.span(), format!("`uniform` needs finite low < high, got low {low}, high {high}"));
+            p.add(
+                ErrorKind::NonFinite,
+                format!("{key}.uniform"),
+                u.span(),
+                format!("`uniform` needs finite low < high, got low {low}, high {high}"),
+            );
             return None;
         }
         return Some(Distribution::Uniform { low, high });
@@ -267,7 +319,12 @@ fn distribution(raw: &RawDispersion, key: &str, p: &mut Problems) -> Option<Dist
     let a = raw.attitude.as_ref()?;
     let std_deg = a.get_ref().std_deg;
     if !(std_deg.is_finite() && std_deg > 0.0 && std_deg <= 90.0) {
-        p.add(ErrorKind::NonFinite, format!("{key}.attitude"), a.span(), format!("`attitude.std_deg` must be in (0, 90], got {std_deg}"));
+        p.add(
+            ErrorKind::NonFinite,
+            format!("{key}.attitude"),
+            a.span(),
+            format!("`attitude.std_deg` must be in (0, 90], got {std_deg}"),
+        );
         return None;
     }
     Some(Distribution::Attitude { std_deg })
@@ -294,8 +351,11 @@ pub fn target(model: &Model, path: &str) -> Result<Target, String> {
 
 /// `<joint>.<key>` or `<joint>.<key>[i]`.
 fn initial_target(model: &Model, rest: &str) -> Result<Target, String> {
-    let (name, key_text) = rest.split_once('.').ok_or_else(|| format!("`initial.{rest}`: expected initial.<joint>.<key>"))?;
-    let j = model.joint_index(name).ok_or_else(|| format!("`initial.{rest}`: model `{}` has no joint `{name}`", model.name))?;
+    let (name, key_text) =
+        rest.split_once('.').ok_or_else(|| format!("`initial.{rest}`: expected initial.<joint>.<key>"))?;
+    let j = model
+        .joint_index(name)
+        .ok_or_else(|| format!("`initial.{rest}`: model `{}` has no joint `{name}`", model.name))?;
     let kind = model.joints[j].kind;
     let (key_name, index) = match key_text.split_once('[') {
         Some((k, i)) => {
@@ -305,20 +365,28 @@ fn initial_target(model: &Model, rest: &str) -> Result<Target, String> {
         None => (key_text, None),
     };
     let allowed: Vec<&str> = InitialKey::for_kind(kind).iter().map(|k| k.as_str()).collect();
-    let key = InitialKey::from_str(key_name)
-        .filter(|k| InitialKey::for_kind(kind).contains(k))
-        .ok_or_else(|| format!("`{key_name}` is not an initial coordinate of {} joint `{name}` ({})", kind.as_str(), allowed.join(", ")))?;
+    let key = InitialKey::from_str(key_name).filter(|k| InitialKey::for_kind(kind).contains(k)).ok_or_else(|| {
+        format!(
+            "`{key_name}` is not an initial coordinate of {} joint `{name}` ({})",
+            kind.as_str(),
+            allowed.join(", ")
+        )
+    })?;
     let (in_q, start) = slot(kind, key);
     if key == InitialKey::Orientation {
         return match index {
             None => Ok(Target::Attitude { joint: j, at: start }),
-            Some(_) => Err(format!("`initial.{rest}`: a quaternion is dispersed whole (`initial.{name}.orientation` with `attitude`)")),
+            Some(_) => Err(format!(
+                "`initial.{rest}`: a quaternion is dispersed whole (`initial.{name}.orientation` with `attitude`)"
+            )),
         };
     }
     let at = match (index, key.len()) {
         (None, 1) => 0,
         (Some(i), n) if i < n && n > 1 => i,
-        (None, n) => return Err(format!("`initial.{rest}` has {n} entries; name one, e.g. `initial.{name}.{key_name}[0]`")),
+        (None, n) => {
+            return Err(format!("`initial.{rest}` has {n} entries; name one, e.g. `initial.{name}.{key_name}[0]`"));
+        }
         (Some(i), n) => return Err(format!("`initial.{rest}`: index {i} is out of range ({n} entries)")),
     };
     Ok(Target::Initial { joint: j, in_q, at: start + at })

@@ -26,7 +26,8 @@ fn schema(table: &Table) -> Result<Type, parquet::errors::ParquetError> {
     };
     let mut fields = vec![unsigned("run")?, unsigned("seed")?];
     for name in table.dispersions.iter().chain(&table.finals) {
-        let t = Type::primitive_type_builder(name, PhysicalType::DOUBLE).with_repetition(Repetition::OPTIONAL).build()?;
+        let t =
+            Type::primitive_type_builder(name, PhysicalType::DOUBLE).with_repetition(Repetition::OPTIONAL).build()?;
         fields.push(Arc::new(t));
     }
     Type::group_type_builder("runs").with_fields(fields).build()

@@ -20,7 +20,8 @@ const BINS: usize = 30;
 
 fn register_font() -> Result<(), CampaignError> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
-    let ok = *REGISTERED.get_or_init(|| plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_ok());
+    let ok = *REGISTERED
+        .get_or_init(|| plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_ok());
     if ok { Ok(()) } else { Err(CampaignError::Output("the embedded DejaVu Sans font did not load".into())) }
 }
 
@@ -95,7 +96,12 @@ fn scatter(area: &DrawingArea<BitMapBackend, Shift>, x_name: &str, y_name: &str,
 }
 
 /// Draws `cells` into a grid in `path`.
-fn figure(path: &Path, title: &str, cells: usize, draw: impl Fn(usize, &DrawingArea<BitMapBackend, Shift>) -> DrawResult) -> Result<(), CampaignError> {
+fn figure(
+    path: &Path,
+    title: &str,
+    cells: usize,
+    draw: impl Fn(usize, &DrawingArea<BitMapBackend, Shift>) -> DrawResult,
+) -> Result<(), CampaignError> {
     let (rows, cols) = grid(cells);
     let size = (CELL.0 * cols as u32, CELL.1 * rows as u32 + 40);
     let fail = |e: String| CampaignError::Output(format!("drawing {}: {e}", path.display()));
@@ -128,7 +134,8 @@ pub fn plot_table(dir: &Path, table: &Table) -> Result<Vec<PathBuf>, CampaignErr
         histogram(area, columns[i].0, &values)
     })?;
     written.push(path);
-    let outcomes: Vec<&(&String, Vec<Option<f64>>)> = columns.iter().filter(|(n, _)| table.finals.contains(n)).collect();
+    let outcomes: Vec<&(&String, Vec<Option<f64>>)> =
+        columns.iter().filter(|(n, _)| table.finals.contains(n)).collect();
     for (name, xs) in columns.iter().filter(|(n, _)| table.dispersions.contains(n)) {
         if outcomes.is_empty() {
             break;

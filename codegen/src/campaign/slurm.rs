@@ -83,7 +83,11 @@ pub fn write_slurm(
         a = quoted(&dir.join("campaign.sbatch")),
         m = quoted(&dir.join("merge.sbatch")),
     );
-    let files = SlurmFiles { array: dir.join("campaign.sbatch"), merge: dir.join("merge.sbatch"), submit: dir.join("submit.sh") };
+    let files = SlurmFiles {
+        array: dir.join("campaign.sbatch"),
+        merge: dir.join("merge.sbatch"),
+        submit: dir.join("submit.sh"),
+    };
     for (path, text) in [(&files.array, array), (&files.merge, merge), (&files.submit, submit)] {
         std::fs::write(path, text).map_err(|error| CampaignError::Io { path: path.clone(), error })?;
     }

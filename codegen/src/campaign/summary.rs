@@ -59,10 +59,7 @@ pub fn stats(values: impl Iterator<Item = f64>) -> Option<ColumnStats> {
 
 pub fn summarize(table: &Table) -> Summary {
     let of = |names: &[String]| {
-        names
-            .iter()
-            .map(|n| (n.clone(), stats(table.column(n).unwrap_or_default().into_iter().flatten())))
-            .collect()
+        names.iter().map(|n| (n.clone(), stats(table.column(n).unwrap_or_default().into_iter().flatten()))).collect()
     };
     let failed = table.rows.iter().filter(|r| r.finals.is_none()).count();
     Summary {

@@ -188,7 +188,12 @@ pub fn merge(dir: &Path) -> Result<Table, CampaignError> {
                 t.rows.extend(part.rows);
                 t.failures.extend(part.failures);
             }
-            Some(_) => return Err(CampaignError::Merge(format!("{}: its columns differ from the other parts'", csv.display()))),
+            Some(_) => {
+                return Err(CampaignError::Merge(format!(
+                    "{}: its columns differ from the other parts'",
+                    csv.display()
+                )));
+            }
         }
     }
     table.ok_or_else(|| CampaignError::Merge(format!("no parts in {}", parts.display())))
@@ -219,9 +224,14 @@ fn check_parts(parts: &Path, infos: &mut [PartInfo]) -> Result<(), CampaignError
     }
     infos.sort_by_key(|i| i.shard);
     let n = first.shards;
-    let missing: Vec<String> = (1..=n).filter(|k| !infos.iter().any(|i| i.shard == *k)).map(|k| k.to_string()).collect();
+    let missing: Vec<String> =
+        (1..=n).filter(|k| !infos.iter().any(|i| i.shard == *k)).map(|k| k.to_string()).collect();
     if !missing.is_empty() {
-        return Err(CampaignError::Merge(format!("missing shard(s) {} of {n} in {}", missing.join(", "), parts.display())));
+        return Err(CampaignError::Merge(format!(
+            "missing shard(s) {} of {n} in {}",
+            missing.join(", "),
+            parts.display()
+        )));
     }
     if let Some(w) = infos.windows(2).find(|w| w[0].shard == w[1].shard) {
         return Err(CampaignError::Merge(format!("duplicate shard {} of {n} in {}", w[0].shard, parts.display())));
@@ -258,7 +268,10 @@ fn parse_csv(text: &str, path: &Path, info: &PartInfo) -> Result<Table, Campaign
     }
     let runs: Vec<u64> = rows.iter().map(|r| r.run).collect();
     if runs != (info.first_run..info.end_run).collect::<Vec<_>>() {
-        return Err(bad(2, format!("the rows are not runs {}..{} of shard {}", info.first_run, info.end_run, info.shard)));
+        return Err(bad(
+            2,
+            format!("the rows are not runs {}..{} of shard {}", info.first_run, info.end_run, info.shard),
+        ));
     }
     Ok(Table { dispersions, finals, rows, failures: info.failures.clone() })
 }

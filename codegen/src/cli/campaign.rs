@@ -97,7 +97,13 @@ fn merge_dir(args: &MergeArgs) -> Result<String, CampaignError> {
     let table = merge(&args.dir)?;
     let written = write_outputs(&args.dir, &table, !args.no_plots)?;
     let mut r = String::new();
-    let _ = writeln!(r, "merged {} runs ({} failed) from {}", table.rows.len(), table.failures.len(), args.dir.join("parts").display());
+    let _ = writeln!(
+        r,
+        "merged {} runs ({} failed) from {}",
+        table.rows.len(),
+        table.failures.len(),
+        args.dir.join("parts").display()
+    );
     list_files(&mut r, &written);
     Ok(r)
 }
@@ -135,7 +141,12 @@ fn run_file(args: &RunArgs) -> Result<String, CampaignError> {
     let mut r = String::new();
     let n = results.len();
     let what = shard.map_or_else(String::new, |(k, n)| format!(" (shard {k}/{n}: runs {}..{})", runs.start, runs.end));
-    let _ = writeln!(r, "campaign {}: {n} runs of model `{}`{what}, interpreted", campaign.file.display(), campaign.model.name);
+    let _ = writeln!(
+        r,
+        "campaign {}: {n} runs of model `{}`{what}, interpreted",
+        campaign.file.display(),
+        campaign.model.name
+    );
     let _ = writeln!(
         r,
         "{n} runs in {:.3} s wall time ({:.1} runs/s, {} threads; equations derived in {:.3} s), {} failed",
@@ -160,7 +171,13 @@ fn slurm(args: &RunArgs, campaign: &Campaign, dir: &Path) -> Result<String, Camp
     let exe = std::env::current_exe().map_err(|error| CampaignError::Io { path: "eomgen".into(), error })?;
     let files = write_slurm(campaign, dir, shards, &exe, args.jobs)?;
     let mut r = String::new();
-    let _ = writeln!(r, "wrote {} (array of {shards} tasks), {} and {}", files.array.display(), files.merge.display(), files.submit.display());
+    let _ = writeln!(
+        r,
+        "wrote {} (array of {shards} tasks), {} and {}",
+        files.array.display(),
+        files.merge.display(),
+        files.submit.display()
+    );
     let _ = writeln!(r, "submit with: bash {}", files.submit.display());
     Ok(r)
 }
@@ -189,8 +206,10 @@ impl Progress {
         let terminal = enabled && std::io::stderr().is_terminal();
         let bar = terminal.then(|| {
             let bar = indicatif::ProgressBar::with_draw_target(Some(total), indicatif::ProgressDrawTarget::stderr());
-            let style = indicatif::ProgressStyle::with_template("{elapsed_precise} [{wide_bar}] {pos}/{len} runs, {per_sec} (eta {eta})")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
+            let style = indicatif::ProgressStyle::with_template(
+                "{elapsed_precise} [{wide_bar}] {pos}/{len} runs, {per_sec} (eta {eta})",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
             bar.set_style(style);
             bar
         });
@@ -208,7 +227,11 @@ impl Progress {
         if done == self.total || done >= last.1 + step || last.0.elapsed() > Duration::from_secs(10) {
             let elapsed = self.started.elapsed().as_secs_f64();
             let eta = elapsed / done.max(1) as f64 * (self.total - done.min(self.total)) as f64;
-            eprintln!("campaign: {done}/{} runs done, {:.1} runs/s, eta {eta:.0} s", self.total, done as f64 / elapsed.max(1e-9));
+            eprintln!(
+                "campaign: {done}/{} runs done, {:.1} runs/s, eta {eta:.0} s",
+                self.total,
+                done as f64 / elapsed.max(1e-9)
+            );
             *last = (Instant::now(), done);
         }
     }
