@@ -42,6 +42,14 @@ fn range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
     (lo - pad)..(hi + pad)
 }
 
+/// Tick labels with enough decimals to tell ticks of a narrow range apart
+/// (final quaternions of a campaign differ in the sixth digit).
+fn tick_format(range: &std::ops::Range<f64>) -> impl Fn(&f64) -> String + use<> {
+    let span = (range.end - range.start).abs();
+    let decimals = if span > 0.0 && span.is_finite() { (2.0 - span.log10().floor()).clamp(0.0, 12.0) as usize } else { 3 };
+    move |v: &f64| format!("{v:.decimals$}")
+}
+
 fn grid(n: usize) -> (usize, usize) {
     let cols = (n as f64).sqrt().ceil().max(1.0) as usize;
     (n.div_ceil(cols), cols)
@@ -64,7 +72,15 @@ fn histogram(area: &DrawingArea<BitMapBackend, Shift>, name: &str, values: &[f64
         .y_label_area_size(40)
         .build_cartesian_2d(x.clone(), 0.0..top)
         .map_err(|e| e.to_string())?;
-    chart.configure_mesh().label_style((FONT, 11)).x_labels(4).y_labels(4).draw().map_err(|e| e.to_string())?;
+    let x_tick = tick_format(&x);
+    chart
+        .configure_mesh()
+        .label_style((FONT, 11))
+        .x_labels(4)
+        .y_labels(4)
+        .x_label_formatter(&x_tick)
+        .draw()
+        .map_err(|e| e.to_string())?;
     let bars = counts.iter().enumerate().map(|(i, &c)| {
         let x0 = x.start + i as f64 * width;
         Rectangle::new([(x0, 0.0), (x0 + width, c as f64)], BLUE.mix(0.6).filled())
@@ -75,6 +91,7 @@ fn histogram(area: &DrawingArea<BitMapBackend, Shift>, name: &str, values: &[f64
 
 fn scatter(area: &DrawingArea<BitMapBackend, Shift>, x_name: &str, y_name: &str, points: &[(f64, f64)]) -> DrawResult {
     let (x, y) = (range(points.iter().map(|p| p.0)), range(points.iter().map(|p| p.1)));
+    let (x_tick, y_tick) = (tick_format(&x), tick_format(&y));
     let mut chart = ChartBuilder::on(area)
         .caption(y_name, (FONT, 16))
         .margin(8)
@@ -89,6 +106,8 @@ fn scatter(area: &DrawingArea<BitMapBackend, Shift>, x_name: &str, y_name: &str,
         .axis_desc_style((FONT, 12))
         .x_labels(4)
         .y_labels(4)
+        .x_label_formatter(&x_tick)
+        .y_label_formatter(&y_tick)
         .draw()
         .map_err(|e| e.to_string())?;
     chart.draw_series(points.iter().map(|&p| Circle::new(p, 2, RED.mix(0.5).filled()))).map_err(|e| e.to_string())?;
