@@ -77,5 +77,7 @@ pub mod builder;
 pub mod interp;
 pub mod number_format;
 pub mod runtime_version;
+#[cfg(feature = "campaign")]
+pub mod campaign;
 
 pub use builder::{Builder, Error, generate_rust};

@@ -8,6 +8,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 pub mod animate;
+pub mod campaign;
 pub mod check;
 pub mod eval;
 pub mod generate;
@@ -53,6 +54,8 @@ pub enum Command {
     Report(report::ReportArgs),
     /// Print the JSON Schema of model files (or campaign files) for editors' completion and checks.
     Schema(schema::SchemaArgs),
+    /// Monte Carlo campaign: dispersed runs on all cores, sharded or as a Slurm array job; `campaign merge DIR` combines shards.
+    Campaign(campaign::CampaignArgs),
 }
 
 /// Parses the command line and runs the subcommand.
@@ -69,6 +72,7 @@ pub fn main() -> ExitCode {
         Command::Show(args) => show::run(&args),
         Command::Report(args) => report::run(&args),
         Command::Schema(args) => schema::run(&args),
+        Command::Campaign(args) => campaign::run(&args),
     }
 }
 

@@ -21,6 +21,8 @@ pub use layout::JointSlots;
 pub use params::{ParamRef, Parameter};
 pub use pose::{Pose, axis_angle_matrix, quat_to_matrix};
 pub use spec::{BodySpec, InitialSpec, JointSpec, LoadSpec};
+#[cfg(feature = "campaign")]
+pub(crate) use spec::InitialKey;
 pub use types::*;
 pub use validate::{LARGEST, SMALLEST, UNIT_TOLERANCE, is_identifier, is_snake_case, scaled_norm, shape_inertia, symmetric_eigenvalues};
 
