@@ -34,7 +34,7 @@ fn run(dir: &Path, out_dir: &Path) -> Result<(), String> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
         .map_err(|e| format!("cannot list {}: {e}", dir.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "toml") && !p.ends_with("Cargo.toml"))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml") && !p.ends_with("Cargo.toml") && !p.to_string_lossy().ends_with(".visuals.toml"))
         .collect();
     files.sort();
     let mut registry = String::new();
