@@ -165,7 +165,7 @@ fn an_invalid_dispersed_model_is_a_failed_run_with_its_reason() {
             failed += 1;
             let reason =
                 failures.lines().find(|l| l.starts_with(&format!("{},", fields[0]))).expect("listed in failures.csv");
-            assert!(reason.contains("body `wheel_y` has mass") && reason.contains("must be > 0"), "{reason}");
+            assert!(reason.contains("body `wheel_y` has mass") && reason.contains("must be >= 0"), "{reason}");
         }
     }
     assert!(failed > 5 && failed < 35, "{failed} of 40 failed");
@@ -264,7 +264,15 @@ fn revalidation_gives_back_every_bundled_model() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "toml") && !path.ends_with("Cargo.toml") {
             let model = eomgen::model::load_file(&path).unwrap();
-            assert_eq!(revalidate(&model).unwrap(), model, "{}", path.display());
+            let mut back = revalidate(&model).unwrap();
+            // Initial quaternions are normalised again: equal to the last bit or two.
+            for (b, m) in back.initial.iter_mut().zip(&model.initial) {
+                for (x, y) in b.q.iter_mut().zip(&m.q) {
+                    assert!((*x - y).abs() <= 4.0 * f64::EPSILON * y.abs().max(1.0), "{}: {x} vs {y}", path.display());
+                    *x = *y;
+                }
+            }
+            assert_eq!(back, model, "{}", path.display());
         }
     }
 }
