@@ -243,9 +243,10 @@ fn param_overrides_are_validated_with_the_messages_of_the_file() {
     let dir = scratch("params");
     let o = dir.to_str().unwrap();
     for (param, message) in [
-        ("link1.mass=-1", "body `link1` has mass -1; it must be > 0"),
-        ("link1.mass=0", "body `link1` has mass 0; it must be > 0"),
-        ("link1.inertia.zz=-5", "body `link1`: inertia is not positive definite"),
+        ("link1.mass=-1", "body `link1` has mass -1; it must be >= 0"),
+        // (mass 0 alone is allowed: the composite rule asks for inertia about the axis, which link1 keeps)
+        ("link1.mass=-0.5", "body `link1` has mass -0.5; it must be >= 0"),
+        ("link1.inertia.zz=-5", "body `link1`: inertia has a negative principal moment"),
         ("link1.com.x=1e200", "above 1e150"),
     ] {
         for sub in [vec!["eval", PLANAR], vec!["simulate", PLANAR, "--duration", "0.1", "-o", o]] {
@@ -260,7 +261,7 @@ fn param_overrides_are_validated_with_the_messages_of_the_file() {
     let bad = src.replacen("mass = 2.0", "mass = -1.0", 1);
     assert_ne!(bad, src, "link1's mass line");
     let errors = parse_str(&bad, "f.toml").unwrap_err();
-    assert!(errors.to_string().contains("body `link1` has mass -1; it must be > 0 (bodies[0].mass)"), "{errors}");
+    assert!(errors.to_string().contains("body `link1` has mass -1; it must be >= 0 (bodies[0].mass)"), "{errors}");
     let mut cmd = eomgen();
     cmd.args(["eval", PLANAR, "--param", "link1.mas=2"]);
     assert!(fails(cmd).contains("unknown parameter `link1.mas`; did you mean `link1.mass`?"));

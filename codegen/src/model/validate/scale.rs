@@ -34,7 +34,8 @@ pub fn norm(v: &[f64]) -> f64 {
 pub(super) fn shape_inertia_checked(v: &mut Validator, shape: &Shape, mass: f64, key: &str, span: &Span, label: &str) -> Option<Inertia> {
     let inertia = shape_inertia(shape, mass);
     let moments = [inertia.xx, inertia.yy, inertia.zz];
-    if moments.iter().all(|m| m.is_finite() && (*m == 0.0 || (*m >= SMALLEST && *m <= LARGEST))) {
+    // A massless shape has no inertia; otherwise a moment that underflows to 0 is an error.
+    if moments.iter().all(|m| m.is_finite() && ((mass == 0.0 && *m == 0.0) || (*m >= SMALLEST && *m <= LARGEST))) {
         return Some(inertia);
     }
     v.err(
