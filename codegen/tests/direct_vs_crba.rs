@@ -79,7 +79,7 @@ fn numeric_zero(d: &Derived, exprs: &[Expr], scale: &[Expr]) -> Result<(), Strin
         let bound = 1e-9 * (1.0 + mag.iter().fold(0.0_f64, |m, x| if x.is_nan() { f64::NAN } else { m.max(x.abs()) }));
         for x in &out {
             // NaN fails this comparison too.
-            if !(x.abs() <= bound) {
+            if x.is_nan() || bound.is_nan() || x.abs() > bound {
                 return Err(format!("residual {x:e} above {bound:e}"));
             }
         }

@@ -83,6 +83,8 @@ impl Motion {
 
     /// `M = Phi^T M_nu Phi`. A free joint's translation block `m 1` is kept
     /// as it is (`P^T (m 1) P = m 1` for a rotation `P`).
+    // Row and column indices of one matrix, rotated in blocks of three.
+    #[allow(clippy::needless_range_loop)]
     pub fn contract_mass_matrix(&self, ctx: &mut Ctx, m: &[Vec<Expr>]) -> Vec<Vec<Expr>> {
         let n = m.len();
         let mut out = m.to_vec();
