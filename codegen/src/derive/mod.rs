@@ -2,7 +2,7 @@
 //! one algorithm per file, all on the shared kinematics of [`motion`]:
 //!
 //! - [`motion`]: joint models (`crate::joint`), transforms, velocities and
-//!   poses of every link, once; [`coords`]: contract vs local velocities;
+//!   poses of every link, once; `coords`: contract vs local velocities;
 //! - [`crba`]: `M` by the composite-rigid-body algorithm (RBDA table 6.2);
 //! - [`rnea`]: `h = ID(q, v, 0)` and inverse dynamics (RBDA table 5.1);
 //! - [`aba`]: forward dynamics by the articulated-body algorithm (RBDA table 7.1);

@@ -18,7 +18,7 @@
 //!   (Numerically this is the thesis's 3-2-1 sequence, thesis §3.2.2.)
 //! - Every link becomes a body of its name (a massless root link named `world`
 //!   is the inertial frame itself). Links on `fixed` joints are lumped into the
-//!   body their fixed chain hangs from ([`super::convert`]).
+//!   body their fixed chain hangs from (`import::convert`).
 //! - Visual elements (meshes, primitives; the `<visual>`s, else the
 //!   `<collision>`s) go to the side file of [`crate::viz::Visuals`] ([`super::visuals`]).
 

@@ -172,7 +172,7 @@ impl Ctx {
     }
 
     /// n-ary sum with flattening and collection of equal terms. A nested sum
-    /// of more than [`FLATTEN_MAX`] terms stays one term: recursions pass
+    /// of more than `FLATTEN_MAX` (8) terms stays one term: recursions pass
     /// sums through unchanged (a rotation's unit entry), and flattening them
     /// level after level would copy O(n) terms per level, O(n^2) in all.
     pub fn sum(&mut self, terms: &[Expr]) -> Expr {
