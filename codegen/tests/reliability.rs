@@ -351,3 +351,26 @@ fn messages_say_what_is_wrong() {
         assert!(e.contains("not finite"), "{sub}: {e}");
     }
 }
+
+/// The parse fuzz target's corpus (codegen/fuzz/corpus/parse, seeded with
+/// the bundled models and grown by `scripts/fuzz.sh`) replayed on stable:
+/// every input gives a model with a consistent state or a non-empty list of
+/// errors, never a panic.
+#[test]
+fn the_parse_fuzz_corpus_gives_models_or_errors() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus/parse");
+    let mut replayed = 0;
+    for entry in std::fs::read_dir(&dir).expect("corpus directory") {
+        let path = entry.expect("corpus entry").path();
+        let Ok(src) = String::from_utf8(std::fs::read(&path).expect("corpus file")) else { continue };
+        match parse_str(&src, "fuzz.toml") {
+            Ok(model) => {
+                let (q, v) = model.initial_state();
+                assert_eq!((q.len(), v.len()), (model.nq(), model.nv()), "{}", path.display());
+            }
+            Err(errors) => assert!(!errors.is_empty() && !errors.to_string().is_empty(), "{}", path.display()),
+        }
+        replayed += 1;
+    }
+    assert!(replayed >= 10, "only {replayed} corpus inputs under {}", dir.display());
+}

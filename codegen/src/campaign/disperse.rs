@@ -132,12 +132,7 @@ fn initial_of(m: &mut Model, joint: usize) -> &mut InitialState {
         return &mut m.initial[i];
     }
     let kind = m.joints[joint].kind;
-    let mut q = vec![0.0; kind.nq()];
-    match kind {
-        JointKind::Free => q[6] = 1.0,
-        JointKind::Spherical => q[3] = 1.0,
-        _ => {}
-    }
+    let q = kind.model().neutral_q().to_vec();
     m.initial.push(InitialState { joint, q, v: vec![0.0; kind.nv()] });
     m.initial.sort_by_key(|s| s.joint);
     let i = m.initial.iter().position(|s| s.joint == joint).expect("just inserted");

@@ -145,13 +145,5 @@ pub fn summary(model: &Model) -> String {
 
 /// `q = 0` with identity quaternions (the configuration where every joint's frames coincide).
 pub fn zero_configuration(model: &Model) -> Vec<f64> {
-    let mut q = vec![0.0; model.nq()];
-    for (j, slots) in model.joints.iter().zip(model.joint_slots()) {
-        match j.kind {
-            crate::model::JointKind::Free => q[slots.q + 6] = 1.0,
-            crate::model::JointKind::Spherical => q[slots.q + 3] = 1.0,
-            _ => {}
-        }
-    }
-    q
+    model.neutral_q()
 }

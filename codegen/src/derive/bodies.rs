@@ -23,10 +23,12 @@ impl Motion {
         let rc = ctx.mat_vec(&link.rot, link.child_point);
         let position = ctx.v_sub(link.origin, rc);
         let mut jacobian = vec![vec![ctx.zero(); nv]; 6];
+        // arm = p - o_k, carried up the chain by the links' offsets (not as
+        // the difference of two positions, which would print as `a - a`).
+        let mut arm = ctx.v_neg(rc);
         for k in self.chain(self.link_of_body[body]) {
             for (c, (w, v_at)) in self.contract_columns(ctx, k) {
                 // velocity of the body's origin: v_at(o_k) + w x (p - o_k)
-                let arm = ctx.v_sub(position, self.links[k].origin);
                 let turn = ctx.cross(w, arm);
                 let v = ctx.v_add(v_at, turn);
                 for r in 0..3 {
@@ -34,6 +36,7 @@ impl Motion {
                     jacobian[3 + r][c] = v[r];
                 }
             }
+            arm = ctx.v_add(arm, self.links[k].offset);
         }
         BodyOutputs { position, rotation: link.rot, jacobian }
     }

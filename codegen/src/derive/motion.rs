@@ -40,6 +40,9 @@ pub struct Link {
     pub rot: M3,
     /// `F_JO`'s origin, inertial frame.
     pub origin: V3,
+    /// `origin - origin of the parent link` (inertial axes; from the inertial
+    /// origin for a root): lets sums along a chain avoid `a - a` differences.
+    pub offset: V3,
     /// The joint's `child_point` (mechanical origin is at `-c` in `F_JO`).
     pub child_point: V3,
 }
@@ -163,6 +166,7 @@ impl Motion {
             rot_inner,
             rot,
             origin,
+            offset: arm_w,
             child_point,
         }
     }

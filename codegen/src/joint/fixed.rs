@@ -1,6 +1,7 @@
 //! Fixed joint: no coordinates; `F_JO` coincides with `F_JI`.
 
-use super::{JointCalc, JointModel, Phi};
+use super::{JointCalc, JointModel, Phi, Rigid};
+use crate::model::IDENTITY3;
 use crate::symbolic::{Ctx, Expr};
 
 pub struct Fixed;
@@ -14,6 +15,18 @@ impl JointModel for Fixed {
     }
     fn neutral_q(&self) -> &'static [f64] {
         &[]
+    }
+    fn q_units(&self) -> &'static [&'static str] {
+        &[]
+    }
+    fn v_units(&self) -> &'static [&'static str] {
+        &[]
+    }
+    fn v_is_rate_of(&self) -> &'static [Option<usize>] {
+        &[]
+    }
+    fn pose(&self, _axis: [f64; 3], _q: &[f64]) -> Rigid {
+        (IDENTITY3, [0.0; 3])
     }
     fn calc(&self, ctx: &mut Ctx, _axis: [f64; 3], _q: &[Expr], _v: &[Expr]) -> JointCalc {
         JointCalc {

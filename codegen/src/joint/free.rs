@@ -7,7 +7,8 @@
 //! order: `S` maps the contract's `[v_lin, omega]` order to it, and
 //! [`Phi::RotateLinear`] rotates the translation rate.
 
-use super::{JointCalc, JointModel, Phi, quat4, quaternion_rate, unit6, vec3};
+use super::{JointCalc, JointModel, Phi, Rigid, quat4, quaternion_rate, unit6, vec3};
+use crate::model::quat_to_matrix;
 use crate::symbolic::{Ctx, Expr};
 
 pub struct Free;
@@ -27,6 +28,18 @@ impl JointModel for Free {
     }
     fn neutral_q(&self) -> &'static [f64] {
         &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]
+    }
+    fn q_units(&self) -> &'static [&'static str] {
+        &["m", "m", "m", "1", "1", "1", "1"]
+    }
+    fn v_units(&self) -> &'static [&'static str] {
+        &["m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s"]
+    }
+    fn v_is_rate_of(&self) -> &'static [Option<usize>] {
+        &[Some(0), Some(1), Some(2), None, None, None]
+    }
+    fn pose(&self, _axis: [f64; 3], q: &[f64]) -> Rigid {
+        (quat_to_matrix([q[3], q[4], q[5], q[6]]), [q[0], q[1], q[2]])
     }
     fn calc(&self, ctx: &mut Ctx, _axis: [f64; 3], q: &[Expr], v: &[Expr]) -> JointCalc {
         let quat = quat4(&q[3..]);

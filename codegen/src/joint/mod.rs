@@ -22,6 +22,9 @@ use crate::derive::spatial::SV;
 use crate::model::JointKind;
 use crate::symbolic::{Ctx, Expr, M3, V3};
 
+/// A numeric rigid motion: rotation and translation.
+pub type Rigid = ([[f64; 3]; 3], [f64; 3]);
+
 /// The symbolic motion of one joint (RBDA §4.4, `jcalc`).
 pub struct JointCalc {
     /// `R_{JI,JO}(q)`: outer axes in inner axes.
@@ -67,6 +70,21 @@ pub trait JointModel: Sync {
     }
     /// The neutral configuration (zero displacement, identity attitude).
     fn neutral_q(&self) -> &'static [f64];
+    /// Units of the position coordinates (`"1"` for quaternion entries).
+    fn q_units(&self) -> &'static [&'static str];
+    /// Units of the velocity coordinates.
+    fn v_units(&self) -> &'static [&'static str];
+    /// For each velocity coordinate, the offset within `q` of the position
+    /// coordinate it is the time derivative of (`None` for angular velocities
+    /// that drive a quaternion).
+    fn v_is_rate_of(&self) -> &'static [Option<usize>];
+    /// Unit of the joint's input when actuated.
+    fn input_unit(&self) -> &'static str {
+        "N m"
+    }
+    /// Numeric motion for this joint's coordinates `q`: `R_{JI,JO}` and the
+    /// origin of `F_JO` in `F_JI` (the numeric counterpart of [`JointModel::calc`]).
+    fn pose(&self, axis: [f64; 3], q: &[f64]) -> Rigid;
     /// Symbolic motion for position symbols `q` and velocity symbols `v` of
     /// this joint; `axis` is the unit axis in `F_JI` (revolute, prismatic).
     fn calc(&self, ctx: &mut Ctx, axis: [f64; 3], q: &[Expr], v: &[Expr]) -> JointCalc;

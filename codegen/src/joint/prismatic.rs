@@ -1,7 +1,8 @@
 //! Prismatic joint: translation `displacement` along the constant unit `axis` of `F_JI`.
 
-use super::{JointCalc, JointModel, Phi};
+use super::{JointCalc, JointModel, Phi, Rigid};
 use crate::derive::spatial::join;
+use crate::model::IDENTITY3;
 use crate::symbolic::{Ctx, Expr};
 
 pub struct Prismatic;
@@ -18,6 +19,21 @@ impl JointModel for Prismatic {
     }
     fn neutral_q(&self) -> &'static [f64] {
         &[0.0]
+    }
+    fn q_units(&self) -> &'static [&'static str] {
+        &["m"]
+    }
+    fn v_units(&self) -> &'static [&'static str] {
+        &["m/s"]
+    }
+    fn v_is_rate_of(&self) -> &'static [Option<usize>] {
+        &[Some(0)]
+    }
+    fn input_unit(&self) -> &'static str {
+        "N"
+    }
+    fn pose(&self, axis: [f64; 3], q: &[f64]) -> Rigid {
+        (IDENTITY3, axis.map(|a| a * q[0]))
     }
     fn calc(&self, ctx: &mut Ctx, axis: [f64; 3], q: &[Expr], v: &[Expr]) -> JointCalc {
         let axis_e = ctx.v3(axis);

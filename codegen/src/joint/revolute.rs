@@ -1,7 +1,8 @@
 //! Revolute joint: rotation `angle` about the constant unit `axis` of `F_JI`.
 
-use super::{JointCalc, JointModel, Phi};
+use super::{JointCalc, JointModel, Phi, Rigid};
 use crate::derive::spatial::join;
+use crate::model::axis_angle_matrix;
 use crate::symbolic::{Ctx, Expr};
 
 pub struct Revolute;
@@ -18,6 +19,18 @@ impl JointModel for Revolute {
     }
     fn neutral_q(&self) -> &'static [f64] {
         &[0.0]
+    }
+    fn q_units(&self) -> &'static [&'static str] {
+        &["rad"]
+    }
+    fn v_units(&self) -> &'static [&'static str] {
+        &["rad/s"]
+    }
+    fn v_is_rate_of(&self) -> &'static [Option<usize>] {
+        &[Some(0)]
+    }
+    fn pose(&self, axis: [f64; 3], q: &[f64]) -> Rigid {
+        (axis_angle_matrix(axis, q[0]), [0.0; 3])
     }
     fn calc(&self, ctx: &mut Ctx, axis: [f64; 3], q: &[Expr], v: &[Expr]) -> JointCalc {
         let axis_e = ctx.v3(axis);

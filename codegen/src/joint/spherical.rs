@@ -1,7 +1,8 @@
 //! Spherical joint: attitude of `F_JO` in `F_JI` by a scalar-last unit
 //! quaternion; velocity = angular velocity in `F_JO` axes.
 
-use super::{JointCalc, JointModel, Phi, quat4, quaternion_rate, unit6, vec3};
+use super::{JointCalc, JointModel, Phi, Rigid, quat4, quaternion_rate, unit6, vec3};
+use crate::model::quat_to_matrix;
 use crate::symbolic::{Ctx, Expr};
 
 pub struct Spherical;
@@ -21,6 +22,18 @@ impl JointModel for Spherical {
     }
     fn neutral_q(&self) -> &'static [f64] {
         &[0.0, 0.0, 0.0, 1.0]
+    }
+    fn q_units(&self) -> &'static [&'static str] {
+        &["1", "1", "1", "1"]
+    }
+    fn v_units(&self) -> &'static [&'static str] {
+        &["rad/s", "rad/s", "rad/s"]
+    }
+    fn v_is_rate_of(&self) -> &'static [Option<usize>] {
+        &[None, None, None]
+    }
+    fn pose(&self, _axis: [f64; 3], q: &[f64]) -> Rigid {
+        (quat_to_matrix([q[0], q[1], q[2], q[3]]), [0.0; 3])
     }
     fn calc(&self, ctx: &mut Ctx, _axis: [f64; 3], q: &[Expr], v: &[Expr]) -> JointCalc {
         let quat = quat4(q);

@@ -19,7 +19,7 @@ pub use composite::{MassProperties, composites, fixed_child_frame, principal_axe
 pub use diagnostics::{ErrorKind, ModelError, ModelErrors, ModelReport, Span};
 pub use layout::JointSlots;
 pub use params::{ParamRef, Parameter};
-pub use pose::{Pose, axis_angle_matrix, quat_to_matrix};
+pub use pose::{IDENTITY3, Pose, axis_angle_matrix, quat_to_matrix};
 pub use spec::{BodySpec, InitialSpec, JointSpec, LoadSpec};
 #[cfg(feature = "campaign")]
 pub(crate) use spec::InitialKey;

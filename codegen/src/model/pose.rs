@@ -23,22 +23,18 @@ impl Pose {
     }
 }
 
-const IDENTITY3: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+/// The identity rotation.
+pub const IDENTITY3: [[f64; 3]; 3] = eomgen_runtime::rotation::IDENTITY3;
 
-/// `R(q)` of a scalar-last unit quaternion `[qx, qy, qz, qs]` (Hamilton).
+/// `R(q)` of a scalar-last quaternion `[qx, qy, qz, qs]` (Hamilton): the
+/// runtime's formula, so that codegen and generated code share one rotation rule.
 pub fn quat_to_matrix(q: [f64; 4]) -> [[f64; 3]; 3] {
-    let [x, y, z, s] = q;
-    [
-        [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - z * s), 2.0 * (x * z + y * s)],
-        [2.0 * (x * y + z * s), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - x * s)],
-        [2.0 * (x * z - y * s), 2.0 * (y * z + x * s), 1.0 - 2.0 * (x * x + y * y)],
-    ]
+    eomgen_runtime::rotation::quat_to_dcm(&q)
 }
 
-/// Rotation by `angle` about the unit vector `axis` (Rodrigues).
+/// Rotation by `angle` about the unit vector `axis` (Rodrigues, the runtime's formula).
 pub fn axis_angle_matrix(axis: [f64; 3], angle: f64) -> [[f64; 3]; 3] {
-    let (h, c) = (angle * 0.5).sin_cos();
-    quat_to_matrix([axis[0] * h, axis[1] * h, axis[2] * h, c])
+    eomgen_runtime::rotation::axis_angle_to_dcm(&eomgen_runtime::rotation::AxisAngle { axis, angle })
 }
 
 pub(crate) fn mat_vec(m: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
@@ -61,13 +57,7 @@ impl Joint {
     /// Motion of F_JO relative to F_JI for this joint's coordinates `q`
     /// (a slice of length `kind.nq()`): rotation `R_{JI,JO}` and origin of F_JO in F_JI.
     pub fn motion(&self, q: &[f64]) -> ([[f64; 3]; 3], [f64; 3]) {
-        match self.kind {
-            JointKind::Fixed => (IDENTITY3, [0.0; 3]),
-            JointKind::Revolute => (axis_angle_matrix(self.axis, q[0]), [0.0; 3]),
-            JointKind::Prismatic => (IDENTITY3, self.axis.map(|a| a * q[0])),
-            JointKind::Spherical => (quat_to_matrix([q[0], q[1], q[2], q[3]]), [0.0; 3]),
-            JointKind::Free => (quat_to_matrix([q[3], q[4], q[5], q[6]]), [q[0], q[1], q[2]]),
-        }
+        self.kind.model().pose(self.axis, q)
     }
 }
 

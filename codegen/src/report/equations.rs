@@ -6,7 +6,6 @@
 use std::collections::HashSet;
 
 use crate::derive::Derived;
-use crate::model::JointKind;
 use crate::symbolic::print::{Flavor, Printer};
 use crate::symbolic::{CanonOptions, CseOptions, Expr, Poly, Program, Sym};
 
@@ -79,16 +78,7 @@ pub const MAX_TERMS: usize = 12;
 
 /// First coordinate of each unit quaternion in `q`.
 pub fn quaternion_starts(d: &Derived) -> Vec<usize> {
-    d.model
-        .joints
-        .iter()
-        .zip(d.model.joint_slots())
-        .filter_map(|(j, s)| match j.kind {
-            JointKind::Free => Some(s.q + 3),
-            JointKind::Spherical => Some(s.q),
-            _ => None,
-        })
-        .collect()
+    d.model.quaternion_offsets()
 }
 
 fn label(base: &str, latex_base: &str, mathml_base: &str, indices: &[usize], n: usize) -> Name {

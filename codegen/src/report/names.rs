@@ -115,11 +115,7 @@ impl Symbols {
         for (j, s) in model.joints.iter().zip(&slots) {
             for (k, coord) in j.kind.q_names().iter().enumerate() {
                 let name = Name::simple("q", &(s.q + k + 1).to_string());
-                let unit = match (j.kind, k) {
-                    (JointKind::Revolute, _) => "rad",
-                    (JointKind::Prismatic, _) | (JointKind::Free, 0..3) => "m",
-                    _ => "1",
-                };
+                let unit = j.kind.model().q_units()[k];
                 q_rows.push(LegendRow { name: name.clone(), meaning: format!("{}.{coord}", j.name), unit, value: None });
                 q.push(name);
             }
@@ -127,10 +123,7 @@ impl Symbols {
                 let index = s.v + k + 1;
                 // revolute, prismatic: the rate of the coordinate; free: the
                 // first three are the rate of the position (model-format.md).
-                let rate_of = match (j.kind, k) {
-                    (JointKind::Revolute | JointKind::Prismatic, _) | (JointKind::Free, 0..3) => Some(s.q + k),
-                    _ => None,
-                };
+                let rate_of = j.kind.model().v_is_rate_of()[k].map(|jq| s.q + jq);
                 let name = match rate_of {
                     Some(jq) => Name {
                         text: format!("v{index}"),
@@ -139,10 +132,7 @@ impl Symbols {
                     },
                     None => Name::simple("v", &index.to_string()),
                 };
-                let unit = match (j.kind, k) {
-                    (JointKind::Prismatic, _) | (JointKind::Free, 0..3) => "m/s",
-                    _ => "rad/s",
-                };
+                let unit = j.kind.model().v_units()[k];
                 legend.push(LegendRow { name: name.clone(), meaning: format!("{}.{coord}", j.name), unit, value: None });
                 v.push(name);
                 v_is_rate_of.push(rate_of);
@@ -154,7 +144,7 @@ impl Symbols {
             .joints
             .iter()
             .filter(|j| j.is_actuated())
-            .map(|j| if j.kind == JointKind::Prismatic { "N" } else { "N m" })
+            .map(|j| j.kind.model().input_unit())
             .collect();
         for l in &model.loads {
             match l.kind {

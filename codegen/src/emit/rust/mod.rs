@@ -47,8 +47,6 @@ pub struct FunctionStats {
 /// - `excessive_precision`, `unreadable_literal`: literals are shortest round-trip digits;
 /// - `too_many_lines`, `similar_names`, `many_single_char_names`: straight-line
 ///   programs are long and name coordinates alike (`base_wx`, `base_wy`);
-/// - `eq_op`: a few Jacobian entries still print as `a - a` (exactly 0; a
-///   known redundancy of the body-Jacobian construction, to be folded);
 /// - `suboptimal_flops`, `imprecise_flops`: the code follows the derived
 ///   expressions term by term (the interpreter evaluates the same order).
 fn allowed_lints() -> TokenStream {
@@ -61,8 +59,7 @@ fn allowed_lints() -> TokenStream {
             clippy::similar_names,
             clippy::many_single_char_names,
             clippy::suboptimal_flops,
-            clippy::imprecise_flops,
-            clippy::eq_op
+            clippy::imprecise_flops
         )]
     }
 }
