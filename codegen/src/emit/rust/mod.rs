@@ -47,6 +47,9 @@ pub struct FunctionStats {
 /// - `excessive_precision`, `unreadable_literal`: literals are shortest round-trip digits;
 /// - `too_many_lines`, `similar_names`, `many_single_char_names`: straight-line
 ///   programs are long and name coordinates alike (`base_wx`, `base_wy`);
+/// - `eq_op`: a few entries still print as `s - s` for a small sum `s`
+///   (exactly 0): a numeric multiple of a sum is not yet distributed when
+///   sums are collected (`symbolic::expr::Ctx::sum`);
 /// - `suboptimal_flops`, `imprecise_flops`: the code follows the derived
 ///   expressions term by term (the interpreter evaluates the same order).
 fn allowed_lints() -> TokenStream {
@@ -59,7 +62,8 @@ fn allowed_lints() -> TokenStream {
             clippy::similar_names,
             clippy::many_single_char_names,
             clippy::suboptimal_flops,
-            clippy::imprecise_flops
+            clippy::imprecise_flops,
+            clippy::eq_op
         )]
     }
 }
