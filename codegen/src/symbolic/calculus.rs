@@ -91,6 +91,7 @@ impl Ctx {
         self.subs_memo(e, map, &mut memo)
     }
 
+    /// [`Ctx::subs`] of many expressions with one map, sharing work.
     pub fn subs_all(&mut self, es: &[Expr], map: &HashMap<Sym, Expr>) -> Vec<Expr> {
         let mut memo = HashMap::default();
         es.iter().map(|&e| self.subs_memo(e, map, &mut memo)).collect()

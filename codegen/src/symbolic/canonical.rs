@@ -55,6 +55,7 @@ impl Atom {
         }
     }
 
+    /// Is this a symbolic parameter?
     pub fn is_param(self) -> bool {
         matches!(self, Atom::Param(_))
     }
@@ -65,10 +66,12 @@ impl Atom {
 pub struct Monomial(Vec<(Atom, i32)>);
 
 impl Monomial {
+    /// The empty product, 1.
     pub fn one() -> Monomial {
         Monomial(Vec::new())
     }
 
+    /// `a^k` (1 when `k == 0`).
     pub fn atom(a: Atom, k: i32) -> Monomial {
         if k == 0 { Monomial::one() } else { Monomial(vec![(a, k)]) }
     }
@@ -78,10 +81,12 @@ impl Monomial {
         &self.0
     }
 
+    /// Is this the empty product?
     pub fn is_one(&self) -> bool {
         self.0.is_empty()
     }
 
+    /// The exponent of `a` (0 when absent).
     pub fn exponent(&self, a: Atom) -> i32 {
         self.0.iter().find(|(b, _)| *b == a).map_or(0, |(_, k)| *k)
     }
@@ -91,6 +96,7 @@ impl Monomial {
         self.0.iter().map(|(_, k)| k).sum()
     }
 
+    /// `self * o`: exponents of equal atoms add, atoms whose exponents cancel drop out.
     pub fn mul(&self, o: &Monomial) -> Monomial {
         let mut out = Vec::with_capacity(self.0.len() + o.0.len());
         let (mut i, mut j) = (0, 0);
@@ -173,16 +179,22 @@ impl Default for CanonOptions<'_> {
     }
 }
 
+/// Why an expression has no canonical [`Poly`].
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum CanonError {
+    /// An intermediate polynomial exceeded [`CanonOptions::max_terms`] (the value) terms.
     #[error("expansion exceeds {0} terms")]
     TooLarge(usize),
+    /// The expression contains a square root.
     #[error("square roots are not polynomial")]
     Sqrt,
+    /// A division by a sum.
     #[error("division by a non-monomial expression")]
     NonMonomialDivision,
+    /// A negative power of `sin`, `cos` or a quaternion component.
     #[error("negative power of {0:?}, which has no Laurent form here")]
     NegativePower(Atom),
+    /// `sin`/`cos` of an argument other than an integer combination of coordinates plus a constant.
     #[error("sin/cos of an argument that is not an integer combination of coordinates")]
     TrigArgument,
 }
@@ -273,10 +285,12 @@ fn add_to(map: &mut BTreeMap<Monomial, Coeff>, m: Monomial, c: Coeff) {
 }
 
 impl Poly {
+    /// The zero polynomial (no terms).
     pub fn zero() -> Poly {
         Poly::default()
     }
 
+    /// The constant `c`.
     pub fn constant(c: f64) -> Poly {
         let mut p = Poly::zero();
         if c != 0.0 {
@@ -290,6 +304,7 @@ impl Poly {
         Poly { terms: BTreeMap::from([(Monomial::one(), Coeff { value: c, magnitude })]), reference: magnitude }.cleaned()
     }
 
+    /// `c m`.
     pub fn monomial(c: f64, m: Monomial) -> Poly {
         let mut p = Poly::zero();
         if c != 0.0 {
@@ -299,14 +314,17 @@ impl Poly {
         p
     }
 
+    /// Has every term cancelled?
     pub fn is_zero(&self) -> bool {
         self.terms.is_empty()
     }
 
+    /// Number of terms.
     pub fn len(&self) -> usize {
         self.terms.len()
     }
 
+    /// No terms (the same as [`Poly::is_zero`]).
     pub fn is_empty(&self) -> bool {
         self.terms.is_empty()
     }
@@ -348,6 +366,7 @@ impl Poly {
         Poly { terms: out, reference: self.reference.max(other.reference) }.cleaned()
     }
 
+    /// `k self`.
     pub fn scale(&self, k: f64) -> Poly {
         if k == 0.0 {
             return Poly::zero();
@@ -360,6 +379,7 @@ impl Poly {
         Poly { terms, reference: self.reference * k.abs() }
     }
 
+    /// `self - other`.
     pub fn sub(&self, other: &Poly) -> Poly {
         self.add(&other.scale(-1.0))
     }

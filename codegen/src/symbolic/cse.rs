@@ -63,6 +63,7 @@ impl Default for CseOptions {
 pub struct Temp {
     /// A valid, unique Rust identifier.
     pub name: String,
+    /// The node the temporary holds.
     pub expr: Expr,
 }
 
@@ -70,7 +71,9 @@ pub struct Temp {
 /// temporaries) plus the outputs as expressions over leaves and temporaries.
 #[derive(Debug, Clone)]
 pub struct Program {
+    /// The temporaries, in an order where each uses only earlier ones.
     pub temps: Vec<Temp>,
+    /// The outputs, in the order given (leaves, temporaries or inline nodes).
     pub outputs: Vec<Expr>,
     temp_index: HashMap<Expr, usize>,
 }
@@ -83,12 +86,17 @@ pub struct Program {
 /// `x^2` is one `mul`, `x^k` with `k >= 3` is one `pow`.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
 pub struct OpCounts {
+    /// Additions and subtractions (a negation counts as one).
     pub add: usize,
+    /// Multiplications (`x^2` counts as one).
     pub mul: usize,
+    /// Divisions (one per product with a denominator).
     pub div: usize,
     /// sin + cos.
     pub trig: usize,
+    /// Square roots.
     pub sqrt: usize,
+    /// `powi` calls (`x^k`, `k >= 3`).
     pub pow: usize,
 }
 
@@ -147,6 +155,8 @@ impl Program {
         Program::with_options(ctx, outputs, &CseOptions::default())
     }
 
+    /// CSE of `outputs`: names every non-leaf node used more than once, every compound base of a power,
+    /// (per `opts`) sin/cos of coordinates, and nodes past the inlining limits; temporaries in ascending id.
     pub fn with_options(ctx: &Ctx, outputs: &[Expr], opts: &CseOptions) -> Program {
         let order = ctx.reachable(outputs); // ascending id: children first
         let mut uses: HashMap<Expr, usize> = HashMap::default();

@@ -4,13 +4,18 @@
 
 use super::expr::{Ctx, Expr, Node, Sym};
 
-/// Values of the free symbols.
+/// Values of the free symbols; a symbol whose index is out of range evaluates to NaN.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Env<'a> {
+    /// `q[i]`: position coordinates.
     pub q: &'a [f64],
+    /// `v[i]`: velocity coordinates.
     pub v: &'a [f64],
+    /// `u[i]`: inputs.
     pub u: &'a [f64],
+    /// `p[i]`: symbolic parameter values.
     pub p: &'a [f64],
+    /// `vdot[i]`: accelerations (inverse dynamics, reactions).
     pub a: &'a [f64],
 }
 
@@ -49,6 +54,7 @@ pub struct Tape {
 }
 
 impl Tape {
+    /// The nodes reachable from `outputs` in ascending id (children first), one slot each.
     pub fn new(ctx: &Ctx, outputs: &[Expr]) -> Tape {
         let order = ctx.reachable(outputs);
         let mut slot = vec![u32::MAX; ctx.len()];
@@ -84,6 +90,7 @@ impl Tape {
         Tape { ops, operands, outputs }
     }
 
+    /// Number of outputs.
     pub fn num_outputs(&self) -> usize {
         self.outputs.len()
     }
@@ -121,6 +128,7 @@ impl Tape {
         }
     }
 
+    /// The outputs at `env`, in the order given to [`Tape::new`].
     pub fn eval(&self, env: &Env) -> Vec<f64> {
         let mut out = vec![0.0; self.outputs.len()];
         self.eval_with(env, &mut Vec::new(), &mut out);

@@ -25,6 +25,7 @@ pub const FLATTEN_MAX: usize = 8;
 pub struct Expr(pub(crate) u32);
 
 impl Expr {
+    /// Position of the node in its [`Ctx`] arena (children have smaller indices than parents).
     pub fn index(self) -> usize {
         self.0 as usize
     }
@@ -45,16 +46,24 @@ pub enum Sym {
     A(u32),
 }
 
+/// One node of the DAG, in the normal forms listed in the module docs.
 #[derive(Clone, PartialEq, Eq, Hash, Debug)]
 pub enum Node {
     /// A finite number, stored by its bits (`-0.0` is normalised to `0.0`).
     Num(u64),
+    /// A free symbol.
     Sym(Sym),
+    /// Sum of >= 2 terms: the numeric term first if any, the others by ascending id.
     Add(Box<[Expr]>),
+    /// Product of >= 2 factors: the numeric coefficient (!= 1) first if any, the others by ascending id.
     Mul(Box<[Expr]>),
+    /// `base^k` with a non-numeric base and an integer `k` other than 0 and 1.
     Pow(Expr, i32),
+    /// `sin(x)` (radians).
     Sin(Expr),
+    /// `cos(x)` (radians).
     Cos(Expr),
+    /// `sqrt(x)` (a numeric `x` is folded only when it is >= 0).
     Sqrt(Expr),
 }
 
@@ -69,6 +78,7 @@ pub struct Ctx {
 }
 
 impl Ctx {
+    /// An arena holding only the constants 0 and 1 ([`Ctx::zero`], [`Ctx::one`]).
     pub fn new() -> Self {
         let mut ctx = Ctx::default();
         // Fixed ids for the constants used everywhere.
@@ -77,14 +87,17 @@ impl Ctx {
         ctx
     }
 
+    /// Number of nodes in the arena.
     pub fn len(&self) -> usize {
         self.nodes.len()
     }
 
+    /// Is the arena empty (only for `Ctx::default()`; [`Ctx::new`] holds 0 and 1)?
     pub fn is_empty(&self) -> bool {
         self.nodes.is_empty()
     }
 
+    /// The node `e` refers to.
     pub fn node(&self, e: Expr) -> &Node {
         &self.nodes[e.index()]
     }
@@ -131,14 +144,17 @@ impl Ctx {
         self.intern(Node::Num(x.to_bits()))
     }
 
+    /// The constant 0.
     pub fn zero(&self) -> Expr {
         Expr(0)
     }
 
+    /// The constant 1.
     pub fn one(&self) -> Expr {
         Expr(1)
     }
 
+    /// The leaf of symbol `s`.
     pub fn sym(&mut self, s: Sym) -> Expr {
         self.intern(Node::Sym(s))
     }
@@ -151,21 +167,25 @@ impl Ctx {
         }
     }
 
+    /// Is `e` the constant 0 (structurally; see [`Ctx::is_exact_zero`] for identities)?
     pub fn is_zero(&self, e: Expr) -> bool {
         e == self.zero()
     }
 
     // ---- sums ---------------------------------------------------------------
 
+    /// `a + b` ([`Ctx::sum`] of two terms).
     pub fn add(&mut self, a: Expr, b: Expr) -> Expr {
         self.sum(&[a, b])
     }
 
+    /// `a - b`, stored as `a + (-1) b`.
     pub fn sub(&mut self, a: Expr, b: Expr) -> Expr {
         let nb = self.neg(b);
         self.sum(&[a, nb])
     }
 
+    /// `-a`, stored as `(-1) a`.
     pub fn neg(&mut self, a: Expr) -> Expr {
         let m1 = self.num(-1.0);
         self.mul(m1, a)
@@ -221,15 +241,18 @@ impl Ctx {
 
     // ---- products -----------------------------------------------------------
 
+    /// `a * b` ([`Ctx::product`] of two factors).
     pub fn mul(&mut self, a: Expr, b: Expr) -> Expr {
         self.product(&[a, b])
     }
 
+    /// `a / b`, stored as `a b^-1`.
     pub fn div(&mut self, a: Expr, b: Expr) -> Expr {
         let inv = self.powi(b, -1);
         self.mul(a, inv)
     }
 
+    /// `c * a` for a number `c`.
     pub fn scale(&mut self, c: f64, a: Expr) -> Expr {
         let c = self.num(c);
         self.mul(c, a)
@@ -318,6 +341,7 @@ impl Ctx {
 
     // ---- functions ----------------------------------------------------------
 
+    /// `sin(a)`: folded for a number, and `sin(-c x) = -sin(c x)` keeps the argument's coefficient positive.
     pub fn sin(&mut self, a: Expr) -> Expr {
         if let Some(x) = self.as_num(a) {
             return self.num(x.sin());
@@ -331,6 +355,7 @@ impl Ctx {
         self.intern(Node::Sin(a))
     }
 
+    /// `cos(a)`: folded for a number, and `cos(-c x) = cos(c x)` keeps the argument's coefficient positive.
     pub fn cos(&mut self, a: Expr) -> Expr {
         if let Some(x) = self.as_num(a) {
             return self.num(x.cos());
@@ -343,6 +368,7 @@ impl Ctx {
         self.intern(Node::Cos(a))
     }
 
+    /// `sqrt(a)`: folded for a number >= 0, else a [`Node::Sqrt`].
     pub fn sqrt(&mut self, a: Expr) -> Expr {
         match self.as_num(a) {
             Some(x) if x >= 0.0 => self.num(x.sqrt()),

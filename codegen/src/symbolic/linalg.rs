@@ -3,52 +3,65 @@
 
 use super::expr::{Ctx, Expr};
 
+/// A 3-vector of expressions (components in the frame the caller states).
 pub type V3 = [Expr; 3];
+/// A 3x3 matrix of expressions, row-major (`m[row][col]`).
 pub type M3 = [[Expr; 3]; 3];
 
 impl Ctx {
+    /// A constant vector.
     pub fn v3(&mut self, x: [f64; 3]) -> V3 {
         x.map(|c| self.num(c))
     }
 
+    /// The zero vector.
     pub fn v3_zero(&self) -> V3 {
         [self.zero(); 3]
     }
 
+    /// A constant matrix (row-major).
     pub fn m3(&mut self, m: [[f64; 3]; 3]) -> M3 {
         m.map(|row| row.map(|c| self.num(c)))
     }
 
+    /// The identity matrix.
     pub fn m3_identity(&self) -> M3 {
         let (z, o) = (self.zero(), self.one());
         [[o, z, z], [z, o, z], [z, z, o]]
     }
 
+    /// `a + b`.
     pub fn v_add(&mut self, a: V3, b: V3) -> V3 {
         [0, 1, 2].map(|i| self.add(a[i], b[i]))
     }
 
+    /// `a + b + c`, one three-term sum per component.
     pub fn v_add3(&mut self, a: V3, b: V3, c: V3) -> V3 {
         [0, 1, 2].map(|i| self.sum(&[a[i], b[i], c[i]]))
     }
 
+    /// `a - b`.
     pub fn v_sub(&mut self, a: V3, b: V3) -> V3 {
         [0, 1, 2].map(|i| self.sub(a[i], b[i]))
     }
 
+    /// `-a`.
     pub fn v_neg(&mut self, a: V3) -> V3 {
         a.map(|x| self.neg(x))
     }
 
+    /// `s a` for a scalar expression `s`.
     pub fn v_scale(&mut self, s: Expr, a: V3) -> V3 {
         a.map(|x| self.mul(s, x))
     }
 
+    /// `a · b`.
     pub fn dot(&mut self, a: V3, b: V3) -> Expr {
         let t = [0, 1, 2].map(|i| self.mul(a[i], b[i]));
         self.sum(&t)
     }
 
+    /// `a × b` (right-handed).
     pub fn cross(&mut self, a: V3, b: V3) -> V3 {
         let c = |ctx: &mut Ctx, i: usize, j: usize| {
             let p = ctx.mul(a[i], b[j]);
@@ -81,6 +94,7 @@ impl Ctx {
         })
     }
 
+    /// `m^T`.
     pub fn transpose(&self, m: &M3) -> M3 {
         [0, 1, 2].map(|i| [0, 1, 2].map(|j| m[j][i]))
     }
