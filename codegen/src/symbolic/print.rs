@@ -6,7 +6,7 @@
 //! (`a*b / (c*d)`), a function call. Every printer walks these descriptions:
 //! the plain-text printer ([`Ctx::display`]), LaTeX ([`Ctx::latex`]), the
 //! straight-line program as text ([`super::Program::to_text`]) and the Rust
-//! token emitter (`emit/rust.rs`). Which children are *named* (a temporary of
+//! token emitter (`emit::rust`). Which children are *named* (a temporary of
 //! a [`super::Program`], printed by name) and which are inlined is decided by
 //! the caller through the `named` predicate.
 //!
@@ -22,13 +22,18 @@
 
 use std::collections::{BTreeMap, HashMap};
 
+use crate::number_format::human;
+
 use super::canonical::{Atom, CanonOptions, Monomial, Poly};
 use super::cse::{CseOptions, Program};
 use super::expr::{Ctx, Expr, Node, Sym};
 
+/// The sign of a term in a sum, or of a product standing alone.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Sign {
+    /// `+` (or no sign on a first term).
     Plus,
+    /// `-`.
     Minus,
 }
 
@@ -37,6 +42,7 @@ impl Sign {
         if c < 0.0 { Sign::Minus } else { Sign::Plus }
     }
 
+    /// Is this [`Sign::Minus`]?
     pub fn is_minus(self) -> bool {
         self == Sign::Minus
     }
@@ -45,7 +51,9 @@ impl Sign {
 /// `base^exp` with `exp >= 1`; `base` is printed as an operand.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Factor {
+    /// The base, printed as an operand.
     pub base: Expr,
+    /// The exponent, >= 1.
     pub exp: u32,
 }
 
@@ -54,8 +62,11 @@ pub struct Factor {
 /// `coeff` is printed when it is not 1 or when `num` is empty (`1 / x`, `3`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Term {
+    /// The coefficient's magnitude (> 0; the sign is the term's [`Sign`]).
     pub coeff: f64,
+    /// Factors of the numerator.
     pub num: Vec<Factor>,
+    /// Factors of the denominator (from negative exponents).
     pub den: Vec<Factor>,
 }
 
@@ -66,14 +77,19 @@ impl Term {
     }
 }
 
+/// A function of one argument.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Func {
+    /// `sin` (radians).
     Sin,
+    /// `cos` (radians).
     Cos,
+    /// Square root.
     Sqrt,
 }
 
 impl Func {
+    /// `sin`, `cos` or `sqrt`: the Rust method, libm function and LaTeX macro name.
     pub fn name(self) -> &'static str {
         match self {
             Func::Sin => "sin",
@@ -86,19 +102,24 @@ impl Func {
 /// How one node reads as infix, in terms of child expressions.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Infix {
+    /// A numeric constant.
     Num(f64),
+    /// A free symbol.
     Sym(Sym),
     /// `±t0 ± t1 ± ...` (>= 2 terms; the first is `Plus` unless all are `Minus`).
     Sum(Vec<(Sign, Term)>),
     /// A product, power or negation standing alone (`-x` is `Product(Minus, x)`).
     Product(Sign, Term),
+    /// `f(x)` of a child `x`.
     Call(Func, Expr),
 }
 
 /// A child as a printer meets it: a literal, a leaf, a name, or a node to inline.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Operand {
+    /// A numeric constant.
     Num(f64),
+    /// A free symbol.
     Sym(Sym),
     /// A node printed by its name (e.g. a temporary of a program).
     Named(Expr),
@@ -209,7 +230,9 @@ enum Pos {
 
 /// A text or LaTeX printer over [`Infix`] descriptions.
 pub struct Printer<'a> {
+    /// The arena the printed expressions live in.
     pub ctx: &'a Ctx,
+    /// Text or LaTeX.
     pub flavor: Flavor,
     /// Display name of a leaf.
     pub leaf: &'a dyn Fn(Sym) -> String,
@@ -239,13 +262,14 @@ pub fn default_latex_name(s: Sym) -> String {
     }
 }
 
-/// A number as text: shortest round-trip digits, exponent form for very large or small magnitudes.
-pub fn format_num(x: f64, flavor: Flavor) -> String {
-    let a = x.abs();
-    if a == 0.0 || (1e-5..1e15).contains(&a) {
-        return format!("{x}");
-    }
-    let s = format!("{x:e}");
+/// A number as people read it: [`human`]'s digits (at most
+/// [`SIGNIFICANT_DIGITS`](crate::number_format::SIGNIFICANT_DIGITS)
+/// significant digits, exponent form for very large or small magnitudes),
+/// in LaTeX with the exponent as `1.5 \cdot 10^{-7}`. Printed equations are
+/// read, never parsed back; emitted Rust keeps exact round-trip literals
+/// (`float_lit` in `emit::rust`).
+pub(crate) fn format_num(x: f64, flavor: Flavor) -> String {
+    let s = human(x);
     match flavor {
         Flavor::Text => s,
         Flavor::Latex => match s.split_once('e') {
@@ -644,6 +668,7 @@ fn inverse(m: &Monomial) -> Monomial {
 /// parameter factor in `params` and the rest of each member in `inner`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GroupedTerm {
+    /// Sign of the whole term.
     pub sign: Sign,
     /// Magnitude of the coefficient (> 0); see [`GroupedTerm::shown_coeff`].
     pub coeff: f64,
@@ -750,6 +775,7 @@ impl Poly {
 /// Knobs of [`render_entries`].
 #[derive(Clone, Copy, Debug)]
 pub struct RenderOptions<'a> {
+    /// How entries are brought to canonical form ([`Poly::from_exprs`]).
     pub canon: CanonOptions<'a>,
     /// Entries with more canonical terms than this are printed via named intermediates.
     pub max_terms: usize,
@@ -765,7 +791,9 @@ impl Default for RenderOptions<'_> {
 /// large entries use (`w3 = ...`), shared among them.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Rendered {
+    /// One printed entry per input expression, in order.
     pub entries: Vec<String>,
+    /// `(name, right-hand side)` of each intermediate the entries use, in definition order.
     pub definitions: Vec<(String, String)>,
 }
 
@@ -936,5 +964,18 @@ mod display_tests {
         let q = c.sym(Sym::Q(1));
         let s = c.sin(q);
         assert_eq!(c.display(s), "sin(q[1])");
+    }
+
+    #[test]
+    fn numbers_print_with_at_most_ten_significant_digits() {
+        let mut c = Ctx::new();
+        let q = c.sym(Sym::Q(0));
+        let third = c.scale(1.0 / 3.0, q);
+        assert_eq!(c.display(third), "0.3333333333*q[0]");
+        let noise = c.num(0.1 * 0.1);
+        assert_eq!(c.display(noise), "0.01");
+        let tiny = c.scale(-1.5e-7, q);
+        assert_eq!(c.display(tiny), "-1.5e-7*q[0]");
+        assert_eq!(c.latex(tiny, &default_latex_name), "-1.5 \\cdot 10^{-7} q_{0}");
     }
 }
