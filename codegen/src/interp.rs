@@ -2,7 +2,9 @@
 //! function of [`crate::outputs`], the same expressions the Rust emitter
 //! prints (`eomgen eval`, `eomgen simulate` on models that are not compiled in).
 //!
-//! All buffers are allocated at construction; evaluating allocates nothing.
+//! All buffers are allocated at construction; evaluating allocates nothing,
+//! except [`Interpreted::joint_reactions`] (a `vdot` buffer) and
+//! [`Interpreted::evaluate`] (its result).
 
 use eomgen_runtime::System;
 
@@ -14,12 +16,29 @@ use crate::symbolic::{Env, Tape};
 /// Bad arguments to an [`Interpreted`] model.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum InterpError {
+    /// A state, input or output slice has the wrong length.
     #[error("{what} has {got} entries, the model `{model}` needs {expected}")]
-    Length { model: String, what: &'static str, expected: usize, got: usize },
+    Length {
+        /// The model's name.
+        model: String,
+        /// Which slice (`q`, `v`, `u`, `bias output`, ...).
+        what: &'static str,
+        /// The length the model needs.
+        expected: usize,
+        /// The length passed.
+        got: usize,
+    },
+    /// No symbolic parameter has this path or field name.
     #[error("unknown symbolic parameter `{0}`")]
     UnknownParameter(String),
+    /// A parameter value that is NaN or infinite.
     #[error("parameter `{name}` = {value} is not finite")]
-    NonFiniteParameter { name: String, value: f64 },
+    NonFiniteParameter {
+        /// The name as passed to [`Interpreted::set_param`].
+        name: String,
+        /// The rejected value.
+        value: f64,
+    },
 }
 
 /// Every quantity `eomgen eval` prints, at one state.
@@ -27,14 +46,21 @@ pub enum InterpError {
 pub struct Evaluation {
     /// `M(q)`, nv rows of nv.
     pub mass_matrix: Vec<Vec<f64>>,
+    /// `h(q, v)`: Coriolis, centrifugal, gyroscopic and gravity terms (nv).
     pub bias: Vec<f64>,
+    /// `Q(q, v, u)`: joint inputs, springs, dampers and loads (nv).
     pub generalized_forces: Vec<f64>,
     /// Forward dynamics `M^-1 (Q - h)`.
     pub vdot: Vec<f64>,
+    /// `q̇(q, v)` (nq).
     pub qdot: Vec<f64>,
+    /// Kinetic energy (J).
     pub kinetic_energy: f64,
+    /// Potential energy of gravity and springs (J, zero at the springs' rest positions).
     pub potential_energy: f64,
+    /// Total linear momentum, inertial frame (kg m/s).
     pub linear_momentum: [f64; 3],
+    /// Total angular momentum about the inertial origin, inertial frame (kg m²/s).
     pub angular_momentum: [f64; 3],
     /// System centre of mass, inertial frame.
     pub com: [f64; 3],
@@ -77,6 +103,8 @@ impl Interpreted {
         Interpreted::from_derived(&crate::derive::derive(model))
     }
 
+    /// Build the tapes of an already derived model; parameter values start at
+    /// the model file's values.
     pub fn from_derived(d: &Derived) -> Interpreted {
         let m: &Model = &d.model;
         let outputs = Outputs::new(d);
@@ -135,18 +163,23 @@ impl Interpreted {
         }
     }
 
+    /// The model's name (`name` in the model file).
     pub fn name(&self) -> &str {
         &self.name
     }
+    /// Number of position coordinates (length of `q`).
     pub fn nq(&self) -> usize {
         self.nq
     }
+    /// Number of velocity coordinates (length of `v`).
     pub fn nv(&self) -> usize {
         self.nv
     }
+    /// Number of inputs (length of `u`).
     pub fn nu(&self) -> usize {
         self.nu
     }
+    /// Start index in `q` of every quaternion `[qx, qy, qz, qs]`, ascending.
     pub fn quaternions(&self) -> &[usize] {
         &self.quaternions
     }
@@ -156,6 +189,7 @@ impl Interpreted {
         &self.parameters
     }
 
+    /// Current values of the symbolic parameters, in [`Interpreted::parameters`] order.
     pub fn param_values(&self) -> &[f64] {
         &self.values
     }
@@ -243,6 +277,7 @@ impl Interpreted {
         Ok(())
     }
 
+    /// Kinetic energy (J).
     pub fn kinetic_energy(&mut self, q: &[f64], v: &[f64]) -> Result<f64, InterpError> {
         self.check_state(q, Some(v), None)?;
         let env = Env { q, v, p: &self.values, ..Env::default() };
@@ -251,6 +286,7 @@ impl Interpreted {
         Ok(out[0])
     }
 
+    /// Potential energy of gravity and springs (J, zero at the springs' rest positions).
     pub fn potential_energy(&mut self, q: &[f64]) -> Result<f64, InterpError> {
         self.check_state(q, None, None)?;
         let env = Env { q, p: &self.values, ..Env::default() };
@@ -259,6 +295,7 @@ impl Interpreted {
         Ok(out[0])
     }
 
+    /// Total linear momentum, inertial frame.
     pub fn linear_momentum(&mut self, q: &[f64], v: &[f64]) -> Result<[f64; 3], InterpError> {
         self.check_state(q, Some(v), None)?;
         let env = Env { q, v, p: &self.values, ..Env::default() };
@@ -267,6 +304,7 @@ impl Interpreted {
         Ok(out)
     }
 
+    /// Total angular momentum about the inertial origin, inertial frame.
     pub fn angular_momentum(&mut self, q: &[f64], v: &[f64]) -> Result<[f64; 3], InterpError> {
         self.check_state(q, Some(v), None)?;
         let env = Env { q, v, p: &self.values, ..Env::default() };
@@ -284,8 +322,9 @@ impl Interpreted {
         Ok(out)
     }
 
-    /// Joint reactions (6 per joint, row-major into `out`) after the
-    /// accelerations `vdot` are known.
+    /// Joint reactions into `out`, 6 per joint (`[fx, fy, fz, tx, ty, tz]` as in
+    /// [`Evaluation::joint_reactions`]), at the accelerations of [`Interpreted::vdot`]
+    /// (computed here, in an allocated buffer).
     pub fn joint_reactions(&mut self, q: &[f64], v: &[f64], u: &[f64], out: &mut [f64]) -> Result<(), InterpError> {
         self.check_state(q, Some(v), Some(u))?;
         self.check("joint reactions output", out.len(), self.joint_reactions.num_outputs())?;
