@@ -50,10 +50,20 @@ impl Default for EmitOptions {
 pub enum EmitError {
     /// A constant in an expression is NaN or infinite (would not compile, or would poison results).
     #[error("non-finite constant {value} in `{function}`")]
-    NonFinite { function: String, value: f64 },
+    NonFinite {
+        /// The generated function the constant is in.
+        function: String,
+        /// The constant.
+        value: f64,
+    },
     /// An expression of `function` contains a symbol the function has no argument for.
     #[error("`{function}` depends on {symbol}, which is not one of its arguments")]
-    UnexpectedSymbol { function: String, symbol: String },
+    UnexpectedSymbol {
+        /// The generated function.
+        function: String,
+        /// The symbol, debug-printed ([`Sym`](crate::symbolic::Sym), e.g. `Q(3)`).
+        symbol: String,
+    },
     /// The generated text did not parse as Rust (an emitter bug).
     #[error("generated code does not parse: {0}")]
     Syntax(String),

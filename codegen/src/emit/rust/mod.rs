@@ -36,7 +36,9 @@ use crate::symbolic::OpCounts;
 /// emission order (the header comment lists the same).
 #[derive(Debug, Clone, PartialEq)]
 pub struct FunctionStats {
+    /// The function's name in the generated code ([`crate::outputs::OutputFn::name`]).
     pub name: &'static str,
+    /// Its operations as emitted.
     pub ops: OpCounts,
     /// `let` statements of its straight-line program.
     pub temporaries: usize,

@@ -15,6 +15,8 @@ pub(super) fn ident(name: &str) -> Ident {
 }
 
 /// A float literal: shortest round-trip digits, exponent form far from 1.
+/// Exact on purpose: the text printers round to 10 digits
+/// ([`crate::number_format::human`]), the generated code must not.
 /// Non-finite values are an error (`quote` would panic, rustc would reject).
 pub(super) fn float_lit(x: f64, function: &str) -> Result<Literal, EmitError> {
     if !x.is_finite() {
