@@ -17,6 +17,7 @@ pub struct BodyOutputs {
 }
 
 impl Motion {
+    /// Pose and geometric Jacobian of `body`'s mechanical frame (`nv` Jacobian columns).
     pub fn body_outputs(&self, ctx: &mut Ctx, body: BodyId, nv: usize) -> BodyOutputs {
         let link = &self.links[self.link_of_body[body]];
         // The mechanical origin is at -c in F_JO.

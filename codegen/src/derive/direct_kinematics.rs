@@ -30,7 +30,9 @@ use crate::symbolic::{Ctx, Expr, M3, Sym, V3};
 
 /// One tree hanging from `world` by its root joint.
 pub struct Tree {
+    /// Index of the root joint in [`Model::joints`].
     pub root_joint: usize,
+    /// The root joint's child `c_r`.
     pub root_body: BodyId,
     /// `parent_point` of the root joint (inertial frame).
     pub offset: V3,
@@ -48,6 +50,7 @@ pub struct Tree {
 
 /// Motion of one body point, split as in the module comment.
 pub struct PointMotion {
+    /// Index of the point's tree in [`Kinematics::trees`].
     pub tree: usize,
     /// `rho_P`: position relative to the root joint's `F_JO`, root-body axes.
     pub rho: V3,
@@ -61,6 +64,7 @@ pub struct PointMotion {
 
 /// Kinematics of one body.
 pub struct BodyKinematics {
+    /// Index of the body's tree in [`Kinematics::trees`].
     pub tree: usize,
     /// `R_{I,B}`.
     pub rot_world: M3,
@@ -80,8 +84,11 @@ pub struct BodyKinematics {
     pub ancestry_q: Vec<usize>,
 }
 
+/// The direct model's kinematics of a whole model (see the module docs).
 pub struct Kinematics {
+    /// One per root joint, in joint order.
     pub trees: Vec<Tree>,
+    /// One per body, in [`Model::bodies`] order.
     pub bodies: Vec<BodyKinematics>,
     /// `qdot(q, v)`, thesis eq. 3.42 for quaternions.
     pub qdot: Vec<Expr>,
@@ -120,6 +127,8 @@ fn joint_motion(ctx: &mut Ctx, model: &Model, j: usize, q0: usize, v0: usize) ->
 }
 
 impl Kinematics {
+    /// Rotations, positions, angular velocities, Jacobian columns and bias
+    /// accelerations of every body of `model`.
     pub fn new(ctx: &mut Ctx, model: &Model, params: &ParamTable) -> Kinematics {
         let slots = model.joint_slots();
         let motions: Vec<JointMotion> =

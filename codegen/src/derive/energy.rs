@@ -8,6 +8,7 @@ use super::spatial::split;
 use crate::model::{Model, ParamRef};
 use crate::symbolic::{Ctx, Expr, V3};
 
+/// Energies, momenta and centre of mass of the whole system, from the state's velocities.
 pub struct Energies {
     /// `T = 1/2 sum v_i . I_i v_i`.
     pub kinetic: Expr,
@@ -22,6 +23,7 @@ pub struct Energies {
 }
 
 impl Energies {
+    /// Sums over the links of `motion` (built with [`Frame::State`](super::motion::Frame::State), so that momenta include the root translation rates).
     pub fn new(ctx: &mut Ctx, model: &Model, params: &ParamTable, motion: &Motion) -> Energies {
         let g = params.vec3(ctx, model, ParamRef::Gravity);
         let half = ctx.num(0.5);

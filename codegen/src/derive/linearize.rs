@@ -27,6 +27,7 @@ pub struct Jacobians {
 }
 
 impl Jacobians {
+    /// Derivatives of the forward dynamics `vdot` with respect to every `q[i]`, `v[i]` and `u[i]`.
     pub fn new(ctx: &mut Ctx, vdot: &[Expr], nq: usize, nv: usize, nu: usize) -> Jacobians {
         let jac = |ctx: &mut Ctx, n: usize, sym: fn(u32) -> Sym| -> Vec<Vec<Expr>> {
             let cols: Vec<Vec<Expr>> = (0..n).map(|k| ctx.diff_all(vdot, sym(k as u32))).collect();
@@ -44,7 +45,9 @@ impl Jacobians {
 /// Dense row-major matrices `A` (2nv x 2nv) and `B` (2nv x nu) in the tangent form.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TangentLinearization {
+    /// `A = d x~' / d x~` on the tangent state `x~ = [dq~, v]`, 2nv x 2nv.
     pub a: Vec<Vec<f64>>,
+    /// `B = d x~' / d u`, 2nv x nu.
     pub b: Vec<Vec<f64>>,
 }
 

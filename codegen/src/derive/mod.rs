@@ -47,7 +47,9 @@ pub struct DeriveOptions {
 /// for `u[i]`, `Sym::P(i)` for `params[i]` (in [`Derived::params`] order) and
 /// `Sym::A(i)` for `vdot[i]` (inverse dynamics).
 pub struct Derived {
+    /// The arena every expression below lives in.
     pub ctx: Ctx,
+    /// The model derived.
     pub model: Model,
     /// Symbolic parameters (fields of the generated `Params`), in `Sym::P` order.
     pub params: Vec<Parameter>,
@@ -202,7 +204,9 @@ mod tests;
 /// functions, for the thesis §5.3 comparison of the direct and recursive models.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ModelStats {
+    /// `M(q)` by CRBA.
     pub mass_matrix: crate::symbolic::OpCounts,
+    /// `h(q, v)` by RNEA.
     pub bias: crate::symbolic::OpCounts,
     /// `vdot` by the direct model (M, h, Q and the sparse `L^T D L` solve).
     pub forward_direct: crate::symbolic::OpCounts,
@@ -215,7 +219,9 @@ pub struct ModelStats {
 /// Which forward-dynamics route costs fewer operations for a model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Route {
+    /// CRBA `M`, RNEA `h` and the sparse `L^T D L` solve ([`Derived::forward_dynamics`]).
     Direct,
+    /// The articulated-body algorithm ([`Derived::forward_dynamics_recursive`]).
     Recursive,
 }
 
@@ -230,6 +236,7 @@ impl Derived {
         }
     }
 
+    /// Operation counts of the main functions after CSE.
     pub fn stats(&self) -> ModelStats {
         let ops = |exprs: &[Expr]| crate::outputs::op_counts(&self.ctx, exprs);
         let mass: Vec<Expr> = self.mass_matrix.iter().flatten().copied().collect();

@@ -14,15 +14,19 @@ use crate::symbolic::{Ctx, Expr, M3, Sym, V3};
 
 /// One joint and the body it moves.
 pub struct Link {
+    /// Index of the joint in [`Model::joints`].
     pub joint: usize,
+    /// The body the joint moves (its child).
     pub body: BodyId,
     /// The link of the parent body (`None` for a root joint).
     pub parent: Option<usize>,
+    /// Plücker transform from the parent link's `F_JO` (the inertial frame for a root joint) to this link's `F_JO`.
     pub x: JointXform,
     /// Motion subspace columns (local velocity coordinates), `F_JO` coordinates.
     pub s: Vec<SV>,
     /// Indices in `v` of this joint's velocity coordinates.
     pub v_index: Vec<usize>,
+    /// The joint model's map from contract velocities `v` to local velocities `nu`.
     pub phi: Phi,
     /// `nu = Phi v`.
     pub nu: Vec<Expr>,
@@ -44,6 +48,7 @@ pub struct Link {
     pub child_point: V3,
 }
 
+/// The kinematics of every link of a model, in one DAG (see the module docs).
 pub struct Motion {
     /// In joint order (parents before children).
     pub links: Vec<Link>,
@@ -69,6 +74,7 @@ pub enum Frame {
 }
 
 impl Motion {
+    /// Transforms, velocities, inertias and poses of every link, parents first, with the velocities of `frame`.
     pub fn new(ctx: &mut Ctx, model: &Model, params: &ParamTable, frame: Frame) -> Motion {
         let mut links: Vec<Link> = Vec::with_capacity(model.joints.len());
         let mut link_of_body = vec![usize::MAX; model.bodies.len()];

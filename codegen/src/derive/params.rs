@@ -13,6 +13,7 @@ pub struct ParamTable {
 }
 
 impl ParamTable {
+    /// Symbols `Sym::P(i)` for `model.parameters()` in order; every other parameter is a number.
     pub fn new(ctx: &mut Ctx, model: &Model) -> ParamTable {
         let symbolic = model
             .parameters()
@@ -23,6 +24,7 @@ impl ParamTable {
         ParamTable { symbolic }
     }
 
+    /// Parameter `p`: its symbol if symbolic, else its value from the model.
     pub fn get(&self, ctx: &mut Ctx, model: &Model, p: ParamRef) -> Expr {
         match self.symbolic.get(&p) {
             Some(&e) => e,
@@ -30,6 +32,7 @@ impl ParamTable {
         }
     }
 
+    /// The three parameters `f(0)`, `f(1)`, `f(2)` as a vector.
     pub fn vec3(&self, ctx: &mut Ctx, model: &Model, f: impl Fn(usize) -> ParamRef) -> V3 {
         [0, 1, 2].map(|k| self.get(ctx, model, f(k)))
     }

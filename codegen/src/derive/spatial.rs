@@ -5,13 +5,17 @@
 
 use crate::symbolic::{Ctx, Expr, M3, V3};
 
+/// A spatial motion or force vector `[angular; linear]`.
 pub type SV = [Expr; 6];
+/// A 6x6 spatial matrix, row-major, blocks ordered like [`SV`].
 pub type SM = [[Expr; 6]; 6];
 
+/// `(angular, linear)` halves of a spatial vector.
 pub fn split(x: SV) -> (V3, V3) {
     ([x[0], x[1], x[2]], [x[3], x[4], x[5]])
 }
 
+/// The spatial vector `[a; b]` (angular `a`, linear `b`).
 pub fn join(a: V3, b: V3) -> SV {
     [a[0], a[1], a[2], b[0], b[1], b[2]]
 }
@@ -20,27 +24,34 @@ pub fn join(a: V3, b: V3) -> SV {
 /// `E = R_{p,c}^T`, `r` = child origin in parent coordinates (RBDA eq. 2.24).
 #[derive(Clone, Copy)]
 pub struct Xform {
+    /// `E = R_{p,c}^T`: rotates parent coordinates into child coordinates.
     pub e: M3,
+    /// The child origin in parent coordinates (m).
     pub r: V3,
 }
 
 impl Ctx {
+    /// The zero spatial vector.
     pub fn sv_zero(&self) -> SV {
         [self.zero(); 6]
     }
 
+    /// `a + b`.
     pub fn sv_add(&mut self, a: SV, b: SV) -> SV {
         [0, 1, 2, 3, 4, 5].map(|i| self.add(a[i], b[i]))
     }
 
+    /// `a - b`.
     pub fn sv_sub(&mut self, a: SV, b: SV) -> SV {
         [0, 1, 2, 3, 4, 5].map(|i| self.sub(a[i], b[i]))
     }
 
+    /// `s a` for a scalar expression `s`.
     pub fn sv_scale(&mut self, s: Expr, a: SV) -> SV {
         a.map(|x| self.mul(s, x))
     }
 
+    /// `a · b` over all six components (the power of a force on a motion).
     pub fn sv_dot(&mut self, a: SV, b: SV) -> Expr {
         let t = [0, 1, 2, 3, 4, 5].map(|i| self.mul(a[i], b[i]));
         self.sum(&t)
@@ -112,6 +123,7 @@ impl Ctx {
         out
     }
 
+    /// `A x`.
     pub fn sm_vec(&mut self, a: &SM, x: SV) -> SV {
         [0, 1, 2, 3, 4, 5].map(|i| self.sv_dot(a[i], x))
     }
@@ -132,6 +144,7 @@ impl Ctx {
         [0, 1, 2, 3, 4, 5].map(|r| [0, 1, 2, 3, 4, 5].map(|c| cols[c][r]))
     }
 
+    /// `A + B`.
     pub fn sm_add(&mut self, a: &SM, b: &SM) -> SM {
         [0, 1, 2, 3, 4, 5].map(|r| [0, 1, 2, 3, 4, 5].map(|c| self.add(a[r][c], b[r][c])))
     }
@@ -248,6 +261,7 @@ impl Ctx {
         self.rbi_back(&x.tree, &inner)
     }
 
+    /// `a + b` of two inertias at the same origin, in the same axes.
     pub fn rbi_add(&mut self, a: &Rbi, b: &Rbi) -> Rbi {
         let i = [0, 1, 2].map(|r| [0, 1, 2].map(|c| self.add(a.i[r][c], b.i[r][c])));
         Rbi { m: self.add(a.m, b.m), h: self.v_add(a.h, b.h), i }
@@ -287,7 +301,9 @@ impl Ctx {
 /// motion `X_J(q)` (RBDA §4.4: `X = X_J X_T`); constants fold in `X_T`.
 #[derive(Clone, Copy)]
 pub struct JointXform {
+    /// `X_T`: the constant transform from the parent's frame to `F_JI`.
     pub tree: Xform,
+    /// `X_J(q)`: the joint's motion from `F_JI` to `F_JO`.
     pub joint: Xform,
 }
 
@@ -295,7 +311,10 @@ pub struct JointXform {
 /// `h = m c` and the rotational inertia `I` about the origin (symmetric).
 #[derive(Clone, Copy)]
 pub struct Rbi {
+    /// Mass (kg).
     pub m: Expr,
+    /// First moment `m c` (kg m), `c` the centre of mass from the origin.
     pub h: V3,
+    /// Rotational inertia about the origin (kg m²).
     pub i: M3,
 }
