@@ -19,8 +19,19 @@ pub enum ReadError {
     /// A device, FIFO or socket: reading it may never end.
     NotRegular(PathBuf),
     /// Larger than the limit.
-    TooLarge { path: PathBuf, limit: u64 },
-    Io { path: PathBuf, source: std::io::Error },
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// The limit (bytes).
+        limit: u64,
+    },
+    /// Opening or reading failed.
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The error of the operating system.
+        source: std::io::Error,
+    },
 }
 
 impl fmt::Display for ReadError {

@@ -154,6 +154,7 @@ pub struct Namer {
 }
 
 impl Namer {
+    /// A namer with no names handed out.
     pub fn new() -> Self {
         Namer::default()
     }
