@@ -73,30 +73,49 @@ impl Arg {
 /// What a function returns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Shape {
+    /// One `f64`.
     Scalar,
+    /// An array of this length.
     Vector(usize),
     /// rows x cols, row-major in the expression list.
     Matrix(usize, usize),
 }
 
 /// Every output function a generated module can hold, in emission order.
+/// Each variant's generated name and doc are [`Function::name`] and [`Function::doc`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Function {
+    /// `mass_matrix(q)`: `M(q)`.
     MassMatrix,
+    /// `bias(q, v)`: `h(q, v)`.
     Bias,
+    /// `generalized_forces(q, v, u)`: `Q(q, v, u)`.
     GeneralizedForces,
+    /// `forward_dynamics_direct(q, v, u)`: `vdot` by the direct model.
     ForwardDynamicsDirect,
+    /// `forward_dynamics_recursive(q, v, u)`: `vdot` by the articulated-body algorithm.
     ForwardDynamicsRecursive,
+    /// `inverse_dynamics(q, v, vdot)`: `M vdot + h` by recursive Newton-Euler.
     InverseDynamics,
+    /// `joint_reactions_at(q, v, u, vdot)`: joint reactions at given accelerations.
     JointReactionsAt,
+    /// `body_positions(q)`: mechanical-frame origins, inertial frame.
     BodyPositions,
+    /// `body_rotations(q)`: `R_{I,B}` of every body.
     BodyRotations,
+    /// `body_jacobians(q)`: geometric Jacobians, inertial axes.
     BodyJacobians,
+    /// `qdot(q, v)`.
     Qdot,
+    /// `kinetic_energy(q, v)`.
     KineticEnergy,
+    /// `potential_energy(q)`: gravity and springs.
     PotentialEnergy,
+    /// `linear_momentum(q, v)`, inertial frame.
     LinearMomentum,
+    /// `angular_momentum(q, v)` about the inertial origin, inertial frame.
     AngularMomentum,
+    /// `center_of_mass(q)`, inertial frame.
     CenterOfMass,
     /// The trait's forward dynamics: calls the cheaper route.
     ForwardDynamics,
@@ -151,6 +170,7 @@ impl Function {
         }
     }
 
+    /// The function of a generated name ([`Function::name`]), if any.
     pub fn from_name(name: &str) -> Option<Function> {
         Function::ALL.into_iter().find(|f| f.name() == name)
     }
@@ -261,11 +281,17 @@ pub enum Body {
 /// One output function of a model.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OutputFn {
+    /// Which function.
     pub function: Function,
+    /// Its name in generated code ([`Function::name`]).
     pub name: &'static str,
+    /// Its doc comment, lines separated by `\n` ([`Function::doc`]).
     pub doc: &'static str,
+    /// The arrays it takes, in order ([`Function::args`]).
     pub args: &'static [Arg],
+    /// What it returns.
     pub shape: Shape,
+    /// How it computes its result.
     pub body: Body,
     /// A method of the `Dynamics` trait (else an inherent method).
     pub in_trait: bool,
@@ -278,10 +304,12 @@ pub struct Outputs<'d> {
 }
 
 impl<'d> Outputs<'d> {
+    /// The table of `derived`'s functions (the route is computed on first use).
     pub fn new(derived: &'d Derived) -> Outputs<'d> {
         Outputs { derived, route: OnceCell::new() }
     }
 
+    /// The derived model the table reads.
     pub fn derived(&self) -> &'d Derived {
         self.derived
     }
@@ -470,10 +498,12 @@ impl Selection {
         self.functions.iter().copied()
     }
 
+    /// Is `f` selected?
     pub fn contains(&self, f: Function) -> bool {
         self.functions.contains(&f)
     }
 
+    /// Is every function selected?
     pub fn is_all(&self) -> bool {
         self.functions.len() == Function::ALL.len()
     }
