@@ -34,8 +34,15 @@ fn dispersion_rng(run_seed: u64, index: usize) -> ChaCha8Rng {
 /// One draw: a scalar, or a small rotation (its angle in degrees and its quaternion).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Draw {
+    /// A value of a parameter or an initial coordinate.
     Scalar(f64),
-    Rotation { angle_deg: f64, quat: [f64; 4] },
+    /// A rotation in the joint's outer frame, applied as `q = q0 ⊗ quat`.
+    Rotation {
+        /// Its angle (degrees).
+        angle_deg: f64,
+        /// Its unit quaternion `[qx, qy, qz, qs]`.
+        quat: [f64; 4],
+    },
 }
 
 impl Draw {
@@ -73,7 +80,9 @@ pub fn draw(distribution: &Distribution, rng: &mut ChaCha8Rng) -> Draw {
 /// What a run starts from.
 #[derive(Debug, Clone)]
 pub struct RunInput {
+    /// The run index.
     pub run: u64,
+    /// Its seed, [`run_seed`] of the campaign seed and `run`.
     pub seed: u64,
     /// The `runs.csv` value of every dispersion, in file order.
     pub values: Vec<f64>,

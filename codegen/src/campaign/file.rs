@@ -16,7 +16,9 @@ use crate::model::{ErrorKind, InitialKey, JointKind, Model, ModelError, ModelErr
 /// Defaults of the optional integrator keys: those of `eomgen simulate`
 /// (a test checks that they agree with `cli::simulate`).
 pub const DEFAULT_TOL: f64 = 1e-10;
+/// Default fixed step of `rk4` (s).
 pub const DEFAULT_RK4_STEP: f64 = 0.01;
+/// Default interval between output samples (s).
 pub const DEFAULT_OUTPUT_INTERVAL: f64 = 0.1;
 
 /// A checked campaign: the model it disperses, how many runs, how to integrate them.
@@ -28,10 +30,15 @@ pub struct Campaign {
     pub name: String,
     /// The model file, resolved against the campaign file's directory.
     pub model_file: PathBuf,
+    /// The validated model, before dispersion.
     pub model: Model,
+    /// Number of runs.
     pub runs: u64,
+    /// The campaign seed; run `k` is seeded [`run_seed`](super::run_seed)`(seed, k)`.
     pub seed: u64,
+    /// Integrator, duration and output interval of every run.
     pub options: SimulationOptions,
+    /// The `[[dispersions]]` entries, in file order.
     pub dispersions: Vec<Dispersion>,
     /// FNV-1a of the campaign and model texts: shards of one campaign carry the same.
     pub fingerprint: u64,
@@ -42,7 +49,9 @@ pub struct Campaign {
 pub struct Dispersion {
     /// As written in the file: the column name in `runs.csv`.
     pub path: String,
+    /// What it changes.
     pub target: Target,
+    /// How its values are drawn.
     pub distribution: Distribution,
 }
 
@@ -52,24 +61,44 @@ pub enum Target {
     /// A model parameter (`bus.mass`, `wheel_x.spring.damping`, `gravity.z`).
     Param(ParamRef),
     /// One initial coordinate: entry `at` of the joint's `q` (or `v`) slice.
-    Initial { joint: usize, in_q: bool, at: usize },
+    Initial {
+        /// Index of the joint in the model.
+        joint: usize,
+        /// In `q` (else in `v`).
+        in_q: bool,
+        /// Index within the joint's slice.
+        at: usize,
+    },
     /// The quaternion at `at` of the joint's `q` slice (`attitude` only).
-    Attitude { joint: usize, at: usize },
+    Attitude {
+        /// Index of the joint in the model.
+        joint: usize,
+        /// Index of the quaternion's first entry within the joint's `q` slice.
+        at: usize,
+    },
 }
 
+/// How a dispersion's values are drawn.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Distribution {
+    /// Normal distribution.
     Normal {
+        /// Mean.
         mean: f64,
+        /// Standard deviation (>= 0).
         std: f64,
     },
+    /// Uniform distribution on `[low, high)`.
     Uniform {
+        /// Lower bound.
         low: f64,
+        /// Upper bound (> `low`).
         high: f64,
     },
     /// A random rotation whose rotation vector (in the joint's outer frame) has
     /// three independent normal components of standard deviation `std_deg`.
     Attitude {
+        /// Standard deviation of each component (degrees).
         std_deg: f64,
     },
 }

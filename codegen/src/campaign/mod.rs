@@ -40,8 +40,9 @@ pub use file::{
 };
 pub use run::{InterpretedCampaign, RunOptions, RunResult, RunSetup, final_columns, final_row, run_with};
 pub use slurm::{SlurmFiles, write_slurm};
-pub use summary::{ColumnStats, PERCENTILES, Summary, percentile, stats, summarize, summary_json};
-pub use table::{Failure, PartInfo, Row, Table, failures_csv, merge, parse_shard, parts_dir, shard_range, write_part};
+pub(crate) use summary::{summarize, summary_json};
+pub use table::{Failure, Row, Table, merge, parse_shard, shard_range, write_part};
+pub(crate) use table::failures_csv;
 
 use crate::model::ModelErrors;
 
@@ -51,12 +52,22 @@ pub enum CampaignError {
     /// The campaign file or its model file is invalid.
     #[error("{0}")]
     File(Box<ModelErrors>),
+    /// Reading or writing a file failed.
     #[error("{path}: {error}")]
-    Io { path: PathBuf, error: std::io::Error },
+    Io {
+        /// The file or directory.
+        path: PathBuf,
+        /// The error of the operating system.
+        error: std::io::Error,
+    },
+    /// Unusable arguments or setup (no campaign file, `--jobs 0`, a bad
+    /// `--shard`, worker threads that cannot start).
     #[error("{0}")]
     Usage(String),
+    /// Shards that cannot be merged (missing, duplicate, of another campaign).
     #[error("merge: {0}")]
     Merge(String),
+    /// An output (Parquet file, plot) could not be made.
     #[error("{0}")]
     Output(String),
 }

@@ -18,7 +18,9 @@ use crate::model::Model;
 /// What one run produced.
 #[derive(Debug, Clone)]
 pub struct RunResult {
+    /// The run index.
     pub run: u64,
+    /// Its seed.
     pub seed: u64,
     /// Dispersion values, in file order (`runs.csv`).
     pub values: Vec<f64>,
@@ -127,6 +129,7 @@ pub struct InterpretedCampaign {
 }
 
 impl InterpretedCampaign {
+    /// Derive `campaign`'s model once, with every dispersed parameter symbolic.
     pub fn new(campaign: &Campaign) -> Self {
         let mut model = campaign.model.clone();
         let mut params = Vec::new();

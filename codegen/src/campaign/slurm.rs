@@ -18,8 +18,11 @@ use super::file::Campaign;
 /// The scripts written.
 #[derive(Debug, Clone)]
 pub struct SlurmFiles {
+    /// `campaign.sbatch`: the array job, one shard per task.
     pub array: PathBuf,
+    /// `merge.sbatch`: the merge job.
     pub merge: PathBuf,
+    /// `submit.sh`: submits the array, then the merge once every shard succeeded.
     pub submit: PathBuf,
 }
 

@@ -21,8 +21,11 @@ use super::run::{RunResult, final_columns};
 /// One run's row.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {
+    /// The run index.
     pub run: u64,
+    /// Its seed.
     pub seed: u64,
+    /// Dispersion values, in [`Table::dispersions`] order.
     pub values: Vec<f64>,
     /// `final.<column>` values; `None` for a failed run (empty fields in the CSV).
     pub finals: Option<Vec<f64>>,
@@ -31,8 +34,11 @@ pub struct Row {
 /// A failed run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Failure {
+    /// The run index.
     pub run: u64,
+    /// Its seed.
     pub seed: u64,
+    /// Why it failed.
     pub error: String,
 }
 
@@ -43,7 +49,9 @@ pub struct Table {
     pub dispersions: Vec<String>,
     /// `final.<column>` names.
     pub finals: Vec<String>,
+    /// One row per run.
     pub rows: Vec<Row>,
+    /// The failed runs.
     pub failures: Vec<Failure>,
 }
 
@@ -61,6 +69,7 @@ pub struct PartInfo {
 }
 
 impl Table {
+    /// The table of `results`, in their order; failed runs also go to [`Table::failures`].
     pub fn new(campaign: &Campaign, results: &[RunResult]) -> Table {
         let rows = results
             .iter()
@@ -78,6 +87,7 @@ impl Table {
         }
     }
 
+    /// The `runs.csv` header: `run`, `seed`, the dispersion paths, the `final.<column>` names.
     pub fn header(&self) -> Vec<String> {
         let mut h = vec!["run".to_string(), "seed".to_string()];
         h.extend(self.dispersions.iter().cloned());
