@@ -4,7 +4,7 @@
 //! (Hairer, Nørsett & Wanner, *Solving ODEs I*, 2nd ed., §II.4-II.5, and the
 //! reference codes `dopri5.f` / `dop853.f`).
 //!
-//! Why not the `differential-equations` crate (0.7, evaluated for this issue):
+//! Why not the `differential-equations` crate (0.7, evaluated):
 //! its solver state is private (`y` can be read but not written), so renormalising
 //! the quaternions after each accepted step would need a fresh `init` per step
 //! (an extra derivative evaluation plus its initial-step heuristic); its
