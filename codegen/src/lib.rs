@@ -54,6 +54,8 @@
 //! `cli`, `report`, `viz`, `import` and `schema` (JSON Schemas of the file
 //! formats). [`ident`] holds the identifier rules every layer shares.
 
+#![warn(missing_docs)]
+
 pub mod joint;
 pub mod model;
 pub mod text;
