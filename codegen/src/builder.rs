@@ -72,7 +72,8 @@ pub fn generate_rust(model: &Model) -> Result<String, Error> {
 }
 
 pub(crate) fn generate_rust_with(model: &Model, opts: &EmitOptions) -> Result<String, Error> {
-    let derived = crate::derive::derive(model);
+    let derive_opts = crate::derive::DeriveOptions { derivatives: opts.functions.needs_derivatives(), ..Default::default() };
+    let derived = crate::derive::derive_with(model, &derive_opts);
     crate::emit::rust::emit(&derived, opts)
         .map_err(|source| Error::Emit { model: model.name.clone(), source })
 }

@@ -71,12 +71,15 @@ impl Arg {
 }
 
 /// What a function returns.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Shape {
     Scalar,
     Vector(usize),
     /// rows x cols, row-major in the expression list.
     Matrix(usize, usize),
+    /// A tuple of (rows, cols) matrices, each row-major, one after the other
+    /// in the expression list.
+    Matrices(Vec<(usize, usize)>),
 }
 
 /// Every output function a generated module can hold, in emission order.
@@ -102,11 +105,17 @@ pub enum Function {
     ForwardDynamics,
     /// Joint reactions after forward dynamics.
     JointReactions,
+    /// `(d vdot / d q~, d vdot / d v, d vdot / d u)` on the tangent state (opt-in).
+    ForwardDynamicsDerivatives,
+    /// `(d ID / d q~, d ID / d v)` on the tangent state (opt-in).
+    InverseDynamicsDerivatives,
+    /// `(A, B)` of the tangent-state linearization (opt-in).
+    Linearize,
 }
 
 impl Function {
     /// All functions, in emission order.
-    pub const ALL: [Function; 18] = [
+    pub const ALL: [Function; 21] = [
         Function::MassMatrix,
         Function::Bias,
         Function::GeneralizedForces,
@@ -125,6 +134,9 @@ impl Function {
         Function::CenterOfMass,
         Function::ForwardDynamics,
         Function::JointReactions,
+        Function::ForwardDynamicsDerivatives,
+        Function::InverseDynamicsDerivatives,
+        Function::Linearize,
     ];
 
     /// The function's name in generated code (and in selections).
@@ -148,11 +160,33 @@ impl Function {
             Function::CenterOfMass => "center_of_mass",
             Function::ForwardDynamics => "forward_dynamics",
             Function::JointReactions => "joint_reactions",
+            Function::ForwardDynamicsDerivatives => "forward_dynamics_derivatives",
+            Function::InverseDynamicsDerivatives => "inverse_dynamics_derivatives",
+            Function::Linearize => "linearize",
         }
     }
 
     pub fn from_name(name: &str) -> Option<Function> {
         Function::ALL.into_iter().find(|f| f.name() == name)
+    }
+
+    /// Emitted only when selected by name: the derivatives cost generation
+    /// time and code (O(n^2)) that a user who does not need them should not pay.
+    pub fn is_opt_in(self) -> bool {
+        self.is_derivative()
+    }
+
+    /// Needs [`crate::derive::Derived::derivatives`].
+    pub fn is_derivative(self) -> bool {
+        matches!(
+            self,
+            Function::ForwardDynamicsDerivatives | Function::InverseDynamicsDerivatives | Function::Linearize
+        )
+    }
+
+    /// A method of the `eomgen_runtime::DynamicsDerivatives` trait.
+    pub fn in_derivatives_trait(self) -> bool {
+        matches!(self, Function::ForwardDynamicsDerivatives | Function::InverseDynamicsDerivatives)
     }
 
     /// A method of the `Dynamics` trait (else an inherent method).
@@ -189,8 +223,10 @@ impl Function {
             | Function::ForwardDynamicsDirect
             | Function::ForwardDynamicsRecursive
             | Function::ForwardDynamics
-            | Function::JointReactions => &[Arg::Q, Arg::V, Arg::U],
-            Function::InverseDynamics => &[Arg::Q, Arg::V, Arg::A],
+            | Function::JointReactions
+            | Function::ForwardDynamicsDerivatives
+            | Function::Linearize => &[Arg::Q, Arg::V, Arg::U],
+            Function::InverseDynamics | Function::InverseDynamicsDerivatives => &[Arg::Q, Arg::V, Arg::A],
             Function::JointReactionsAt => &[Arg::Q, Arg::V, Arg::U, Arg::A],
         }
     }
@@ -232,6 +268,15 @@ impl Function {
             },
             Function::JointReactions => {
                 "Per joint `[fx, fy, fz, tx, ty, tz]`: the force and torque the parent\ntransmits to the child through the joint (constraint plus actuation),\nat the origin of `F_JO`, in `F_JO` axes, after the accelerations are known."
+            }
+            Function::ForwardDynamicsDerivatives => {
+                "`(d vdot / d q~, d vdot / d v, d vdot / d u)` of forward dynamics, row `i` for `vdot[i]`.\n`q~` is the tangent position of docs/model-format.md, \"Linearization\" (nv columns:\na quaternion is perturbed by a 3-parameter attitude error in its child frame).\nRNEA differentiated along its recursion, then `M^-1 (dQ - dID)` at `vdot`."
+            }
+            Function::InverseDynamicsDerivatives => {
+                "`(d ID / d q~, d ID / d v)` of `inverse_dynamics` on the tangent position `q~`\n(`d ID / d vdot` is `mass_matrix(q)`)."
+            }
+            Function::Linearize => {
+                "`(A, B)` of `x~' = A x~ + B u~` on the tangent state `x~ = [q~, v]` (2 nv):\nthe matrices of docs/model-format.md, \"Linearization\", for LQR and MPC."
             }
         }
     }
@@ -382,7 +427,33 @@ impl<'d> Outputs<'d> {
                 (Shape::Vector(nv), Body::Delegate(route))
             }
             Function::JointReactions => (self.reactions_shape_and_body().0, Body::ReactionsAfterForward),
+            Function::ForwardDynamicsDerivatives | Function::InverseDynamicsDerivatives | Function::Linearize => {
+                self.derivatives_shape_and_body(f)
+            }
         }
+    }
+
+    /// Blocks of a derivative function; no expressions when they were not derived.
+    fn derivatives_shape_and_body(&self, f: Function) -> (Shape, Body) {
+        let m = &self.derived.model;
+        let (nv, nu) = (m.nv(), m.nu());
+        let blocks: Vec<(usize, usize)> = match f {
+            Function::ForwardDynamicsDerivatives => vec![(nv, nv), (nv, nv), (nv, nu)],
+            Function::InverseDynamicsDerivatives => vec![(nv, nv), (nv, nv)],
+            _ => vec![(2 * nv, 2 * nv), (2 * nv, nu)],
+        };
+        let exprs = match &self.derived.derivatives {
+            None => Vec::new(),
+            Some(d) => {
+                let mats: Vec<&Vec<Vec<Expr>>> = match f {
+                    Function::ForwardDynamicsDerivatives => vec![&d.dvdot_dq, &d.dvdot_dv, &d.dvdot_du],
+                    Function::InverseDynamicsDerivatives => vec![&d.did_dq, &d.did_dv],
+                    _ => vec![&d.a, &d.b],
+                };
+                mats.into_iter().flatten().flatten().copied().collect()
+            }
+        };
+        (Shape::Matrices(blocks), Body::Exprs(exprs))
     }
 
     fn reactions_shape_and_body(&self) -> (Shape, Body) {
@@ -408,11 +479,14 @@ pub struct Selection {
 }
 
 impl Default for Selection {
-    /// Every function.
+    /// Every function but the opt-in ones ([`Function::is_opt_in`]).
     fn default() -> Self {
-        Selection { functions: Function::ALL.into_iter().collect() }
+        Selection { functions: Function::ALL.into_iter().filter(|f| !f.is_opt_in()).collect() }
     }
 }
+
+/// In a selection, the name of the default set (to add opt-in functions to it).
+pub const DEFAULT_NAME: &str = "default";
 
 /// A selection named functions that do not exist (or none at all).
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -432,17 +506,18 @@ fn describe(unknown: &[String]) -> String {
 
 /// Every selectable name, comma separated.
 pub fn valid_names() -> String {
-    Function::ALL.map(Function::name).join(", ")
+    format!("{DEFAULT_NAME} (all but the derivatives), {}", Function::ALL.map(Function::name).join(", "))
 }
 
 impl Selection {
-    /// Every function (the default).
+    /// Every function but the opt-in derivatives (the default).
     pub fn all() -> Selection {
         Selection::default()
     }
 
     /// The functions named in `names` (surrounding whitespace and empty names
-    /// ignored); every unknown name is reported at once, and so is a selection of nothing.
+    /// ignored; `default` stands for [`Selection::default`]); every unknown
+    /// name is reported at once, and so is a selection of nothing.
     pub fn from_names<S: AsRef<str>>(names: impl IntoIterator<Item = S>) -> Result<Selection, SelectionError> {
         let mut functions = BTreeSet::new();
         let mut unknown = Vec::new();
@@ -455,6 +530,7 @@ impl Selection {
                 Some(f) => {
                     functions.insert(f);
                 }
+                None if name == DEFAULT_NAME => functions.extend(Selection::default().functions),
                 None => unknown.push(name.to_string()),
             }
         }
@@ -474,8 +550,14 @@ impl Selection {
         self.functions.contains(&f)
     }
 
+    /// Is this the default selection?
     pub fn is_all(&self) -> bool {
-        self.functions.len() == Function::ALL.len()
+        *self == Selection::default()
+    }
+
+    /// Does a selected function need [`crate::derive::Derived::derivatives`]?
+    pub fn needs_derivatives(&self) -> bool {
+        self.functions.iter().any(|f| f.is_derivative())
     }
 }
 
@@ -483,6 +565,12 @@ impl Selection {
 /// trait: only then does the module implement it.
 pub fn completes_trait(functions: &BTreeSet<Function>) -> bool {
     Function::ALL.into_iter().filter(|f| f.in_trait()).all(|f| functions.contains(&f))
+}
+
+/// Whether a set of emitted functions holds every method of the
+/// `DynamicsDerivatives` trait: only then does the module implement it.
+pub fn completes_derivatives_trait(functions: &BTreeSet<Function>) -> bool {
+    Function::ALL.into_iter().filter(|f| f.in_derivatives_trait()).all(|f| functions.contains(&f))
 }
 
 /// Start index in `q` of every quaternion, ascending.

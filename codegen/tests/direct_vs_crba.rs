@@ -24,7 +24,7 @@ fn bundled() -> Vec<(String, Derived)> {
         .map(|p| {
             let model = load_file(p).unwrap_or_else(|e| panic!("{}: {e:?}", p.display()));
             let name = model.name.clone();
-            (name, derive_with(&model, &DeriveOptions { direct: true }))
+            (name, derive_with(&model, &DeriveOptions { direct: true, ..DeriveOptions::default() }))
         })
         .collect()
 }

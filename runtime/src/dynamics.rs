@@ -104,6 +104,38 @@ pub trait Dynamics<const NQ: usize, const NV: usize, const NU: usize> {
     fn angular_momentum(&self, q: &[f64; NQ], v: &[f64; NV]) -> [f64; 3];
 }
 
+/// Partial derivatives of the dynamics, for MPC, iLQR/DDP and estimation:
+/// what the generator emits as `impl eomgen_runtime::DynamicsDerivatives<NQ,
+/// NV, NU> for Model` when the functions `forward_dynamics_derivatives` and
+/// `inverse_dynamics_derivatives` are selected (they are opt-in). Exact
+/// symbolic derivatives, no finite differences; no default bodies.
+///
+/// Positions are differentiated on the **tangent space** (`NV` columns): a
+/// revolute, prismatic or free-joint position coordinate directly, a
+/// quaternion `q0` by a 3-parameter attitude error `δθ` in its child frame,
+/// `q = q0 ⊗ [δθ/2, 1]` (docs/model-format.md, "Linearization"). Rows are
+/// indexed like `v̇` (or `τ`). The generated inherent `linearize(q, v, u)`
+/// assembles `(A, B)` of `x̃' = A x̃ + B ũ` on `x̃ = [δq̃, v]` (`2 NV` states).
+pub trait DynamicsDerivatives<const NQ: usize, const NV: usize, const NU: usize> {
+    /// `(∂v̇/∂q̃, ∂v̇/∂v, ∂v̇/∂u)` of forward dynamics at `(q, v, u)`.
+    #[allow(clippy::type_complexity)]
+    fn forward_dynamics_derivatives(
+        &self,
+        q: &[f64; NQ],
+        v: &[f64; NV],
+        u: &[f64; NU],
+    ) -> ([[f64; NV]; NV], [[f64; NV]; NV], [[f64; NU]; NV]);
+
+    /// `(∂τ/∂q̃, ∂τ/∂v)` of inverse dynamics `τ = M v̇ + h` at `(q, v, v̇)`
+    /// (`∂τ/∂v̇` is the mass matrix).
+    fn inverse_dynamics_derivatives(
+        &self,
+        q: &[f64; NQ],
+        v: &[f64; NV],
+        vdot: &[f64; NV],
+    ) -> ([[f64; NV]; NV], [[f64; NV]; NV]);
+}
+
 /// `q̇` from the contract's state layout: every coordinate that is not part of a
 /// quaternion has `q̇ = v` at the matching velocity index (revolute/prismatic
 /// rates, a free joint's origin velocity in F_JI), and a quaternion at q index

@@ -131,5 +131,5 @@ pub mod simulate;
 /// including it needs no `libm` dependency of its own.
 pub use libm;
 
-pub use dynamics::{Dynamics, LayoutError, check_layout, check_layout_of, qdot_from_layout};
+pub use dynamics::{Dynamics, DynamicsDerivatives, LayoutError, check_layout, check_layout_of, qdot_from_layout};
 pub use system::{DynamicsSystem, System, normalize_quaternions, quaternion_norm_error};

@@ -123,7 +123,7 @@ pub fn all_parameter_paths(model: &Model) -> Vec<String> {
 
 /// The whole output of `eomgen show`.
 pub fn show(model: &Model, args: &ShowArgs) -> String {
-    let mut d = derive_with(model, &DeriveOptions { direct: args.direct });
+    let mut d = derive_with(model, &DeriveOptions { direct: args.direct, ..DeriveOptions::default() });
     d.use_direct_model();
     let symbols = Symbols::new(&d.model, &d.params);
     let mut out = String::new();

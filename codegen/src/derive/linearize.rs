@@ -122,6 +122,60 @@ pub fn retract(model: &Model, q: &[f64], dq: &[f64]) -> Vec<f64> {
     out
 }
 
+/// Per velocity index `k`, the seeds of the tangent direction `k` for
+/// [`Ctx::directional_all`]: `q[i]` moves by 1 for a coordinate perturbed
+/// directly; a quaternion moves along column `c` of
+/// `d q / d dtheta = 1/2 [qs 1 + [qv]x ; -qv^T]` (the chart of [`tangent_form`]).
+pub fn tangent_directions(ctx: &mut Ctx, model: &Model) -> Vec<rustc_hash::FxHashMap<Sym, Expr>> {
+    let mut dirs = vec![rustc_hash::FxHashMap::default(); model.nv()];
+    for (qi, vi) in direct_pairs(model) {
+        dirs[vi].insert(Sym::Q(qi as u32), ctx.one());
+    }
+    for (q0, v0) in model.quaternion_slots() {
+        let [x, y, z, w] = [0, 1, 2, 3].map(|k| ctx.sym(Sym::Q((q0 + k) as u32)));
+        let [nx, ny, nz] = [x, y, z].map(|e| ctx.neg(e));
+        let block = [[w, nz, y], [z, w, nx], [ny, x, w], [nx, ny, nz]];
+        for (r, row) in block.iter().enumerate() {
+            for (c, val) in row.iter().enumerate() {
+                let half = ctx.scale(0.5, *val);
+                dirs[v0 + c].insert(Sym::Q((q0 + r) as u32), half);
+            }
+        }
+    }
+    dirs
+}
+
+/// `d dq~' / d [dq~, v]` at `dq~ = 0`, nv x 2nv: the tangent rates of
+/// [`tangent_form`] (`v` for direct coordinates, `omega + 1/2 dtheta x omega`
+/// for quaternion errors).
+pub fn tangent_rate_rows(ctx: &mut Ctx, model: &Model) -> Vec<Vec<Expr>> {
+    let nv = model.nv();
+    let mut a = vec![vec![ctx.zero(); 2 * nv]; nv];
+    for (_, vi) in direct_pairs(model) {
+        a[vi][nv + vi] = ctx.one();
+    }
+    for (_, v0) in model.quaternion_slots() {
+        let om = [0, 1, 2].map(|k| ctx.sym(Sym::V((v0 + k) as u32)));
+        let half = om.map(|w| ctx.scale(0.5, w));
+        let neg_half = om.map(|w| ctx.scale(-0.5, w));
+        // -1/2 [omega]x
+        let rows = [
+            [None, Some(half[2]), Some(neg_half[1])],
+            [Some(neg_half[2]), None, Some(half[0])],
+            [Some(half[1]), Some(neg_half[0]), None],
+        ];
+        for (r, row) in rows.iter().enumerate() {
+            for (c, e) in row.iter().enumerate() {
+                if let Some(e) = e {
+                    a[v0 + r][v0 + c] = *e;
+                }
+            }
+            a[v0 + r][nv + v0 + r] = ctx.one();
+        }
+    }
+    a
+}
+
 /// `(q index, v index)` of every coordinate perturbed directly: all but the
 /// quaternions and their rates, in order, one to one (joint-model facts).
 fn direct_pairs(model: &Model) -> Vec<(usize, usize)> {

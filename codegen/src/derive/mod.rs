@@ -14,6 +14,7 @@ pub mod aba;
 pub mod bodies;
 mod coords;
 pub mod crba;
+pub mod derivatives;
 pub mod direct;
 pub mod direct_kinematics;
 pub mod energy;
@@ -39,6 +40,8 @@ use params::ParamTable;
 pub struct DeriveOptions {
     /// Also derive the thesis's direct (partial-velocity) model, O(n^2..3).
     pub direct: bool,
+    /// Also derive the partial derivatives of the dynamics ([`derivatives`]), O(n^2).
+    pub derivatives: bool,
 }
 
 /// Everything derived for one model, as expressions in one [`Ctx`].
@@ -84,6 +87,8 @@ pub struct Derived {
     pub bodies: Vec<BodyOutputs>,
     /// The thesis's direct model, when [`DeriveOptions::direct`] asked for it.
     pub direct: Option<DirectModel>,
+    /// The derivatives of the dynamics, when [`DeriveOptions::derivatives`] asked for them.
+    pub derivatives: Option<derivatives::Derivatives>,
 }
 
 /// Derive the default set (CRBA, RNEA, ABA, reactions, energies, poses).
@@ -138,6 +143,15 @@ pub fn derive_with(model: &Model, opts: &DeriveOptions) -> Derived {
     let energy = energy::Energies::new(ctx, model, &params, &state_motion);
     let bodies = (0..model.bodies.len()).map(|b| motion.body_outputs(ctx, b, nv)).collect();
     let direct = opts.direct.then(|| direct::derive_direct(ctx, model, &params));
+    let derivatives = opts.derivatives.then(|| {
+        let of = derivatives::Dynamics {
+            inverse: &inverse_dynamics,
+            forces: &generalized_forces,
+            forward: &forward_dynamics,
+            m_local: &m_local,
+        };
+        derivatives::derivatives(ctx, model, &motion, &of)
+    });
     Derived {
         model: model.clone(),
         params: model.parameters(),
@@ -156,6 +170,7 @@ pub fn derive_with(model: &Model, opts: &DeriveOptions) -> Derived {
         com: energy.com,
         bodies,
         direct,
+        derivatives,
         ctx: std::mem::take(ctx),
     }
 }

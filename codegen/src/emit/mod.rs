@@ -54,6 +54,10 @@ pub enum EmitError {
     /// An expression of `function` contains a symbol the function has no argument for.
     #[error("`{function}` depends on {symbol}, which is not one of its arguments")]
     UnexpectedSymbol { function: String, symbol: String },
+    /// A derivative function was selected but the model was derived without
+    /// `DeriveOptions::derivatives`.
+    #[error("`{function}` needs the derivatives: derive with `DeriveOptions {{ derivatives: true, .. }}`")]
+    NotDerived { function: String },
     /// The generated text did not parse as Rust (an emitter bug).
     #[error("generated code does not parse: {0}")]
     Syntax(String),

@@ -8,29 +8,30 @@ use super::expr::{Ctx, Expr, Node, Sym};
 impl Ctx {
     /// `d e / d s`.
     pub fn diff(&mut self, e: Expr, s: Sym) -> Expr {
-        let mut memo = HashMap::default();
-        self.diff_memo(e, s, &mut memo)
+        self.diff_all(&[e], s)[0]
     }
 
     /// Derivatives of many expressions with respect to one symbol, sharing work.
     pub fn diff_all(&mut self, es: &[Expr], s: Sym) -> Vec<Expr> {
-        let mut memo = HashMap::default();
-        es.iter().map(|&e| self.diff_memo(e, s, &mut memo)).collect()
+        let seeds = HashMap::from_iter([(s, self.one())]);
+        self.directional_all(es, &seeds)
     }
 
-    fn diff_memo(&mut self, e: Expr, s: Sym, memo: &mut HashMap<Expr, Expr>) -> Expr {
+    /// Directional derivatives (forward mode): `sum_s (d e / d s) seeds[s]`
+    /// for every `e` of `es`, each node differentiated once; symbols not in
+    /// `seeds` are constants.
+    pub fn directional_all(&mut self, es: &[Expr], seeds: &HashMap<Sym, Expr>) -> Vec<Expr> {
+        let mut memo = HashMap::default();
+        es.iter().map(|&e| self.diff_memo(e, seeds, &mut memo)).collect()
+    }
+
+    fn diff_memo(&mut self, e: Expr, s: &HashMap<Sym, Expr>, memo: &mut HashMap<Expr, Expr>) -> Expr {
         if let Some(&d) = memo.get(&e) {
             return d;
         }
         let d = match self.node(e).clone() {
             Node::Num(_) => self.zero(),
-            Node::Sym(t) => {
-                if t == s {
-                    self.one()
-                } else {
-                    self.zero()
-                }
-            }
+            Node::Sym(t) => s.get(&t).copied().unwrap_or(self.zero()),
             Node::Add(terms) => {
                 let ds: Vec<Expr> = terms.iter().map(|&t| self.diff_memo(t, s, memo)).collect();
                 self.sum(&ds)

@@ -120,10 +120,13 @@ impl ModuleCx<'_> {
         let ops_doc = ops_doc(&ops);
         let inline = if ops.total() <= 40 { quote!(#[inline]) } else { TokenStream::new() };
         let vis = if public { quote!(pub) } else { TokenStream::new() };
+        // The derivatives return tuples of fixed-size matrices.
+        let tuple = matches!(f.shape, Shape::Matrices(_)).then(|| quote!(#[allow(clippy::type_complexity)]));
         let tokens = quote! {
             #doc
             #ops_doc
             #inline
+            #tuple
             #vis fn #name(&self, #(#arg_tokens),*) -> #ret_ty {
                 #body
             }
@@ -369,7 +372,7 @@ impl<'a> FnCx<'a> {
     fn result(&self, tail: Option<usize>) -> Result<(TokenStream, TokenStream), EmitError> {
         let printer = self.printer();
         let ctx = &self.cx.d.ctx;
-        Ok(match self.f.shape {
+        Ok(match &self.f.shape {
             Shape::Scalar => {
                 let value = match tail {
                     Some(i) => printer.infix(&self.program.rhs(ctx, i), Pos::Top)?,
@@ -377,7 +380,7 @@ impl<'a> FnCx<'a> {
                 };
                 (quote!(f64), value)
             }
-            Shape::Vector(n) => {
+            &Shape::Vector(n) => {
                 let len = Literal::usize_unsuffixed(n);
                 let zero = quote!([0.0; #len]);
                 let assigns = self.assignments(|k| {
@@ -386,7 +389,7 @@ impl<'a> FnCx<'a> {
                 })?;
                 (quote!([f64; #len]), fill(zero, assigns))
             }
-            Shape::Matrix(rows, cols) => {
+            &Shape::Matrix(rows, cols) => {
                 let (rows_l, cols_l) = (Literal::usize_unsuffixed(rows), Literal::usize_unsuffixed(cols));
                 let zero = quote!([[0.0; #cols_l]; #rows_l]);
                 let assigns = self.assignments(|k| {
@@ -395,7 +398,28 @@ impl<'a> FnCx<'a> {
                 })?;
                 (quote!([[f64; #cols_l]; #rows_l]), fill(zero, assigns))
             }
+            Shape::Matrices(blocks) => self.matrices_result(blocks)?,
         })
+    }
+
+    /// A tuple of matrices: `out.b[r][c] = ..` for every nonzero entry of block `b`.
+    fn matrices_result(&self, blocks: &[(usize, usize)]) -> Result<(TokenStream, TokenStream), EmitError> {
+        let starts: Vec<usize> = blocks.iter().scan(0, |at, (r, c)| Some(std::mem::replace(at, *at + r * c))).collect();
+        let types = blocks.iter().map(|&(r, c)| {
+            let (r, c) = (Literal::usize_unsuffixed(r), Literal::usize_unsuffixed(c));
+            quote!([[f64; #c]; #r])
+        });
+        let zeros = blocks.iter().map(|&(r, c)| {
+            let (r, c) = (Literal::usize_unsuffixed(r), Literal::usize_unsuffixed(c));
+            quote!([[0.0; #c]; #r])
+        });
+        let assigns = self.assignments(|k| {
+            let b = starts.iter().rposition(|&s| s <= k).unwrap_or(0);
+            let (local, cols) = (k - starts[b], blocks[b].1);
+            let (bl, r, c) = (Literal::usize_unsuffixed(b), Literal::usize_unsuffixed(local / cols), Literal::usize_unsuffixed(local % cols));
+            quote!(out.#bl[#r][#c])
+        })?;
+        Ok((quote!((#(#types),*)), fill(quote!((#(#zeros),*)), assigns)))
     }
 
     /// `place(k) = output k;` for every output that is not zero.

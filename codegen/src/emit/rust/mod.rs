@@ -29,7 +29,7 @@ use quote::quote;
 use super::{EmitError, EmitOptions};
 use crate::derive::Derived;
 pub use crate::outputs::quaternion_offsets;
-use crate::outputs::{Outputs, completes_trait};
+use crate::outputs::{Outputs, completes_derivatives_trait, completes_trait};
 use crate::symbolic::OpCounts;
 
 /// Names of the functions of the generated code with their op counts, in
@@ -73,10 +73,13 @@ pub fn emit_with_stats(d: &Derived, opts: &EmitOptions) -> Result<(String, Vec<F
     let functions = outputs.closure(&opts.functions);
     let with_trait = completes_trait(&functions);
     let cx = function::ModuleCx::new(d, opts);
-    let methods = module::methods(&cx, &outputs, &functions, with_trait)?;
+    let with_derivatives = completes_derivatives_trait(&functions);
+    let methods = module::methods(&cx, &outputs, &functions, (with_trait, with_derivatives))?;
     let params = module::params_item(&cx)?;
     let ty = module::type_items(&d.model, &methods.inherent_fns);
     let dynamics = if with_trait { module::trait_impl(&d.model, &methods.trait_fns) } else { TokenStream::new() };
+    let derivatives =
+        if with_derivatives { module::derivatives_impl(&d.model, &methods.derivative_fns) } else { TokenStream::new() };
     let runtime_check = crate::runtime_version::runtime_check();
     let file = quote! {
         #runtime_check
@@ -86,6 +89,8 @@ pub fn emit_with_stats(d: &Derived, opts: &EmitOptions) -> Result<(String, Vec<F
         #ty
 
         #dynamics
+
+        #derivatives
     };
     let parsed: syn::File = syn::parse2(file).map_err(|e| EmitError::Syntax(e.to_string()))?;
     let body = module::space_items(&prettyplease::unparse(&parsed));

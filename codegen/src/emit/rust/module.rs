@@ -21,22 +21,29 @@ use crate::outputs::{Arg, Body, Function, OutputFn, Outputs, Shape, quaternion_o
 pub(super) struct Methods {
     pub(super) trait_fns: TokenStream,
     pub(super) inherent_fns: TokenStream,
+    /// Methods of the `eomgen_runtime::DynamicsDerivatives` impl.
+    pub(super) derivative_fns: TokenStream,
     /// Per program function, in emission order.
     pub(super) stats: Vec<FunctionStats>,
 }
 
 /// Every function of `functions`, in table order; trait methods go into the
-/// trait impl when `with_trait`, else they are inherent `pub fn`s.
+/// trait impl when `with_trait` (`DynamicsDerivatives` methods when
+/// `with_derivatives`), else they are inherent `pub fn`s.
 pub(super) fn methods(
     cx: &ModuleCx<'_>,
     outputs: &Outputs<'_>,
     functions: &BTreeSet<Function>,
-    with_trait: bool,
+    (with_trait, with_derivatives): (bool, bool),
 ) -> Result<Methods, EmitError> {
     let mut m = Methods::default();
     for &function in functions {
+        if function.is_derivative() && cx.d.derivatives.is_none() {
+            return Err(EmitError::NotDerived { function: function.name().to_string() });
+        }
         let f = outputs.get(function);
-        let in_trait_block = f.in_trait && with_trait;
+        let in_derivatives_block = function.in_derivatives_trait() && with_derivatives;
+        let in_trait_block = (f.in_trait && with_trait) || in_derivatives_block;
         let (tokens, helpers) = match &f.body {
             Body::Exprs(exprs) => {
                 let e = cx.function(&f, exprs, !in_trait_block)?;
@@ -46,7 +53,9 @@ pub(super) fn methods(
             Body::Delegate(target) => (delegate(&cx.d.model, &f, *target, !in_trait_block), TokenStream::new()),
             Body::ReactionsAfterForward => (reactions_after_forward(&cx.d.model, &f, with_trait), TokenStream::new()),
         };
-        if in_trait_block {
+        if in_derivatives_block {
+            m.derivative_fns.extend(tokens)
+        } else if in_trait_block {
             m.trait_fns.extend(tokens)
         } else {
             m.inherent_fns.extend(tokens)
@@ -67,8 +76,8 @@ fn signature(model: &Model, args: &[Arg]) -> Vec<TokenStream> {
         .collect()
 }
 
-fn return_type(shape: Shape) -> TokenStream {
-    match shape {
+fn return_type(shape: &Shape) -> TokenStream {
+    match *shape {
         Shape::Scalar => quote!(f64),
         Shape::Vector(n) => {
             let n = Literal::usize_unsuffixed(n);
@@ -78,13 +87,17 @@ fn return_type(shape: Shape) -> TokenStream {
             let (rows, cols) = (Literal::usize_unsuffixed(rows), Literal::usize_unsuffixed(cols));
             quote!([[f64; #cols]; #rows])
         }
+        Shape::Matrices(ref blocks) => {
+            let types = blocks.iter().map(|&(r, c)| return_type(&Shape::Matrix(r, c)));
+            quote!((#(#types),*))
+        }
     }
 }
 
 /// `fn name(&self, q, v, u) -> .. { self.target(q, v, u) }`.
 fn delegate(model: &Model, f: &OutputFn, target: Function, public: bool) -> TokenStream {
     let (doc, name, target) = (doc_lines(f.doc), ident(f.name), ident(target.name()));
-    let (sig, ret) = (signature(model, f.args), return_type(f.shape));
+    let (sig, ret) = (signature(model, f.args), return_type(&f.shape));
     let call_args = f.args.iter().map(|a| ident(a.name()));
     let vis = if public { quote!(pub) } else { TokenStream::new() };
     quote! {
@@ -100,7 +113,7 @@ fn delegate(model: &Model, f: &OutputFn, target: Function, public: bool) -> Toke
 /// dynamics (through the trait when the module implements it).
 fn reactions_after_forward(model: &Model, f: &OutputFn, with_trait: bool) -> TokenStream {
     let (doc, name, at) = (doc_lines(f.doc), ident(f.name), ident(Function::JointReactionsAt.name()));
-    let (sig, ret) = (signature(model, f.args), return_type(f.shape));
+    let (sig, ret) = (signature(model, f.args), return_type(&f.shape));
     let forward = if with_trait {
         quote!(eomgen_runtime::Dynamics::forward_dynamics(self, q, v, u))
     } else {
@@ -226,6 +239,19 @@ pub(super) fn trait_impl(model: &Model, trait_fns: &TokenStream) -> TokenStream 
             }
 
             #trait_fns
+        }
+    }
+}
+
+/// `impl eomgen_runtime::DynamicsDerivatives<NQ, NV, NU>` holding `derivative_fns`.
+pub(super) fn derivatives_impl(model: &Model, derivative_fns: &TokenStream) -> TokenStream {
+    let ty = ident(&camel_ident(&model.name));
+    let [nq, nv, nu] = [model.nq(), model.nv(), model.nu()].map(Literal::usize_unsuffixed);
+    let allow = allowed_lints();
+    quote! {
+        #allow
+        impl eomgen_runtime::DynamicsDerivatives<#nq, #nv, #nu> for #ty {
+            #derivative_fns
         }
     }
 }
