@@ -21,7 +21,9 @@ fn main() {
     let relative: Vec<PathBuf> =
         models.iter().map(|p| p.strip_prefix(&dir).map(PathBuf::from).unwrap_or_else(|_| p.clone())).collect();
     let out_dir = PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
-    let generated = eomgen::Builder::new().models(&relative).generate().and_then(|_| {
+    // The default functions and the opt-in derivatives (their tests, the LQR example).
+    let functions = ["default", "forward_dynamics_derivatives", "inverse_dynamics_derivatives", "linearize"];
+    let generated = eomgen::Builder::new().models(&relative).functions(functions).generate().and_then(|_| {
         // One model again, split into helper functions of at most 25
         // statements, so the tests exercise the splitting of long functions.
         eomgen::Builder::new()

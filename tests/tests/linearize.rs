@@ -121,3 +121,230 @@ fn linearization_matches_finite_differences() {
         }
     }
 }
+
+// ---- The generated derivatives (crate `eomgen-models`, derivatives opted in by models/build.rs) ----
+
+mod generated {
+    use super::{retract, tangent_rate};
+    use eomgen::derive::linearize::{Jacobians, tangent_form};
+    use eomgen::derive::{DeriveOptions, derive_with};
+    use eomgen::model::Model;
+    use eomgen::symbolic::{Env, Tape};
+    use eomgen_runtime::{Dynamics, DynamicsDerivatives};
+    use rand::rngs::StdRng;
+    use rand::{Rng, SeedableRng};
+
+    fn model_file(name: &str) -> Model {
+        let path = format!("{}/../models/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+        eomgen::model::load_file(&path).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// Angles and positions in [-2, 2], unit quaternions, rates in [-3, 3], inputs in [-5, 5].
+    fn random_state(rng: &mut StdRng, nq: usize, nv: usize, nu: usize, quats: &[usize]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let mut q: Vec<f64> = (0..nq).map(|_| rng.random_range(-2.0..2.0)).collect();
+        for &k in quats {
+            let n = q[k..k + 4].iter().map(|x| x * x).sum::<f64>().sqrt();
+            q[k..k + 4].iter_mut().for_each(|x| *x /= n);
+        }
+        let v = (0..nv).map(|_| rng.random_range(-3.0..3.0)).collect();
+        let u = (0..nu).map(|_| rng.random_range(-5.0..5.0)).collect();
+        (q, v, u)
+    }
+
+    fn close(what: &str, got: f64, want: f64, tol: f64) {
+        assert!((got - want).abs() <= tol * (1.0 + got.abs().max(want.abs())), "{what}: {got}, expected {want}");
+    }
+
+    /// `A`, `B` (row-major, as `Vec` rows) of the generated `linearize` and the
+    /// generated derivatives, checked at random states: against central
+    /// differences of the generated `forward_dynamics` and `inverse_dynamics`
+    /// on the manifold (quaternions by `q0 ⊗ exp(dθ/2)`), and against the
+    /// interpreter's Jacobians of the whole unrolled `vdot` (`Jacobians`,
+    /// `tangent_form`), a different derivation of the same quantities.
+    #[allow(clippy::type_complexity)]
+    fn check<M, const NQ: usize, const NV: usize, const NU: usize>(
+        name: &str,
+        compiled: &M,
+        linearize: &dyn Fn(&[f64; NQ], &[f64; NV], &[f64; NU]) -> (Vec<Vec<f64>>, Vec<Vec<f64>>),
+        inverse: &dyn Fn(&[f64; NQ], &[f64; NV], &[f64; NV]) -> [f64; NV],
+    ) where
+        M: Dynamics<NQ, NV, NU> + DynamicsDerivatives<NQ, NV, NU>,
+    {
+        let model = model_file(name);
+        let mut d = derive_with(&model, &DeriveOptions::default());
+        let fd = d.forward_dynamics.clone();
+        let jac = Jacobians::new(&mut d.ctx, &fd, NQ, NV, NU);
+        let tape = Tape::new(&d.ctx, &jac.flat());
+        let p: Vec<f64> = d.params.iter().map(|p| p.value).collect();
+        let mut rng = StdRng::seed_from_u64(0xd0d0 ^ name.len() as u64);
+        for _ in 0..3 {
+            let (q, v, u) = random_state(&mut rng, NQ, NV, NU, M::QUATERNIONS);
+            let (qa, va, ua): ([f64; NQ], [f64; NV], [f64; NU]) =
+                (q.clone().try_into().unwrap(), v.clone().try_into().unwrap(), u.clone().try_into().unwrap());
+            let (a, b) = linearize(&qa, &va, &ua);
+            let (dq, dv, du) = compiled.forward_dynamics_derivatives(&qa, &va, &ua);
+            for r in 0..NV {
+                for c in 0..NV {
+                    assert_eq!(a[NV + r][c], dq[r][c], "{name}: A and d vdot / d q~ differ");
+                    assert_eq!(a[NV + r][NV + c], dv[r][c], "{name}: A and d vdot / d v differ");
+                }
+                for c in 0..NU {
+                    assert_eq!(b[NV + r][c], du[r][c], "{name}: B and d vdot / d u differ");
+                }
+            }
+            // The interpreter's Jacobians of the unrolled forward dynamics.
+            let values = tape.eval(&Env { q: &q, v: &v, u: &u, p: &p, ..Default::default() });
+            let lin = tangent_form(&model, &q, &v, &values);
+            let flat = |m: &[Vec<f64>]| m.iter().flatten().copied().collect::<Vec<f64>>();
+            eomgen_tests::compare::assert_close(&format!("{name} A vs interpreter"), &flat(&a), &flat(&lin.a), 1e-10);
+            eomgen_tests::compare::assert_close(&format!("{name} B vs interpreter"), &flat(&b), &flat(&lin.b), 1e-10);
+            // Central differences of the generated forward dynamics on the manifold.
+            let f = |x: &[f64], u: &[f64; NU]| -> Vec<f64> {
+                let qx: [f64; NQ] = retract(&model, &q, &x[..NV]).try_into().unwrap();
+                let vx: [f64; NV] = x[NV..].try_into().unwrap();
+                let mut out = tangent_rate(&model, &x[..NV], &vx);
+                out.extend(compiled.forward_dynamics(&qx, &vx, u));
+                out
+            };
+            let h = 1e-6;
+            let x0: Vec<f64> = vec![0.0; NV].into_iter().chain(v.iter().copied()).collect();
+            for c in 0..2 * NV {
+                let (mut xp, mut xm) = (x0.clone(), x0.clone());
+                xp[c] += h;
+                xm[c] -= h;
+                let (fp, fm) = (f(&xp, &ua), f(&xm, &ua));
+                for r in 0..2 * NV {
+                    close(&format!("{name} A[{r}][{c}] vs central difference"), a[r][c], (fp[r] - fm[r]) / (2.0 * h), 1e-6);
+                }
+            }
+            for c in 0..NU {
+                let (mut up, mut um) = (ua, ua);
+                up[c] += h;
+                um[c] -= h;
+                let (fp, fm) = (f(&x0, &up), f(&x0, &um));
+                for r in 0..2 * NV {
+                    close(&format!("{name} B[{r}][{c}] vs central difference"), b[r][c], (fp[r] - fm[r]) / (2.0 * h), 1e-6);
+                }
+            }
+            // Inverse dynamics at a random acceleration.
+            let acc: [f64; NV] = std::array::from_fn(|_| rng.random_range(-3.0..3.0));
+            let (did_dq, did_dv) = compiled.inverse_dynamics_derivatives(&qa, &va, &acc);
+            for c in 0..NV {
+                let mut e = vec![0.0; NV];
+                e[c] = h;
+                let qp: [f64; NQ] = retract(&model, &q, &e).try_into().unwrap();
+                e[c] = -h;
+                let qm: [f64; NQ] = retract(&model, &q, &e).try_into().unwrap();
+                let (tp, tm) = (inverse(&qp, &va, &acc), inverse(&qm, &va, &acc));
+                let (mut vp, mut vm) = (va, va);
+                vp[c] += h;
+                vm[c] -= h;
+                let (sp, sm) = (inverse(&qa, &vp, &acc), inverse(&qa, &vm, &acc));
+                for r in 0..NV {
+                    close(&format!("{name} dID/dq~[{r}][{c}]"), did_dq[r][c], (tp[r] - tm[r]) / (2.0 * h), 1e-6);
+                    close(&format!("{name} dID/dv[{r}][{c}]"), did_dv[r][c], (sp[r] - sm[r]) / (2.0 * h), 1e-6);
+                }
+            }
+        }
+    }
+
+    fn rows<const R: usize, const C: usize>(m: [[f64; C]; R]) -> Vec<Vec<f64>> {
+        m.iter().map(|r| r.to_vec()).collect()
+    }
+
+    macro_rules! derivatives_of_bundled_models {
+        ($($module:ident :: $ty:ident),* $(,)?) => {
+            $(
+                #[test]
+                fn $module() {
+                    use eomgen_models::$module::$ty;
+                    let m = $ty::new();
+                    check(
+                        stringify!($module),
+                        &m,
+                        &|q, v, u| {
+                            let (a, b) = m.linearize(q, v, u);
+                            (rows(a), rows(b))
+                        },
+                        &|q, v, a| m.inverse_dynamics(q, v, a),
+                    );
+                }
+            )*
+        };
+    }
+
+    derivatives_of_bundled_models! {
+        axisymmetric_top::AxisymmetricTop,
+        bus_wheel::BusWheel,
+        four_body::FourBody,
+        gantry_telescope::GantryTelescope,
+        planar_2dof_manipulator::Planar2dofManipulator,
+        satellite_arm_wheel::SatelliteArmWheel,
+        satellite_three_link_arm::SatelliteThreeLinkArm,
+        satellite_three_wheels::SatelliteThreeWheels,
+        solar_array_deployment::SolarArrayDeployment,
+        two_body_spherical::TwoBodySpherical,
+    }
+
+    /// Upright equilibrium of the planar arm (`q = [pi/2, 0]`, gravity `-y`):
+    /// `A = [0 1; M^-1 K 0]`, `B = [0; M^-1]` with `K = -d^2 V / d q^2`, from
+    /// the link data of models/planar_2dof_manipulator.toml by hand.
+    #[test]
+    fn planar_manipulator_upright_closed_form() {
+        use eomgen_models::planar_2dof_manipulator::Planar2dofManipulator;
+        let (m1, m2, c1, c2, l1, g) = (2.0, 1.5, 0.5, 0.4, 1.0, 9.81);
+        // Cylinders of radius 0.03 along x: I_zz = m (3 r^2 + L^2) / 12.
+        let (i1, i2) = (m1 * (3.0 * 0.0009 + 1.0) / 12.0, m2 * (3.0 * 0.0009 + 0.64) / 12.0);
+        let m11 = i1 + m1 * c1 * c1 + i2 + m2 * (l1 * l1 + c2 * c2 + 2.0 * l1 * c2);
+        let m12 = i2 + m2 * (c2 * c2 + l1 * c2);
+        let m22 = i2 + m2 * c2 * c2;
+        let det = m11 * m22 - m12 * m12;
+        let inv = [[m22 / det, -m12 / det], [-m12 / det, m11 / det]];
+        let k = [[m1 * g * c1 + m2 * g * (l1 + c2), m2 * g * c2], [m2 * g * c2, m2 * g * c2]];
+        let (a, b) = Planar2dofManipulator::new().linearize(&[std::f64::consts::FRAC_PI_2, 0.0], &[0.0; 2], &[0.0; 2]);
+        for r in 0..2 {
+            for c in 0..2 {
+                let minv_k: f64 = (0..2).map(|j| inv[r][j] * k[j][c]).sum();
+                close(&format!("A[{}][{c}]", 2 + r), a[2 + r][c], minv_k, 1e-12);
+                close(&format!("A[{}][{}]", 2 + r, 2 + c), a[2 + r][2 + c], 0.0, 1e-12);
+                close(&format!("A[{r}][{}]", 2 + c), a[r][2 + c], if r == c { 1.0 } else { 0.0 }, 1e-15);
+                close(&format!("A[{r}][{c}]"), a[r][c], 0.0, 1e-15);
+                close(&format!("B[{}][{c}]", 2 + r), b[2 + r][c], inv[r][c], 1e-12);
+                close(&format!("B[{r}][{c}]"), b[r][c], 0.0, 1e-15);
+            }
+        }
+    }
+
+    /// A single free rigid body in steady spin about its symmetry axis (a
+    /// relative equilibrium, any orientation): Euler's equations give
+    /// `d omega' / d omega = I^-1 ([I omega]x - [omega]x I)`; the attitude
+    /// error rows are `-1/2 [omega]x` and `1`; nothing depends on the pose.
+    #[test]
+    fn single_rigid_body_steady_spin_closed_form() {
+        use eomgen_models::axisymmetric_top::AxisymmetricTop;
+        let spin = 2.0;
+        let inertia = [3.0, 3.0, 5.0];
+        let s = std::f64::consts::FRAC_1_SQRT_2;
+        let q = [0.1, -0.2, 0.3, 0.0, 0.0, s, s];
+        let v = [0.1, -0.05, 0.02, 0.0, 0.0, spin];
+        let (a, b) = AxisymmetricTop::new().linearize(&q, &v, &[]);
+        assert!(b.iter().all(|r| r.is_empty()));
+        let mut want = [[0.0; 12]; 12];
+        for k in 0..3 {
+            want[k][6 + k] = 1.0;
+            want[3 + k][9 + k] = 1.0;
+        }
+        // -1/2 [omega]x with omega = (0, 0, spin)
+        want[3][4] = 0.5 * spin;
+        want[4][3] = -0.5 * spin;
+        // I^-1 ([I omega]x - [omega]x I): (Izz - Ixx) spin / Ixx in the xy block
+        let c = (inertia[2] - inertia[0]) * spin / inertia[0];
+        want[9][10] = -c;
+        want[10][9] = c;
+        for r in 0..12 {
+            for k in 0..12 {
+                close(&format!("A[{r}][{k}]"), a[r][k], want[r][k], 1e-12);
+            }
+        }
+    }
+}

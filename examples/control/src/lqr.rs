@@ -2,16 +2,11 @@
 //!
 //! Gravity is `−y` and each link lies along its x axis at zero angle, so
 //! both links point up (against gravity) at `q = [π/2, 0]`; there
-//! `h(q, 0) = 0` (checked). The generated modules do not expose the
-//! linearization, so `A`, `B` come from the symbolic Jacobians of
-//! `codegen/src/derive/linearize.rs` (`Jacobians`, `tangent_form`),
-//! evaluated by an interpreter [`Tape`] at the equilibrium; for revolute
-//! joints the tangent state is `[q − q_eq, v]`. The gain `K` from the CARE
-//! ([`crate::care`]) then drives the full nonlinear generated dynamics.
+//! `h(q, 0) = 0` (checked). `A`, `B` come from the generated `linearize`
+//! (exact derivatives, compiled; the models crate opts in to them); for
+//! revolute joints the tangent state is `[q − q_eq, v]`. The gain `K` from
+//! the CARE ([`crate::care`]) then drives the full nonlinear generated dynamics.
 
-use eomgen::derive::derive;
-use eomgen::derive::linearize::{Jacobians, tangent_form};
-use eomgen::symbolic::{Env, Tape};
 use eomgen_models::planar_2dof_manipulator::Planar2dofManipulator;
 use eomgen_runtime::simulate::{Integrator, SimulationOptions, simulate};
 use eomgen_runtime::{Dynamics, DynamicsSystem};
@@ -24,36 +19,17 @@ pub const NQ: usize = Model::NQ;
 pub const NV: usize = Model::NV;
 pub const NU: usize = Model::NU;
 
-/// The bundled model file (the same the models crate generated the code from).
-const MODEL_FILE: &str = include_str!("../../../models/planar_2dof_manipulator.toml");
-
 /// Upright: both links along +y.
 pub const UPRIGHT: [f64; NQ] = [core::f64::consts::FRAC_PI_2, 0.0];
 
-/// Tangent-form `A` (2nv × 2nv) and `B` (2nv × nu) at `(q, v, u)`, from the
-/// symbolic Jacobians of the forward dynamics with the file's parameter values.
-pub fn linearize(
-    q: &[f64; NQ],
-    v: &[f64; NV],
-    u: &[f64; NU],
-) -> Result<(DMatrix<f64>, DMatrix<f64>), String> {
-    let model = eomgen::model::parse_str(MODEL_FILE, "planar_2dof_manipulator.toml")
-        .map_err(|e| e.to_string())?;
-    let mut d = derive(&model);
-    let vdot = d.forward_dynamics.clone();
-    let jac = Jacobians::new(&mut d.ctx, &vdot, NQ, NV, NU);
-    let tape = Tape::new(&d.ctx, &jac.flat());
-    let p: Vec<f64> = d.params.iter().map(|p| p.value).collect();
-    let values = tape.eval(&Env {
-        q,
-        v,
-        u,
-        p: &p,
-        ..Env::default()
-    });
-    let lin = tangent_form(&d.model, q, v, &values);
-    let rows = |m: &Vec<Vec<f64>>, cols: usize| DMatrix::from_fn(m.len(), cols, |r, c| m[r][c]);
-    Ok((rows(&lin.a, 2 * NV), rows(&lin.b, NU)))
+/// Tangent-form `A` (2nv × 2nv) and `B` (2nv × nu) at `(q, v, u)`: the
+/// generated `linearize` of the model with the file's parameter values.
+pub fn linearize(q: &[f64; NQ], v: &[f64; NV], u: &[f64; NU]) -> (DMatrix<f64>, DMatrix<f64>) {
+    let (a, b) = Model::new().linearize(q, v, u);
+    (
+        DMatrix::from_fn(2 * NV, 2 * NV, |r, c| a[r][c]),
+        DMatrix::from_fn(2 * NV, NU, |r, c| b[r][c]),
+    )
 }
 
 /// The LQR design and its closed-loop run.
@@ -89,7 +65,7 @@ pub fn run(
 ) -> Result<LqrFigures, String> {
     let model = Model::new();
     let equilibrium_bias = crate::norm(&model.bias(&UPRIGHT, &[0.0; NV]));
-    let (a, b) = linearize(&UPRIGHT, &[0.0; NV], &[0.0; NU])?;
+    let (a, b) = linearize(&UPRIGHT, &[0.0; NV], &[0.0; NU]);
     let open_loop_max_real = a
         .complex_eigenvalues()
         .iter()

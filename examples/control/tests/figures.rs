@@ -140,7 +140,7 @@ fn upright_is_an_unstable_equilibrium_with_the_links_up() {
 fn symbolic_linearization_matches_finite_differences_of_generated_code() {
     let m = Planar2dofManipulator::new();
     let (q, v, u) = ([lqr::UPRIGHT[0] + 0.2, -0.3], [0.4, -0.1], [0.5, -0.2]);
-    let (a, b) = lqr::linearize(&q, &v, &u).expect("linearizes");
+    let (a, b) = lqr::linearize(&q, &v, &u);
     let f = |q: [f64; 2], v: [f64; 2], u: [f64; 2]| {
         let vd = m.forward_dynamics(&q, &v, &u);
         [v[0], v[1], vd[0], vd[1]]
