@@ -506,7 +506,7 @@ fn describe(unknown: &[String]) -> String {
 
 /// Every selectable name, comma separated.
 pub fn valid_names() -> String {
-    format!("{DEFAULT_NAME} (all but the derivatives), {}", Function::ALL.map(Function::name).join(", "))
+    format!("{} (`{DEFAULT_NAME}`: all but the opt-in derivatives)", Function::ALL.map(Function::name).join(", "))
 }
 
 impl Selection {
