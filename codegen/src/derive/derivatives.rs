@@ -40,7 +40,7 @@ pub struct Derivatives {
 }
 
 /// What the derivatives are taken of: expressions of [`super::Derived`].
-pub struct Dynamics<'a> {
+pub struct DynamicsExprs<'a> {
     /// `ID(q, v, vdot)` in contract coordinates, `vdot` as `Sym::A`.
     pub inverse: &'a [Expr],
     /// `Q(q, v, u)`.
@@ -52,7 +52,7 @@ pub struct Dynamics<'a> {
 }
 
 /// Derive every derivative of `dynamics` for `model` with the kinematics `motion`.
-pub fn derivatives(ctx: &mut Ctx, model: &Model, motion: &Motion, dynamics: &Dynamics<'_>) -> Derivatives {
+pub fn derivatives(ctx: &mut Ctx, model: &Model, motion: &Motion, dynamics: &DynamicsExprs<'_>) -> Derivatives {
     let (nv, nu) = (model.nv(), model.nu());
     let dirs = tangent_directions(ctx, model);
     // Columns: one directional derivative of the whole vector per coordinate.
@@ -100,7 +100,7 @@ pub fn derivatives(ctx: &mut Ctx, model: &Model, motion: &Motion, dynamics: &Dyn
 
 /// One seed map per coordinate `sym(0..n)`.
 fn seeds(ctx: &mut Ctx, n: usize, sym: fn(u32) -> Sym) -> Vec<HashMap<Sym, Expr>> {
-    (0..n).map(|k| HashMap::from_iter([(sym(k as u32), ctx.one())])).collect()
+    (0..n).map(|k| [(sym(k as u32), ctx.one())].into_iter().collect()).collect()
 }
 
 /// `d f / d dir` for every direction: column `c` is the derivative of `f` along `dirs[c]`.

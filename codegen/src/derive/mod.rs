@@ -144,7 +144,7 @@ pub fn derive_with(model: &Model, opts: &DeriveOptions) -> Derived {
     let bodies = (0..model.bodies.len()).map(|b| motion.body_outputs(ctx, b, nv)).collect();
     let direct = opts.direct.then(|| direct::derive_direct(ctx, model, &params));
     let derivatives = opts.derivatives.then(|| {
-        let of = derivatives::Dynamics {
+        let of = derivatives::DynamicsExprs {
             inverse: &inverse_dynamics,
             forces: &generalized_forces,
             forward: &forward_dynamics,

@@ -13,7 +13,7 @@ impl Ctx {
 
     /// Derivatives of many expressions with respect to one symbol, sharing work.
     pub fn diff_all(&mut self, es: &[Expr], s: Sym) -> Vec<Expr> {
-        let seeds = HashMap::from_iter([(s, self.one())]);
+        let seeds: HashMap<Sym, Expr> = [(s, self.one())].into_iter().collect();
         self.directional_all(es, &seeds)
     }
 
