@@ -121,12 +121,14 @@ fn joint_reactions_bring_what_they_call() {
 #[test]
 fn the_default_and_an_explicit_full_selection_are_todays_module() {
     let d = derived("solar_array_deployment");
-    let all: Vec<&str> = Function::ALL.iter().map(|f| f.name()).collect();
+    // Every function but the opt-in derivatives (which need `DeriveOptions::derivatives`).
+    let all: Vec<&str> = Function::ALL.iter().filter(|f| !f.is_opt_in()).map(|f| f.name()).collect();
     let full = emit(&d, &EmitOptions::default()).unwrap();
     assert_eq!(emit_selected(&d, &all), full);
     assert!(!full.contains("Selected functions"));
     let expected: BTreeSet<String> = all.iter().map(|s| s.to_string()).collect();
     assert_eq!(names(&functions(&full)), expected);
+    assert_eq!(emit_selected(&d, &["default"]), full, "`default` names the default set");
 }
 
 #[test]
@@ -196,4 +198,23 @@ fn builder_and_cli_write_the_same_selection() {
     let stderr = String::from_utf8_lossy(&bad.stderr);
     assert!(stderr.contains("unknown function `inverse`; the functions are mass_matrix,"), "{stderr}");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn derivatives_are_opt_in_and_need_their_derivation() {
+    let d = derived("two_body_spherical");
+    let full = emit(&d, &EmitOptions::default()).unwrap();
+    assert!(!full.contains("fn linearize") && !full.contains("DynamicsDerivatives"), "derivatives are not in the default set");
+    let sel = ["default", "forward_dynamics_derivatives", "inverse_dynamics_derivatives", "linearize"];
+    let opts = EmitOptions { functions: Selection::from_names(sel).unwrap(), ..EmitOptions::default() };
+    let err = emit(&d, &opts).unwrap_err().to_string();
+    assert!(err.contains("`forward_dynamics_derivatives` needs the derivatives"), "{err}");
+    let model = d.model.clone();
+    let with = eomgen::derive::derive_with(&model, &eomgen::derive::DeriveOptions { derivatives: true, ..Default::default() });
+    let text = emit(&with, &opts).unwrap();
+    assert!(text.contains("impl eomgen_runtime::DynamicsDerivatives<"), "both derivative functions: the trait impl");
+    assert!(text.contains("pub fn linearize(&self"), "linearize is inherent");
+    for f in sel.iter().skip(1) {
+        assert!(text.lines().any(|l| l.starts_with("//   ") && l.contains(f)), "{f}: op counts in the header");
+    }
 }
