@@ -259,7 +259,7 @@ mod generated {
                 fn $module() {
                     use eomgen_models::$module::$ty;
                     let m = $ty::new();
-                    check(
+                    check::<$ty, { $ty::NQ }, { $ty::NV }, { $ty::NU }>(
                         stringify!($module),
                         &m,
                         &|q, v, u| {
