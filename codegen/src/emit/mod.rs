@@ -64,6 +64,13 @@ pub enum EmitError {
         /// The symbol, debug-printed ([`Sym`](crate::symbolic::Sym), e.g. `Q(3)`).
         symbol: String,
     },
+    /// A derivative function was selected but the model was derived without
+    /// `DeriveOptions::derivatives`.
+    #[error("`{function}` needs the derivatives: derive with `DeriveOptions {{ derivatives: true, .. }}`")]
+    NotDerived {
+        /// The selected derivative function.
+        function: String,
+    },
     /// The generated text did not parse as Rust (an emitter bug).
     #[error("generated code does not parse: {0}")]
     Syntax(String),
