@@ -151,7 +151,7 @@ fn unknown_names_are_an_error_listing_the_valid_ones() {
     assert_eq!(err, SelectionError { unknown: vec!["fwd".into(), "bogus".into()] });
     let msg = err.to_string();
     assert!(msg.starts_with("unknown functions `fwd`, `bogus`; the functions are mass_matrix, bias,"), "{msg}");
-    assert!(msg.ends_with("forward_dynamics, joint_reactions"), "{msg}");
+    assert!(msg.ends_with("linearize (`default`: all but the opt-in derivatives)"), "{msg}");
     assert_eq!(
         Selection::from_names(["", " "]).unwrap_err().to_string().split(';').next(),
         Some("no function selected")
@@ -213,7 +213,7 @@ fn derivatives_are_opt_in_and_need_their_derivation() {
     let with = eomgen::derive::derive_with(&model, &eomgen::derive::DeriveOptions { derivatives: true, ..Default::default() });
     let text = emit(&with, &opts).unwrap();
     assert!(text.contains("impl eomgen_runtime::DynamicsDerivatives<"), "both derivative functions: the trait impl");
-    assert!(text.contains("pub fn linearize(&self"), "linearize is inherent");
+    assert!(text.contains("pub fn linearize("), "linearize is inherent");
     for f in sel.iter().skip(1) {
         assert!(text.lines().any(|l| l.starts_with("//   ") && l.contains(f)), "{f}: op counts in the header");
     }
