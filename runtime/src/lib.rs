@@ -46,6 +46,7 @@
 //!   with the [`DynamicsSystem`] adapter.
 //! - [`rotation`]: DCM, 3-2-1 Euler angles, quaternions, axis-angle (thesis ch. 3).
 //! - [`linalg`]: the Cholesky solve of mass matrices.
+//! - [`orbit`]: orbital elements to and from position and velocity, the LVLH frame.
 //! - `integrate` (feature `std`): RK4, DOPRI5, DOP853.
 //! - `simulate` (feature `std`): simulation driver, trajectories, CSV output.
 //! - [`version`]: this runtime's version, which generated code checks at
@@ -117,6 +118,7 @@
 
 pub mod dynamics;
 pub mod linalg;
+pub mod orbit;
 pub mod rotation;
 pub mod system;
 pub mod version;

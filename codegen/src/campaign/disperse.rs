@@ -166,6 +166,9 @@ pub fn set_param(m: &mut Model, p: ParamRef, x: f64) {
         ParamRef::Damping(j) => m.joints[j].spring.iter_mut().for_each(|s| s.damping = x),
         ParamRef::Rest(j) => m.joints[j].spring.iter_mut().for_each(|s| s.rest = x),
         ParamRef::Gravity(k) => m.gravity[k] = x,
+        ParamRef::GravityMu => m.central_gravity.iter_mut().for_each(|c| c.mu = x),
+        ParamRef::J2Coefficient => m.central_gravity.iter_mut().flat_map(|c| &mut c.j2).for_each(|j| j.coefficient = x),
+        ParamRef::J2Radius => m.central_gravity.iter_mut().flat_map(|c| &mut c.j2).for_each(|j| j.radius = x),
     }
 }
 
@@ -177,7 +180,11 @@ pub fn revalidate(m: &Model) -> Result<Model, ModelErrors> {
         Parent::World => "world".to_string(),
         Parent::Body(b) => m.bodies[b].name.clone(),
     };
-    let mut b = Model::builder().name(&m.name).description(&m.description).gravity(m.gravity);
+    let mut b = Model::builder().name(&m.name).description(&m.description);
+    b = match m.central_gravity {
+        Some(c) => b.central_gravity(c),
+        None => b.gravity(m.gravity),
+    };
     for body in &m.bodies {
         let i = &body.inertia;
         let mut spec = BodySpec::new(&body.name, body.mass).com(body.com);

@@ -2,16 +2,17 @@
 //! velocities and poses of [`Motion`] (O(n)).
 
 use super::forces::spring_potential;
+use super::gravity::Field;
 use super::motion::Motion;
 use super::params::ParamTable;
 use super::spatial::split;
-use crate::model::{Model, ParamRef};
+use crate::model::Model;
 use crate::symbolic::{Ctx, Expr, V3};
 
 pub struct Energies {
     /// `T = 1/2 sum v_i . I_i v_i`.
     pub kinetic: Expr,
-    /// `V = - sum m_i g . r_Si + springs`.
+    /// Gravity ([`Field::potential`]) and springs.
     pub potential: Expr,
     /// Total linear momentum, inertial frame.
     pub linear_momentum: V3,
@@ -23,7 +24,7 @@ pub struct Energies {
 
 impl Energies {
     pub fn new(ctx: &mut Ctx, model: &Model, params: &ParamTable, motion: &Motion) -> Energies {
-        let g = params.vec3(ctx, model, ParamRef::Gravity);
+        let field = Field::new(ctx, model, params);
         let half = ctx.num(0.5);
         let (mut kinetic, mut potential) = (Vec::new(), spring_potential(ctx, model, params));
         let (mut lin, mut ang, mut first, mut mass) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
@@ -36,8 +37,7 @@ impl Energies {
             let m_o = ctx.v_scale(b.m, link.origin);
             let rh = ctx.mat_vec(&link.rot, b.h);
             let m_rs = ctx.v_add(m_o, rh);
-            let weight = ctx.dot(g, m_rs);
-            potential.push(ctx.neg(weight));
+            potential.push(field.potential(ctx, model, params, link, m_rs));
             // [n; l] at F_JO's origin -> inertial: l_w = R l, n_w = R n + o x l_w
             let (n, l) = split(momentum);
             let l_w = ctx.mat_vec(&link.rot, l);

@@ -7,6 +7,8 @@
 //! - [`rnea`]: `h = ID(q, v, 0)` and inverse dynamics (RBDA table 5.1);
 //! - [`aba`]: forward dynamics by the articulated-body algorithm (RBDA table 7.1);
 //! - [`reactions`]: joint reactions (thesis §2.4); [`energy`], [`bodies`];
+//! - [`gravity`]: uniform gravity (as `a_0`) or the central field's wrenches
+//!   on every body, and the potential of either;
 //! - [`direct`]: the thesis's partial-velocity model (ch. 4), only when asked
 //!   ([`DeriveOptions::direct`]), for display and as a cross-check.
 
@@ -18,6 +20,7 @@ pub mod direct;
 pub mod direct_kinematics;
 pub mod energy;
 pub mod forces;
+pub mod gravity;
 pub mod linearize;
 mod ltdl;
 pub mod motion;
@@ -99,6 +102,8 @@ pub fn derive_with(model: &Model, opts: &DeriveOptions) -> Derived {
     let motion = Motion::new(ctx, model, &params, motion::Frame::Dynamics);
     let nv = model.nv();
     let f_ext = forces::external_forces(ctx, model, &motion);
+    let f_grav = gravity::Field::new(ctx, model, &params).wrenches(ctx, model, &params, &motion);
+    let f_applied = gravity::with_wrenches(ctx, &f_ext, f_grav.as_deref());
     let tau_joint = forces::joint_forces(ctx, model, &params);
 
     // M = Phi^T M_nu Phi (CRBA); h = Phi^T ID_nu(Phi' v); Q = tau + Phi^T J^T f_ext
@@ -107,7 +112,7 @@ pub fn derive_with(model: &Model, opts: &DeriveOptions) -> Derived {
         let m = motion.contract_mass_matrix(ctx, &m_local);
         named_matrix(ctx, m, "m")
     };
-    let (h_local, _) = rnea::rnea(ctx, &motion, &local_bias(&motion, nv, ctx), None);
+    let (h_local, _) = rnea::rnea(ctx, &motion, &local_bias(&motion, nv, ctx), f_grav.as_deref());
     let bias = {
         let h = motion.contract_force(ctx, &h_local);
         named(ctx, h, "h")
@@ -119,16 +124,16 @@ pub fn derive_with(model: &Model, opts: &DeriveOptions) -> Derived {
 
     let vdot_syms: Vec<Expr> = (0..nv).map(|i| ctx.sym(Sym::A(i as u32))).collect();
     let nu_dot = motion.local_acceleration(ctx, &vdot_syms);
-    let (id_local, _) = rnea::rnea(ctx, &motion, &nu_dot, None);
+    let (id_local, _) = rnea::rnea(ctx, &motion, &nu_dot, f_grav.as_deref());
     let inverse_dynamics = {
         let t = motion.contract_force(ctx, &id_local);
         named(ctx, t, "tau")
     };
-    let joint_reactions = reactions::joint_reactions(ctx, model, &motion, &vdot_syms, &f_ext);
+    let joint_reactions = reactions::joint_reactions(ctx, model, &motion, &vdot_syms, &f_applied);
 
     let tau_local = motion.local_force(ctx, &tau_joint);
-    let forward_dynamics = crba_forward(ctx, &motion, &m_local, &tau_local, &f_ext);
-    let nu_dot_aba = aba::aba(ctx, &motion, &tau_local, &f_ext);
+    let forward_dynamics = crba_forward(ctx, &motion, &m_local, &tau_local, &f_applied);
+    let nu_dot_aba = aba::aba(ctx, &motion, &tau_local, &f_applied);
     let forward_dynamics_recursive = {
         let a = motion.contract_acceleration(ctx, &nu_dot_aba);
         named(ctx, a, "vdot_aba")
@@ -137,7 +142,11 @@ pub fn derive_with(model: &Model, opts: &DeriveOptions) -> Derived {
     let state_motion = Motion::new(ctx, model, &params, motion::Frame::State);
     let energy = energy::Energies::new(ctx, model, &params, &state_motion);
     let bodies = (0..model.bodies.len()).map(|b| motion.body_outputs(ctx, b, nv)).collect();
-    let direct = opts.direct.then(|| direct::derive_direct(ctx, model, &params));
+    let direct = opts.direct.then(|| {
+        let mut d = direct::derive_direct(ctx, model, &params);
+        gravity::add_to_direct(ctx, &motion, f_grav.as_deref(), &mut d);
+        d
+    });
     Derived {
         model: model.clone(),
         params: model.parameters(),

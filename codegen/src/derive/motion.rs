@@ -7,7 +7,7 @@
 //! column"), and its pose in the inertial frame.
 
 use super::params::ParamTable;
-use super::spatial::{JointXform, Rbi, SV, Xform, join};
+use super::spatial::{JointXform, Rbi, SV, Xform};
 use crate::joint::Phi;
 use crate::model::{BodyId, Model, ParamRef, Parent};
 use crate::symbolic::{Ctx, Expr, M3, Sym, V3};
@@ -51,7 +51,8 @@ pub struct Motion {
     pub link_of_body: Vec<usize>,
     /// `qdot(q, v)`.
     pub qdot: Vec<Expr>,
-    /// Gravity as a fictitious acceleration of the inertial frame, `[0; -g]`.
+    /// Uniform gravity as a fictitious acceleration of the inertial frame,
+    /// `[0; -g]` (zero in a central field: [`super::gravity`]).
     pub a0: SV,
 }
 
@@ -78,8 +79,7 @@ impl Motion {
             link_of_body[link.body] = j;
             links.push(link);
         }
-        let g = params.vec3(ctx, model, ParamRef::Gravity);
-        let a0 = join(ctx.v3_zero(), ctx.v_neg(g));
+        let a0 = super::gravity::Field::new(ctx, model, params).base_acceleration(ctx);
         Motion { links, link_of_body, qdot, a0 }
     }
 

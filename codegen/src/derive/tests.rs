@@ -33,6 +33,7 @@ fn model(bodies: Vec<Body>, joints: Vec<Joint>, gravity: [f64; 3]) -> Model {
         name: "test".into(),
         description: String::new(),
         gravity,
+        central_gravity: None,
         bodies,
         joints,
         loads: Vec::new(),

@@ -156,6 +156,12 @@ pub fn write_header(out: &mut String, model: &Model, comments: &[String]) {
     if model.gravity != [0.0; 3] {
         let _ = writeln!(out, "\n[gravity]\nuniform = {}", vec_text(&model.gravity));
     }
+    if let Some(c) = model.central_gravity {
+        let _ = writeln!(out, "\n[gravity]\ncentral = {{ mu = {} }}\ngradient = {}", num(c.mu), c.gradient);
+        if let Some(j) = c.j2 {
+            let _ = writeln!(out, "j2 = {{ coefficient = {}, radius = {} }}", num(j.coefficient), num(j.radius));
+        }
+    }
 }
 
 /// `[[loads]]`, `[parameters]` and `[initial]`, in that order.

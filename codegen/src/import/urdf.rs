@@ -403,6 +403,8 @@ pub(super) fn finish(conv: Converter) -> Result<Imported, ImportError> {
         name,
         description,
         gravity,
+        // A mount model's central field stays, unless `--gravity` replaces it.
+        central_gravity: if conv.options.gravity.is_none() { base.and_then(|(b, _)| b.central_gravity) } else { None },
         bodies: conv.bodies,
         joints: conv.joints,
         loads: base.map_or(Vec::new(), |(b, _)| b.loads.clone()),

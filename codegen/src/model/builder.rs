@@ -51,6 +51,15 @@ impl ModelBuilder {
         self.spec.gravity = Field::given(g);
         self
     }
+    /// A central gravity field instead of uniform gravity (`[gravity] central`, `j2`, `gradient`).
+    pub fn central_gravity(mut self, c: crate::model::CentralGravity) -> Self {
+        self.spec.central = crate::model::spec::CentralSpec {
+            mu: Field::given(c.mu),
+            j2: c.j2.map_or(Field::Absent, Field::given),
+            gradient: Field::given(c.gradient),
+        };
+        self
+    }
     /// Adds a body (`[[bodies]]`).
     pub fn body(mut self, body: BodySpec) -> Self {
         self.spec.bodies.push(body);

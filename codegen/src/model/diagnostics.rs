@@ -60,6 +60,9 @@ pub enum ErrorKind {
     Text,
     /// Values so large or small that the equations would overflow or lose them in `f64`.
     Range,
+    /// A central field that is not physical (`mu` or the J2 radius not > 0), given
+    /// with `uniform`, `j2`/`gradient` without `central`, or an orbit below the central body.
+    Gravity,
 }
 
 impl ErrorKind {
@@ -78,6 +81,7 @@ impl ErrorKind {
             ErrorKind::Mass => "mass",
             ErrorKind::Inertia => "inertia",
             ErrorKind::Shape => "shape",
+            ErrorKind::Gravity => "gravity",
             ErrorKind::Axis => "axis",
             ErrorKind::Orientation => "orientation",
             ErrorKind::KindMismatch => "kind_mismatch",

@@ -2,7 +2,7 @@
 //!
 //! A path names a scalar (`bus.mass`, `bus.inertia.xx`, `hinge.spring.stiffness`)
 //! or a group of scalars (`bus.inertia`, `bus.com`, `arm1.parent_point`,
-//! `hinge.spring`, `gravity`). Groups expand to their scalars; the inertia of a
+//! `hinge.spring`, `gravity`; `gravity.mu`, `gravity.j2` of a central field). Groups expand to their scalars; the inertia of a
 //! body given by principal moments expands to `xx`, `yy`, `zz` only (its
 //! products stay structurally zero).
 
@@ -31,6 +31,12 @@ pub enum ParamRef {
     Rest(usize),
     /// Component of the gravity vector.
     Gravity(usize),
+    /// `mu` of the central field (`gravity.mu`).
+    GravityMu,
+    /// The J2 coefficient (`gravity.j2.coefficient`).
+    J2Coefficient,
+    /// The J2 reference radius (`gravity.j2.radius`).
+    J2Radius,
 }
 
 /// A symbolic parameter: a field of the generated `Params`.
@@ -62,6 +68,9 @@ impl Model {
             ParamRef::Damping(j) => self.joints[j].spring.map_or(0.0, |s| s.damping),
             ParamRef::Rest(j) => self.joints[j].spring.map_or(0.0, |s| s.rest),
             ParamRef::Gravity(k) => self.gravity[k],
+            ParamRef::GravityMu => self.central_gravity.map_or(0.0, |c| c.mu),
+            ParamRef::J2Coefficient => self.central_gravity.and_then(|c| c.j2).map_or(0.0, |j| j.coefficient),
+            ParamRef::J2Radius => self.central_gravity.and_then(|c| c.j2).map_or(0.0, |j| j.radius),
         }
     }
 
@@ -82,12 +91,28 @@ impl Model {
             ParamRef::Damping(j) => format!("{}.spring.damping", joint(j)),
             ParamRef::Rest(j) => format!("{}.spring.rest", joint(j)),
             ParamRef::Gravity(k) => format!("gravity.{}", XYZ[k]),
+            ParamRef::GravityMu => "gravity.mu".into(),
+            ParamRef::J2Coefficient => "gravity.j2.coefficient".into(),
+            ParamRef::J2Radius => "gravity.j2.radius".into(),
         }
     }
 
     /// The scalars a `[parameters] symbolic` path names, or `None` if it names nothing.
     pub fn expand_param_path(&self, path: &str) -> Option<Vec<ParamRef>> {
         let parts: Vec<&str> = path.split('.').collect();
+        if parts[0] == "gravity"
+            && let Some(c) = self.central_gravity
+        {
+            let j2 = if c.j2.is_some() { vec![ParamRef::J2Coefficient, ParamRef::J2Radius] } else { Vec::new() };
+            return match parts.as_slice() {
+                [_] => Some([vec![ParamRef::GravityMu], j2].concat()),
+                [_, "mu"] => Some(vec![ParamRef::GravityMu]),
+                [_, "j2"] if !j2.is_empty() => Some(j2),
+                [_, "j2", "coefficient"] if !j2.is_empty() => Some(vec![ParamRef::J2Coefficient]),
+                [_, "j2", "radius"] if !j2.is_empty() => Some(vec![ParamRef::J2Radius]),
+                _ => None,
+            };
+        }
         if parts[0] == "gravity" {
             return match parts.as_slice() {
                 [_] => Some((0..3).map(ParamRef::Gravity).collect()),

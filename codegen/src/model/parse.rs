@@ -12,7 +12,7 @@ use toml::de::{DeTable, DeValue};
 
 use super::diagnostics::{ErrorKind, ModelError, Span, closest, did_you_mean, list};
 use super::spec::*;
-use super::types::{Axis, JointKind, Shape, Spring};
+use super::types::{Axis, J2, JointKind, Shape, Spring};
 
 type Value<'i> = Spanned<DeValue<'i>>;
 
@@ -37,7 +37,9 @@ pub(crate) const JOINT_KEYS: &[&str] = &[
 ];
 pub(crate) const SPRING_KEYS: &[&str] = &["stiffness", "damping", "rest"];
 pub(crate) const LOAD_KEYS: &[&str] = &["name", "body", "kind", "point", "direction"];
-pub(crate) const GRAVITY_KEYS: &[&str] = &["uniform"];
+pub(crate) const GRAVITY_KEYS: &[&str] = &["uniform", "central", "j2", "gradient"];
+pub(crate) const CENTRAL_KEYS: &[&str] = &["mu"];
+pub(crate) const J2_KEYS: &[&str] = &["coefficient", "radius"];
 pub(crate) const PARAMETER_KEYS: &[&str] = &["symbolic"];
 pub(crate) const JOINT_KINDS: &[&str] = &["free", "revolute", "prismatic", "spherical", "fixed"];
 pub(crate) const LOAD_KINDS: &[&str] = &["force", "torque"];
@@ -312,12 +314,13 @@ impl Parser<'_> {
         {
             self.check_keys(t, GRAVITY_KEYS, "gravity");
             spec.gravity = self.vec3(t.get("uniform"), "gravity.uniform");
-            if spec.gravity.is_absent() {
+            spec.central = self.central(t);
+            if spec.gravity.is_absent() && t.get("central").is_none() {
                 self.error(
-                    ModelError::new(ErrorKind::MissingKey, "`[gravity]` needs `uniform`")
+                    ModelError::new(ErrorKind::MissingKey, "`[gravity]` needs `uniform` or `central`")
                         .key("gravity.uniform")
                         .span(&Some(g.span()))
-                        .hint("write `uniform = [0.0, 0.0, -9.81]` (m/s^2, inertial frame) or remove `[gravity]`"),
+                        .hint("write `uniform = [0.0, 0.0, -9.81]` (m/s^2, inertial frame), `central = { mu = 3.986004418e14 }` (m^3/s^2) or remove `[gravity]`"),
                 );
                 spec.gravity = Field::Bad;
             }
@@ -361,6 +364,38 @@ impl Parser<'_> {
             }
         }
         spec
+    }
+
+    /// `central = { mu }`, `j2 = { coefficient, radius }` and `gradient` of `[gravity]`.
+    fn central(&mut self, t: &DeTable<'_>) -> CentralSpec {
+        let mut out = CentralSpec { gradient: self.boolean(t.get("gradient"), "gravity.gradient"), ..CentralSpec::default() };
+        if let Some(c) = t.get("central") {
+            out.mu = match self.table(c, "gravity.central") {
+                Some(ct) => {
+                    let misspelt = self.check_keys(ct, CENTRAL_KEYS, "gravity.central");
+                    match self.required_number(ct, "mu", "gravity.central", c.span(), &misspelt) {
+                        Some(mu) => Field::Given(mu, Some(c.span())),
+                        None => Field::Bad,
+                    }
+                }
+                None => Field::Bad,
+            };
+        }
+        if let Some(j) = t.get("j2") {
+            out.j2 = match self.table(j, "gravity.j2") {
+                Some(jt) => {
+                    let misspelt = self.check_keys(jt, J2_KEYS, "gravity.j2");
+                    let coefficient = self.required_number(jt, "coefficient", "gravity.j2", j.span(), &misspelt);
+                    let radius = self.required_number(jt, "radius", "gravity.j2", j.span(), &misspelt);
+                    match (coefficient, radius) {
+                        (Some(coefficient), Some(radius)) => Field::Given(J2 { coefficient, radius }, Some(j.span())),
+                        _ => Field::Bad,
+                    }
+                }
+                None => Field::Bad,
+            };
+        }
+        out
     }
 
     fn body(&mut self, t: &DeTable<'_>, span: Range<usize>, path: &str) -> BodySpec {

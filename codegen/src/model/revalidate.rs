@@ -47,6 +47,9 @@ impl Model {
             ParamRef::Damping(j) => self.joints[j].spring.iter_mut().for_each(|s| s.damping = x),
             ParamRef::Rest(j) => self.joints[j].spring.iter_mut().for_each(|s| s.rest = x),
             ParamRef::Gravity(k) => self.gravity[k] = x,
+            ParamRef::GravityMu => self.central_gravity.iter_mut().for_each(|c| c.mu = x),
+            ParamRef::J2Coefficient => self.central_gravity.iter_mut().flat_map(|c| &mut c.j2).for_each(|j| j.coefficient = x),
+            ParamRef::J2Radius => self.central_gravity.iter_mut().flat_map(|c| &mut c.j2).for_each(|j| j.radius = x),
         }
     }
 
@@ -55,7 +58,12 @@ impl Model {
         ModelSpec {
             name: Field::given(self.name.clone()),
             description: Field::given(self.description.clone()),
-            gravity: Field::given(self.gravity),
+            gravity: if self.central_gravity.is_some() && self.gravity == [0.0; 3] { Field::Absent } else { Field::given(self.gravity) },
+            central: self.central_gravity.map_or_else(CentralSpec::default, |c| CentralSpec {
+                mu: Field::given(c.mu),
+                j2: c.j2.map_or(Field::Absent, Field::given),
+                gradient: Field::given(c.gradient),
+            }),
             bodies: self.bodies.iter().map(body_spec).collect(),
             bodies_bad: false,
             joints: self.joints.iter().map(|j| self.joint_spec(j)).collect(),

@@ -108,11 +108,29 @@ pub enum InitialKey {
     Rate,
     /// `displacement` (prismatic joint).
     Displacement,
+    /// `semi_major_axis` (free joint in a central field, m).
+    SemiMajorAxis,
+    /// `altitude` (free joint in a central field: of a circular orbit above `j2.radius`, m).
+    Altitude,
+    /// `eccentricity` (free joint in a central field).
+    Eccentricity,
+    /// `inclination` (free joint in a central field, rad).
+    Inclination,
+    /// `raan` (free joint in a central field, rad).
+    Raan,
+    /// `argument_of_perigee` (free joint in a central field, rad).
+    ArgumentOfPerigee,
+    /// `true_anomaly` (free joint in a central field, rad).
+    TrueAnomaly,
+    /// `orientation_lvlh` (free joint: quaternion of `F_JO` w.r.t. the LVLH frame).
+    OrientationLvlh,
+    /// `angular_velocity_lvlh` (free joint: relative to the LVLH frame, in `F_JO`, rad/s).
+    AngularVelocityLvlh,
 }
 
 impl InitialKey {
     /// Every key, in the order of this enum.
-    pub const ALL: [InitialKey; 7] = [
+    pub const ALL: [InitialKey; 16] = [
         InitialKey::Position,
         InitialKey::Orientation,
         InitialKey::Velocity,
@@ -120,6 +138,29 @@ impl InitialKey {
         InitialKey::Angle,
         InitialKey::Rate,
         InitialKey::Displacement,
+        InitialKey::SemiMajorAxis,
+        InitialKey::Altitude,
+        InitialKey::Eccentricity,
+        InitialKey::Inclination,
+        InitialKey::Raan,
+        InitialKey::ArgumentOfPerigee,
+        InitialKey::TrueAnomaly,
+        InitialKey::OrientationLvlh,
+        InitialKey::AngularVelocityLvlh,
+    ];
+
+    /// The orbit keys a free joint accepts besides its coordinates
+    /// (docs/model-format.md, "Orbit environment"): resolved into them.
+    pub const ORBIT: [InitialKey; 9] = [
+        InitialKey::SemiMajorAxis,
+        InitialKey::Altitude,
+        InitialKey::Eccentricity,
+        InitialKey::Inclination,
+        InitialKey::Raan,
+        InitialKey::ArgumentOfPerigee,
+        InitialKey::TrueAnomaly,
+        InitialKey::OrientationLvlh,
+        InitialKey::AngularVelocityLvlh,
     ];
 
     /// The key as written in the model file.
@@ -132,6 +173,15 @@ impl InitialKey {
             InitialKey::Angle => "angle",
             InitialKey::Rate => "rate",
             InitialKey::Displacement => "displacement",
+            InitialKey::SemiMajorAxis => "semi_major_axis",
+            InitialKey::Altitude => "altitude",
+            InitialKey::Eccentricity => "eccentricity",
+            InitialKey::Inclination => "inclination",
+            InitialKey::Raan => "raan",
+            InitialKey::ArgumentOfPerigee => "argument_of_perigee",
+            InitialKey::TrueAnomaly => "true_anomaly",
+            InitialKey::OrientationLvlh => "orientation_lvlh",
+            InitialKey::AngularVelocityLvlh => "angular_velocity_lvlh",
         }
     }
 
@@ -143,9 +193,9 @@ impl InitialKey {
     /// Number of values (a scalar is 1).
     pub fn len(self) -> usize {
         match self {
-            InitialKey::Orientation => 4,
-            InitialKey::Position | InitialKey::Velocity | InitialKey::AngularVelocity => 3,
-            InitialKey::Angle | InitialKey::Rate | InitialKey::Displacement => 1,
+            InitialKey::Orientation | InitialKey::OrientationLvlh => 4,
+            InitialKey::Position | InitialKey::Velocity | InitialKey::AngularVelocity | InitialKey::AngularVelocityLvlh => 3,
+            _ => 1,
         }
     }
 
@@ -171,12 +221,25 @@ pub struct InitialSpec {
     pub(crate) values: Vec<(InitialKey, Field<Vec<f64>>)>,
 }
 
+/// `[gravity] central`, `j2` and `gradient` as written.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct CentralSpec {
+    /// `central = { mu }`, the span of the whole `central` value.
+    pub(crate) mu: Field<f64>,
+    /// `j2 = { coefficient, radius }`.
+    pub(crate) j2: Field<super::types::J2>,
+    /// `gradient = true|false`.
+    pub(crate) gradient: Field<bool>,
+}
+
 /// A whole model before validation.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ModelSpec {
     pub(crate) name: Field<String>,
     pub(crate) description: Field<String>,
     pub(crate) gravity: Field<[f64; 3]>,
+    /// `[gravity] central = { mu }`, `j2`, `gradient`.
+    pub(crate) central: CentralSpec,
     pub(crate) bodies: Vec<BodySpec>,
     /// `bodies` was given but is not an array of tables (already reported).
     pub(crate) bodies_bad: bool,

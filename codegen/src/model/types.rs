@@ -17,8 +17,11 @@ pub struct Model {
     pub name: String,
     /// One-line description (`description`), possibly empty.
     pub description: String,
-    /// Uniform gravity in the inertial frame (m/s^2); zero when absent.
+    /// Uniform gravity in the inertial frame (m/s^2); zero when absent or
+    /// when the field is [`Model::central_gravity`].
     pub gravity: [f64; 3],
+    /// A central gravity field (`[gravity] central`), instead of `gravity`.
+    pub central_gravity: Option<CentralGravity>,
     /// The bodies, in file order ([`BodyId`] indexes them).
     pub bodies: Vec<Body>,
     /// In file order; this is the order of coordinates. `joints[i].parent` is
@@ -31,6 +34,28 @@ pub struct Model {
     pub symbolic: Vec<String>,
     /// Initial state per joint; absent entries are zero / identity.
     pub initial: Vec<InitialState>,
+}
+
+/// A central body at the inertial origin (`[gravity] central`,
+/// docs/model-format.md "Orbit environment"): every body feels the point-mass
+/// field at its centre of mass, plus J2 and the gravity-gradient torque.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CentralGravity {
+    /// Gravitational parameter `mu = G M` (m^3/s^2), > 0.
+    pub mu: f64,
+    /// The zonal J2 term about the inertial z axis, if given.
+    pub j2: Option<J2>,
+    /// Whether each body also feels the gravity-gradient torque about its CoM.
+    pub gradient: bool,
+}
+
+/// The J2 zonal harmonic of a central body.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct J2 {
+    /// Dimensionless `J2` (1.08262668e-3 for the Earth).
+    pub coefficient: f64,
+    /// Reference (equatorial) radius `R` (m), > 0.
+    pub radius: f64,
 }
 
 /// A rigid body (`[[bodies]]`).

@@ -8,6 +8,7 @@ use super::spec::*;
 use super::types::*;
 use crate::ident::is_keyword;
 
+mod gravity;
 mod scale;
 mod text_rules;
 
@@ -257,6 +258,7 @@ pub(crate) fn validate(spec: &ModelSpec, file_span: &Span) -> Result<Model, Vec<
     };
     let description = text_rules::checked_text(&mut v, &spec.description, "description");
     let gravity = v.vec3(&spec.gravity, [0.0; 3], "gravity.uniform").unwrap_or([0.0; 3]);
+    let central_gravity = gravity::central(&mut v, spec);
 
     // --- bodies ---
     if spec.bodies.is_empty() && !spec.bodies_bad {
@@ -310,6 +312,7 @@ pub(crate) fn validate(spec: &ModelSpec, file_span: &Span) -> Result<Model, Vec<
         name,
         description,
         gravity,
+        central_gravity,
         bodies,
         joints,
         loads,
@@ -986,13 +989,15 @@ fn validate_initial(
     }
     let mut ok = true;
     let mut given: Vec<InitialKey> = Vec::new();
+    let mut orbit = Vec::new();
     for (k, f) in &init.values {
         let vkey = format!("{key}.{}", k.as_str());
         let Field::Given(values, s) = f else {
             ok = false;
             continue;
         };
-        if !allowed.contains(k) {
+        let orbit_key = kind == JointKind::Free && InitialKey::ORBIT.contains(k);
+        if !allowed.contains(k) && !orbit_key {
             ok = false;
             let hint = if allowed.is_empty() {
                 "a fixed joint has no coordinates; remove this entry".to_string()
@@ -1037,7 +1042,7 @@ fn validate_initial(
             continue;
         }
         let mut values = values.clone();
-        if *k == InitialKey::Orientation {
+        if matches!(k, InitialKey::Orientation | InitialKey::OrientationLvlh) {
             let n = norm(&values);
             if n == 0.0 {
                 ok = false;
@@ -1050,6 +1055,10 @@ fn validate_initial(
                 continue;
             }
             values.iter_mut().for_each(|x| *x /= n);
+        }
+        if orbit_key {
+            orbit.push(gravity::OrbitValue { key: *k, values, span: s.clone() });
+            continue;
         }
         // Slots of docs/model-format.md, "Coordinates and state".
         let (into_q, at) = match (kind, k) {
@@ -1065,6 +1074,9 @@ fn validate_initial(
         };
         let target = if into_q { &mut state.q } else { &mut state.v };
         target[at..at + values.len()].copy_from_slice(&values);
+    }
+    if ok && !orbit.is_empty() {
+        ok = gravity::resolve_orbit(v, (model.central_gravity.as_ref(), &model.joints[j], &key), &orbit, &given, &mut state);
     }
     ok.then_some(state)
 }

@@ -223,6 +223,9 @@ fn parameter_name(model: &Model, p: ParamRef) -> (Name, &'static str) {
         ParamRef::Damping(j) => (indexed("d", j, ""), if revolute(j) { "N m s/rad" } else { "N s/m" }),
         ParamRef::Rest(j) => (indexed("r", j, ""), if revolute(j) { "rad" } else { "m" }),
         ParamRef::Gravity(k) => (Name::simple("g", XYZ[k]), "m/s²"),
+        ParamRef::GravityMu => (Name { text: "mu".into(), latex: "\\mu".into(), mathml: "<mi>μ</mi>".into() }, "m³/s²"),
+        ParamRef::J2Coefficient => (Name::simple("J", "2"), "1"),
+        ParamRef::J2Radius => (Name::simple("R", "e"), "m"),
     }
 }
 

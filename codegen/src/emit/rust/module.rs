@@ -244,6 +244,9 @@ fn param_unit(model: &Model, p: &Parameter) -> &'static str {
         ParamRef::Rest(j) if prismatic(j) => "m",
         ParamRef::Rest(_) => "rad",
         ParamRef::Gravity(_) => "m/s^2",
+        ParamRef::GravityMu => "m^3/s^2",
+        ParamRef::J2Coefficient => "1",
+        ParamRef::J2Radius => "m",
     }
 }
 
