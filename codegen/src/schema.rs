@@ -31,7 +31,7 @@ pub struct ModelFile {
     pub name: String,
     /// One line (or a few) about the model; it goes into the generated docs.
     pub description: Option<String>,
-    /// Uniform gravity; absent = free space.
+    /// Uniform gravity or a central field; absent = free space.
     pub gravity: Option<GravityFile>,
     /// The bodies. Each is the child of exactly one joint.
     #[schemars(length(min = 1))]
@@ -49,12 +49,38 @@ pub struct ModelFile {
     pub initial: BTreeMap<String, InitialFile>,
 }
 
-/// `[gravity]`.
+/// `[gravity]`: `uniform`, or `central` with optional `j2` and `gradient` (not both).
 #[derive(Debug, Clone, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct GravityFile {
     /// Acceleration of gravity in the inertial frame, m/s^2, e.g. `[0.0, 0.0, -9.81]`.
-    pub uniform: [f64; 3],
+    pub uniform: Option<[f64; 3]>,
+    /// A central body at the inertial origin: every body feels `-mu m r/|r|^3` at its centre of mass.
+    pub central: Option<CentralFile>,
+    /// The J2 zonal term about the inertial z axis (needs `central`).
+    pub j2: Option<J2File>,
+    /// The gravity-gradient torque `3 mu/|r|^5 (r x I_c r)` on every body (needs `central`); default true.
+    pub gradient: Option<bool>,
+}
+
+/// `[gravity] central`.
+#[derive(Debug, Clone, PartialEq, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CentralFile {
+    /// Gravitational parameter G M, m^3/s^2, > 0 (3.986004418e14 for the Earth).
+    #[schemars(range(min = 0.0))]
+    pub mu: f64,
+}
+
+/// `[gravity] j2`.
+#[derive(Debug, Clone, PartialEq, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct J2File {
+    /// Dimensionless J2 (1.08262668e-3 for the Earth).
+    pub coefficient: f64,
+    /// Reference radius, m, > 0 (6378137.0 for the Earth); `altitude` is measured from it.
+    #[schemars(range(min = 0.0))]
+    pub radius: f64,
 }
 
 /// A `[[bodies]]` entry.
@@ -260,6 +286,25 @@ pub struct InitialFile {
     pub rate: Option<f64>,
     /// Prismatic joint: displacement, m.
     pub displacement: Option<f64>,
+    /// Free joint to `world` in a central field: semi-major axis of the orbit of `F_JO`'s origin, m (instead of `position`, `velocity`).
+    pub semi_major_axis: Option<f64>,
+    /// Free joint in a central field: `semi_major_axis - gravity.j2.radius`, m.
+    pub altitude: Option<f64>,
+    /// Free joint in a central field: eccentricity, `0 <= e < 1`; default 0.
+    #[schemars(range(min = 0.0))]
+    pub eccentricity: Option<f64>,
+    /// Free joint in a central field: inclination to the inertial x-y plane, rad; default 0.
+    pub inclination: Option<f64>,
+    /// Free joint in a central field: right ascension of the ascending node, rad; default 0.
+    pub raan: Option<f64>,
+    /// Free joint in a central field: argument of perigee, rad; default 0.
+    pub argument_of_perigee: Option<f64>,
+    /// Free joint in a central field: true anomaly, rad; default 0.
+    pub true_anomaly: Option<f64>,
+    /// Free joint to `world`: unit quaternion of `F_JO` w.r.t. the LVLH frame (instead of `orientation`); identity = Earth-pointing.
+    pub orientation_lvlh: Option<[f64; 4]>,
+    /// Free joint to `world`: angular velocity relative to the LVLH frame, in `F_JO`, rad/s (instead of `angular_velocity`).
+    pub angular_velocity_lvlh: Option<[f64; 3]>,
 }
 
 /// A campaign file (Monte Carlo): many simulations of one model, each with
@@ -452,7 +497,7 @@ mod tests {
     fn schema_keys_and_choices_are_the_parsers() {
         let s = schema(SchemaKind::Model);
         let full_inertia = definition(&s, "FullInertiaFile");
-        let pairs: [(&str, BTreeSet<String>, &[&str]); 13] = [
+        let pairs: [(&str, BTreeSet<String>, &[&str]); 15] = [
             ("model", keys(&s), parse::TOP_KEYS),
             ("body", keys(definition(&s, "BodyFile")), parse::BODY_KEYS),
             ("inertia", keys(full_inertia), parse::INERTIA_KEYS),
@@ -463,6 +508,8 @@ mod tests {
             ("spring", keys(definition(&s, "SpringFile")), parse::SPRING_KEYS),
             ("load", keys(definition(&s, "LoadFile")), parse::LOAD_KEYS),
             ("gravity", keys(definition(&s, "GravityFile")), parse::GRAVITY_KEYS),
+            ("central", keys(definition(&s, "CentralFile")), parse::CENTRAL_KEYS),
+            ("j2", keys(definition(&s, "J2File")), parse::J2_KEYS),
             ("parameters", keys(definition(&s, "ParametersFile")), parse::PARAMETER_KEYS),
             ("joint kinds", choices(definition(&s, "JointKindFile")), parse::JOINT_KINDS),
             ("load kinds", choices(definition(&s, "LoadKindFile")), parse::LOAD_KINDS),

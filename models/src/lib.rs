@@ -21,6 +21,8 @@ generated! {
     bus_wheel,
     /// Bus with a hinged panel and a two-link arm, all hinges about z (thesis §4.3.1).
     four_body,
+    /// Gravity-gradient-stabilised satellite with a 10 m boom, librating about LVLH in a 500 km orbit.
+    gravity_gradient_boom,
     /// Test model: trolley on a rail, swinging telescopic boom, welded tool
     /// (prismatic and fixed joints, loads on child bodies).
     gantry_telescope,
@@ -30,6 +32,8 @@ generated! {
     satellite_arm_wheel,
     /// Free-floating bus with an actuated three-link arm (thesis §6.3).
     satellite_three_link_arm,
+    /// Free-floating bus with an actuated three-link arm in a 400 km orbit (thesis §6.3 in LEO).
+    satellite_three_link_arm_leo,
     /// Cubic bus with three momentum wheels on orthogonal axes (thesis §6.2).
     satellite_three_wheels,
     /// Bus with two spring-deployed two-segment solar arrays.

@@ -141,17 +141,12 @@ pub fn generalized_forces(model: &Model, q: &[f64], v: &[f64], u: &[f64]) -> DVe
     joint_space_forces(model, q, v, u) + project_body_forces(model, &state, &loads)
 }
 
-/// `M(q) vdot + h(q, v)` by RNEA (RBDA table 5.1), without inputs or loads.
+/// `M(q) vdot + h(q, v)` by RNEA (RBDA table 5.1), without inputs or loads
+/// (a central field's forces are in `h`).
 pub fn inverse_dynamics(model: &Model, q: &[f64], v: &[f64], vdot: &[f64]) -> DVector<f64> {
     let state = tree_state(model, q, Some(v));
     check_length("vdot", vdot, state.layout.nv);
-    newton_euler(
-        model,
-        &state,
-        vdot,
-        &vec![Vec6::zeros(); model.joints.len()],
-    )
-    .0
+    newton_euler(model, &state, vdot, &crate::gravity::body_forces(model, &state)).0
 }
 
 /// `h(q, v)`: Coriolis, centrifugal, gyroscopic and gravity terms = RNEA with `vdot = 0` (RBDA §5.3).
@@ -223,7 +218,8 @@ pub fn forward_dynamics_crba(
 pub fn forward_dynamics_aba(model: &Model, q: &[f64], v: &[f64], u: &[f64]) -> DVector<f64> {
     let state = tree_state(model, q, Some(v));
     let n = model.joints.len();
-    let external = load_forces(model, &state, u);
+    let gravity = crate::gravity::body_forces(model, &state);
+    let external: Vec<Vec6> = load_forces(model, &state, u).iter().zip(&gravity).map(|(l, g)| l + g).collect();
     let tau = joint_space_forces(model, q, v, u);
     let mut articulated: Vec<Mat6> = state.inertia.clone();
     // p^A_i = v_i ×* I_i v_i - f^x_i (RBDA table 7.1).
@@ -300,7 +296,8 @@ pub fn forward_dynamics(model: &Model, q: &[f64], v: &[f64], u: &[f64]) -> DVect
 pub fn joint_reactions(model: &Model, q: &[f64], v: &[f64], u: &[f64]) -> Vec<[f64; 6]> {
     let vdot = forward_dynamics(model, q, v, u);
     let state = tree_state(model, q, Some(v));
-    let external = load_forces(model, &state, u);
+    let gravity = crate::gravity::body_forces(model, &state);
+    let external: Vec<Vec6> = load_forces(model, &state, u).iter().zip(&gravity).map(|(l, g)| l + g).collect();
     let (_, force) = newton_euler(model, &state, vdot.as_slice(), &external);
     (0..model.joints.len())
         .map(|j| {

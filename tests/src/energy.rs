@@ -14,7 +14,8 @@ pub fn kinetic_energy(model: &Model, q: &[f64], v: &[f64]) -> f64 {
         .sum()
 }
 
-/// `V = -Σ_i m_i g · r_com,i + Σ_springs 1/2 k (q - rest)^2`.
+/// `V = -Σ_i m_i g · r_com,i + Σ_springs 1/2 k (q - rest)^2`, plus a central
+/// field's potential ([`crate::gravity::potential`]).
 pub fn potential_energy(model: &Model, q: &[f64]) -> f64 {
     let state = tree_state(model, q, None);
     let poses = poses_from_state(model, &state);
@@ -33,7 +34,7 @@ pub fn potential_energy(model: &Model, q: &[f64]) -> f64 {
         .filter_map(|(j, joint)| joint.spring.map(|s| (state.layout.q_offset[j], s)))
         .map(|(iq, spring)| 0.5 * spring.stiffness * (q[iq] - spring.rest).powi(2))
         .sum();
-    gravitational + elastic
+    gravitational + crate::gravity::potential(model, &poses) + elastic
 }
 
 /// Total spatial momentum `Σ_i 0_X_i^* I_i v_i` in inertial Plücker coordinates:

@@ -11,6 +11,7 @@
 pub mod compare;
 pub mod dynamics;
 pub mod energy;
+pub mod gravity;
 pub mod joints;
 pub mod kinematics;
 pub mod params;

@@ -41,7 +41,18 @@ fn set_ref(model: &mut Model, target: ParamRef, value: f64) {
         ParamRef::Damping(j) => spring(model, j).damping = value,
         ParamRef::Rest(j) => spring(model, j).rest = value,
         ParamRef::Gravity(k) => model.gravity[k] = value,
+        ParamRef::GravityMu => central(model).mu = value,
+        ParamRef::J2Coefficient => j2(model).coefficient = value,
+        ParamRef::J2Radius => j2(model).radius = value,
     }
+}
+
+fn central(model: &mut Model) -> &mut eomgen::model::CentralGravity {
+    model.central_gravity.as_mut().expect("a central-field parameter has a central field")
+}
+
+fn j2(model: &mut Model) -> &mut eomgen::model::J2 {
+    central(model).j2.as_mut().expect("a J2 parameter has J2")
 }
 
 fn spring(model: &mut Model, joint: usize) -> &mut eomgen::model::Spring {

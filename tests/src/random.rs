@@ -181,6 +181,7 @@ fn build_random_model(seed: u64, floating: bool) -> Model {
         name: format!("random_{seed}"),
         description: format!("random test tree, seed {seed}"),
         gravity,
+        central_gravity: None,
         bodies,
         joints,
         loads,
@@ -205,6 +206,14 @@ pub fn random_state<R: Rng + ?Sized>(model: &Model, rng: &mut R) -> (DVector<f64
             JointKind::Spherical => q
                 .rows_mut(at, 4)
                 .copy_from_slice(&random_unit_quaternion(rng)),
+            JointKind::Free if model.central_gravity.is_some() && joint.parent == Parent::World => {
+                // In orbit: 6600 to 8000 km from the centre, any direction.
+                let dir = random_vector(rng, 1.0);
+                let r = uniform(rng, 6.6e6, 8.0e6) / Vec3::from(dir).norm().max(1e-3);
+                q.rows_mut(at, 3).copy_from_slice(&dir.map(|x| x * r));
+                q.rows_mut(at + 3, 4)
+                    .copy_from_slice(&random_unit_quaternion(rng));
+            }
             JointKind::Free => {
                 q.rows_mut(at, 3).copy_from_slice(&random_vector(rng, 2.0));
                 q.rows_mut(at + 3, 4)

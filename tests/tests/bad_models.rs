@@ -81,6 +81,8 @@ bad_models! {
     many_problems: Mass,
     hostile_text: Text,
     out_of_range: Range,
+    central_gravity: Gravity,
+    bad_orbit: Initial,
 }
 
 #[test]

@@ -21,6 +21,8 @@ const MODELS: &[&str] = &[
     "gantry_telescope",
     "axisymmetric_top",
     "bus_wheel",
+    "gravity_gradient_boom",
+    "satellite_three_link_arm_leo",
 ];
 
 fn root() -> PathBuf {

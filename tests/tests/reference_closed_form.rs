@@ -45,6 +45,7 @@ fn model(
         name: name.into(),
         description: String::new(),
         gravity,
+        central_gravity: None,
         bodies,
         joints,
         loads,

@@ -87,6 +87,11 @@ pub fn summary(model: &Model) -> String {
     if model.gravity != [0.0; 3] {
         let _ = writeln!(s, "gravity {} m/s^2", vec3(model.gravity));
     }
+    if let Some(c) = model.central_gravity {
+        let j2 = c.j2.map_or(String::new(), |j| format!(", J2 {} at radius {} m", human(j.coefficient), human(j.radius)));
+        let gradient = if c.gradient { ", gravity-gradient torque" } else { "" };
+        let _ = writeln!(s, "central gravity mu {} m^3/s^2{j2}{gradient}", human(c.mu));
+    }
     let _ = writeln!(s, "bodies ({}):", model.bodies.len());
     for b in &model.bodies {
         let _ = writeln!(s, "  {:<16} {} kg", b.name, human(b.mass));

@@ -115,7 +115,7 @@ pub fn all_parameter_paths(model: &Model) -> Vec<String> {
             paths.push(format!("{}.spring", j.name));
         }
     }
-    if model.gravity.iter().any(|g| *g != 0.0) {
+    if model.gravity.iter().any(|g| *g != 0.0) || model.central_gravity.is_some() {
         paths.push("gravity".into());
     }
     paths

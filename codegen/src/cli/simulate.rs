@@ -512,6 +512,12 @@ fn conservation_note(m: &Model, inputs_set: bool, overrides: &[(String, f64)]) -
     if gravity {
         momentum_not.push("uniform gravity");
     }
+    let central = m.central_gravity.map(|c| if c.j2.is_some() {
+        "a central field with J2 (only the z component of the angular momentum about the origin is conserved)"
+    } else {
+        "a central field (the angular momentum about the origin is conserved, the linear momentum is not)"
+    });
+    momentum_not.extend(central);
     let mut note = String::new();
     match (energy_not.is_empty(), momentum_not.is_empty()) {
         (true, true) => note.push_str("(energy and momentum are conserved by this model: the drifts are integration error)"),
@@ -531,6 +537,55 @@ fn conservation_note(m: &Model, inputs_set: bool, overrides: &[(String, f64)]) -
         }
     }
     note
+}
+
+/// In a central field, per free joint to `world`: the altitude over the run,
+/// the final osculating elements and the final attitude relative to LVLH.
+fn orbit_report(m: &Model, traj: &Trajectory) -> String {
+    let mut r = String::new();
+    let (Some(c), Some(last)) = (m.central_gravity, traj.len().checked_sub(1)) else { return r };
+    let radius = c.j2.map_or(0.0, |j| j.radius);
+    for (j, slots) in m.joints.iter().zip(m.joint_slots()) {
+        if j.kind != JointKind::Free || j.parent != crate::model::Parent::World {
+            continue;
+        }
+        let r_o = crate::model::quat_to_matrix(j.orientation);
+        let inertial = |x: &[f64]| [0, 1, 2].map(|a| (0..3).map(|k| r_o[a][k] * x[k]).sum::<f64>());
+        let rv = |i: usize| {
+            let p = inertial(&traj.q(i)[slots.q..slots.q + 3]);
+            ([0, 1, 2].map(|k| p[k] + j.parent_point[k]), inertial(&traj.v(i)[slots.v..slots.v + 3]))
+        };
+        let alt = |i: usize| (rv(i).0.iter().map(|x| x * x).sum::<f64>().sqrt() - radius) / 1e3;
+        let (lo, hi) = (0..traj.len()).map(alt).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+        let what = if c.j2.is_some() { "altitude" } else { "distance from the centre" };
+        let _ = writeln!(r, "  {} orbit: {what} {:.3} km at the end, {lo:.3} .. {hi:.3} km over the run", j.name, alt(last));
+        let (p, v) = rv(last);
+        let el = eomgen_runtime::orbit::rv_to_elements(c.mu, &p, &v);
+        let _ = writeln!(
+            r,
+            "  {} final elements: a {:.3} km, e {:.6}, i {:.4}°, RAAN {:.4}°, argument of perigee {:.4}°, true anomaly {:.4}°",
+            j.name,
+            el.a / 1e3,
+            el.e,
+            el.i.to_degrees(),
+            el.raan.to_degrees(),
+            el.argp.to_degrees(),
+            el.nu.to_degrees()
+        );
+        let q = &traj.q(last)[slots.q + 3..slots.q + 7];
+        let r_jb = eomgen_runtime::rotation::quat_to_dcm(&[q[0], q[1], q[2], q[3]]);
+        let r_ib = [0, 1, 2].map(|a| [0, 1, 2].map(|b| (0..3).map(|k| r_o[a][k] * r_jb[k][b]).sum::<f64>()));
+        let e = eomgen_runtime::orbit::attitude_relative_to_lvlh(&p, &v, &r_ib);
+        let _ = writeln!(
+            r,
+            "  {} attitude relative to LVLH (3-2-1): yaw {:.4}°, pitch {:.4}°, roll {:.4}°",
+            j.name,
+            e.yaw.to_degrees(),
+            e.pitch.to_degrees(),
+            e.roll.to_degrees()
+        );
+    }
+    r
 }
 
 /// The text `eomgen simulate` prints after a run.
@@ -602,6 +657,7 @@ pub fn report(o: &Outcome) -> String {
             );
         }
     }
+    r.push_str(&orbit_report(m, &o.trajectory));
     let _ = writeln!(r, "energy: {}", drift_text(s.energy.initial, s.energy.max_abs, s.energy.max_rel, "J"));
     let h = &s.angular_momentum_norm;
     let _ = writeln!(r, "|angular momentum|: {}", drift_text(h.initial, h.max_abs, h.max_rel, "N m s"));

@@ -892,6 +892,12 @@ pub(super) fn explain_bad_path(model: &Model, path: &str) -> (String, String) {
     let first = path.split('.').next().unwrap_or("");
     let body = model.body_index(first);
     let joint = model.joint_index(first);
+    if first == "gravity" && model.central_gravity.is_some_and(|c| c.j2.is_some()) {
+        return (message, "in a central field with J2: `gravity`, `gravity.mu`, `gravity.j2`, `gravity.j2.coefficient`, `gravity.j2.radius`".into());
+    }
+    if first == "gravity" && model.central_gravity.is_some() {
+        return (message, "in a central field: `gravity` or `gravity.mu` (and `gravity.j2...` when `j2` is given)".into());
+    }
     if first == "gravity" {
         return (message, "use `gravity` or `gravity.x`, `gravity.y`, `gravity.z`".into());
     }

@@ -265,7 +265,10 @@ conventions as in <code>docs/model-format.md</code>.</p>\n",
     let _ = writeln!(
         o,
         "<h2>Gravity</h2>\n<p>{}</p>",
-        if m.gravity == [0.0; 3] { "None (free space).".to_string() } else { format!("{} m/s² (inertial frame)", escape(&vec3(&m.gravity))) }
+        if let Some(c) = m.central_gravity {
+            let j2 = c.j2.map_or(String::new(), |j| format!(", J2 = {} at R = {} m", j.coefficient, j.radius));
+            format!("Central field at the origin: μ = {} m³/s²{j2}{}.", c.mu, if c.gradient { ", with the gravity-gradient torque" } else { "" })
+        } else if m.gravity == [0.0; 3] { "None (free space).".to_string() } else { format!("{} m/s² (inertial frame)", escape(&vec3(&m.gravity))) }
     );
 
     o.push_str("<h2>Symbols</h2>\n<p class=\"note\">Coordinates, rates and inputs in state order; symbolic parameters \

@@ -12,7 +12,9 @@
 //! - `joint_angles`, `joint_rates`: revolute angles and rates (wheel speeds),
 //!   prismatic displacements and rates;
 //! - `conservation`: relative drift of the energy and of the angular and linear
-//!   momentum from their initial values.
+//!   momentum from their initial values;
+//! - in a central field, `orbit_<joint>` and `orbit3d_<joint>` per free joint to
+//!   `world`: altitude, attitude relative to LVLH, the orbit in 3-D (plot/orbit.rs).
 //!
 //! Text is drawn with DejaVu Sans compiled in (crate `dejavu`), registered
 //! with plotters' `ab_glyph` backend: no fontconfig and no system fonts.
@@ -26,6 +28,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{Samples, VizError, ensure_dir};
+
+mod orbit;
 use crate::model::{JointKind, Model, Parent};
 
 const FONT: &str = "sans-serif";
@@ -82,6 +86,7 @@ pub fn plot_trajectory(model: &Model, samples: &Samples, dir: impl AsRef<Path>) 
         }
         written.push(svg);
     }
+    written.extend(orbit::write_3d(model, samples, dir)?);
     Ok(written)
 }
 
@@ -193,6 +198,7 @@ fn figures(model: &Model, s: &Samples) -> Vec<Figure> {
             }
         }
     }
+    figures.extend(orbit::figures(model, s));
     if !rate_panels.is_empty() {
         figures.push(Figure { file_stem: "body_rates".into(), title: "Body rates".into(), panels: rate_panels });
     }

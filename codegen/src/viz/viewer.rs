@@ -69,7 +69,12 @@ pub fn write_viewer(
 /// The viewer page as one HTML string.
 pub fn viewer_html(model: &Model, samples: &Samples, options: &AnimationOptions) -> Result<String, VizError> {
     let tracks = SceneTracks::new(model, samples, options)?;
-    let flat3 = |v: &[[f64; 3]]| v.iter().flatten().map(|&x| x as f32).collect::<Vec<f32>>();
+    // In orbit (7000 km out) the page follows the satellite: positions relative
+    // to the system CoM in f64 first, since f32 keeps only ~0.5 m there.
+    let origin = |k: usize| if model.central_gravity.is_some() { tracks.system_com[k] } else { [0.0; 3] };
+    let flat3 = |v: &[[f64; 3]]| {
+        v.iter().enumerate().flat_map(|(k, p)| [0, 1, 2].map(|c| (p[c] - origin(k)[c]) as f32)).collect::<Vec<f32>>()
+    };
     let mut bodies = Vec::with_capacity(model.bodies.len());
     for (i, (body, track)) in model.bodies.iter().zip(&tracks.bodies).enumerate() {
         let mut extent = 0.0_f32;
