@@ -148,6 +148,11 @@ compiled_matches_reference! {
     axisymmetric_top::AxisymmetricTop {},
     bus_wheel::BusWheel {},
     four_body::FourBody {},
+    gravity_gradient_boom::GravityGradientBoom {
+        gravity_mu => "gravity.mu",
+        gravity_j2_coefficient => "gravity.j2.coefficient",
+        gravity_j2_radius => "gravity.j2.radius",
+    },
     gantry_telescope::GantryTelescope {
         tool_mass => "tool.mass",
         telescope_spring_stiffness => "telescope.spring.stiffness",
@@ -166,6 +171,7 @@ compiled_matches_reference! {
     },
     satellite_arm_wheel::SatelliteArmWheel {},
     satellite_three_link_arm::SatelliteThreeLinkArm {},
+    satellite_three_link_arm_leo::SatelliteThreeLinkArmLeo {},
     satellite_three_wheels::SatelliteThreeWheels {},
     solar_array_deployment::SolarArrayDeployment {
         hinge_p1_spring_stiffness => "hinge_p1.spring.stiffness",

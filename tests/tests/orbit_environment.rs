@@ -87,7 +87,7 @@ fn gradient_torque_on_one_body_is_the_formula() {
         let v = vec![0.0; 6];
         let h = common::eval(&d, &d.bias, q.as_slice(), &v, &[], &[]);
         let pos = Vec3::new(q[0], q[1], q[2]);
-        let rot = Mat3::from(quat_to_dcm(&[q[3], q[4], q[5], q[6]]));
+        let rot = eomgen_tests::spatial::quaternion_matrix(&q.as_slice()[3..7]);
         let r_b = rot.transpose() * pos;
         let i = Mat3::from(model.bodies[0].inertia.matrix());
         let torque = 3.0 * MU / pos.norm().powi(5) * r_b.cross(&(i * r_b));
@@ -203,6 +203,7 @@ fn small_pitch_librations_have_the_theoretical_period() {
         assert!(e.roll.abs() < 1e-6 && e.yaw.abs() < 1e-6, "pure pitch: {e:?}");
         pitch.push(e.pitch);
     }
+    assert!(pitch.iter().all(|p| p.is_finite()), "finite pitch");
     let amplitude = pitch.iter().fold(0.0_f64, |a, p| a.max(p.abs()));
     assert!((amplitude - 0.01).abs() < 1e-4, "amplitude {amplitude}");
     let up = upward_crossings(&traj.times, &pitch);

@@ -149,8 +149,8 @@ pub(super) fn resolve_orbit(
         // omega_B = omega_rel + R_{B,LVLH} omega_LVLH
         let w_lvlh_i = mat3_vec(&lvlh, &lvlh_angular_velocity(&r, &vel));
         let carried = mat3_vec(&mat3_transpose(&r_ib), &w_lvlh_i);
-        for k in 0..3 {
-            state.v[3 + k] = o.values[k] + carried[k];
+        for ((w, rel), c) in state.v[3..6].iter_mut().zip(&o.values).zip(carried) {
+            *w = rel + c;
         }
     }
     v.errors.len() == errors
@@ -196,7 +196,7 @@ fn elements_of(v: &mut Validator, central: Option<&CentralGravity>, orbit: &[Orb
     let a_at = scalar(SemiMajorAxis).or(scalar(Altitude)).map(|s| s.1).unwrap_or_default();
     let perigee = a * (1.0 - e);
     let floor = radius.unwrap_or(0.0);
-    if !(perigee > floor) || a > super::LARGEST {
+    if perigee <= floor || a > super::LARGEST {
         let (key, why) = match radius {
             Some(r) => (if scalar(Altitude).is_some() { Altitude } else { SemiMajorAxis }, format!("below the central body's radius {} m (`gravity.j2.radius`)", fmt_num(r))),
             None => (SemiMajorAxis, "not above the centre".into()),
@@ -232,7 +232,7 @@ child = "bus"
     fn errors(src: &str) -> String {
         match load_str(src, "sat.toml") {
             Ok(_) => String::new(),
-            Err(e) => format!("{e:?}"),
+            Err(e) => e.to_string(),
         }
     }
 
@@ -261,9 +261,9 @@ child = "bus"
         assert!(e.contains("without `semi_major_axis`"), "{e}");
         let e = with("altitude = 5.0e5, position = [1.0, 0.0, 0.0]");
         assert!(e.contains("both orbit elements and `position`"), "{e}");
-        // Line numbers: the error points into the file.
+        // Located: file, line and column of the value (the entry is on line 16).
         let e = with("semi_major_axis = 7.0e6, eccentricity = 1.5");
-        assert!(e.contains("span: Some("), "{e}");
+        assert!(e.contains("sat.toml:16:"), "{e}");
     }
 
     #[test]
