@@ -133,7 +133,7 @@ fn draw_3d<DB: DrawingBackend>(root: &DrawingArea<DB, plotters::coord::Shift>, j
     if let Some(r) = radius {
         let equator = (0..=120).map(|k| {
             let a = k as f64 / 120.0 * std::f64::consts::TAU;
-            (r * a.cos(), r * a.sin(), 0.0)
+            (r * a.cos(), 0.0, r * a.sin()) // inertial (x, y, 0), z up as below
         });
         chart.draw_series(LineSeries::new(equator, ShapeStyle::from(&RGBColor(44, 160, 44)).stroke_width(2)))?;
     }
