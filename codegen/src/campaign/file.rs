@@ -401,7 +401,9 @@ fn initial_target(model: &Model, rest: &str) -> Result<Target, String> {
             allowed.join(", ")
         )
     })?;
-    let (in_q, start) = slot(kind, key);
+    let (in_q, start) = slot(kind, key).ok_or_else(|| {
+        format!("`initial.{rest}`: orbit elements and LVLH attitudes are not dispersed (disperse `position` and `velocity`)")
+    })?;
     if key == InitialKey::Orientation {
         return match index {
             None => Ok(Target::Attitude { joint: j, at: start }),
@@ -422,14 +424,16 @@ fn initial_target(model: &Model, rest: &str) -> Result<Target, String> {
 }
 
 /// Where a key's values sit in a joint's `q` (true) or `v` slice
-/// (docs/model-format.md, "Coordinates and state"; the same table as validation's).
-pub fn slot(kind: JointKind, key: InitialKey) -> (bool, usize) {
-    match (kind, key) {
+/// (docs/model-format.md, "Coordinates and state"; the same table as validation's);
+/// `None` for the orbit keys, which are converted, not stored.
+pub fn slot(kind: JointKind, key: InitialKey) -> Option<(bool, usize)> {
+    Some(match (kind, key) {
         (JointKind::Free, InitialKey::Orientation) => (true, 3),
         (JointKind::Free, InitialKey::AngularVelocity) => (false, 3),
         (_, InitialKey::Position | InitialKey::Orientation | InitialKey::Angle | InitialKey::Displacement) => (true, 0),
         (_, InitialKey::Velocity | InitialKey::AngularVelocity | InitialKey::Rate) => (false, 0),
-    }
+        _ => return None,
+    })
 }
 
 /// 64-bit FNV-1a over the concatenated byte strings (a fingerprint, not security).
