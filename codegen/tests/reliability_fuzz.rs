@@ -16,9 +16,8 @@ use std::process::Command;
 
 use eomgen::interp::Interpreted;
 use eomgen::model::{Model, parse_str};
-use proptest::prelude::*;
 
-/// splitmix64: a small deterministic generator driven by proptest's seed.
+/// splitmix64: a small deterministic generator driven by a test's seed.
 struct Rng(u64);
 
 impl Rng {
@@ -324,16 +323,22 @@ fn check_accepted(model: &Model, deep: bool) {
     }
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
-
-    /// Wild models: no panic anywhere; accepted ones survive every output.
-    #[test]
-    fn wild_models_are_refused_or_survive(seed in any::<u64>()) {
+/// Wild models: no panic anywhere; accepted ones survive every output. The
+/// seeds are fixed so that CI is repeatable; explore further with
+/// `EOMGEN_FUZZ_CASES=20000 EOMGEN_FUZZ_START=<any u64> cargo test --test reliability_fuzz wild`.
+#[test]
+fn wild_models_are_refused_or_survive() {
+    let var = |name: &str, default: u64| std::env::var(name).ok().and_then(|s| s.parse().ok()).unwrap_or(default);
+    let (cases, start) = (var("EOMGEN_FUZZ_CASES", 96), var("EOMGEN_FUZZ_START", 0));
+    for i in 0..cases {
+        let seed = (start + i).wrapping_mul(0x9E37_79B9_7F4A_7C15);
         let text = generate(seed, Mode::Wild);
-        if let Ok(model) = parse_str(&text, "fuzz.toml") {
-            check_accepted(&model, seed % 4 == 0);
-        }
+        let outcome = std::panic::catch_unwind(|| {
+            if let Ok(model) = parse_str(&text, "fuzz.toml") {
+                check_accepted(&model, seed % 4 == 0);
+            }
+        });
+        assert!(outcome.is_ok(), "seed {seed} failed on the model:\n{text}");
     }
 }
 
@@ -437,3 +442,15 @@ fn accepted_hostile_extreme_models_compile_and_match_the_interpreter() {
     }
 }
 
+
+/// Seeds that once failed (found by earlier random runs).
+#[test]
+fn seeds_that_once_failed_are_refused_or_survive() {
+    // A free body 4e10 m from its joint point: its CoM inertia was lost to
+    // rounding in the factorisation of M, and 1/0 reached the derivation.
+    for seed in [3122016655914392858] {
+        if let Ok(model) = parse_str(&generate(seed, Mode::Wild), "fuzz.toml") {
+            check_accepted(&model, true);
+        }
+    }
+}

@@ -445,7 +445,7 @@ fn parse_cleanly(src: &str) -> Result<(), TestCaseError> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 3000, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 3000, failure_persistence: None, rng_seed: proptest::test_runner::RngSeed::Fixed(0x5eed), ..ProptestConfig::default() })]
 
     #[test]
     fn mutated_model_files_never_panic(model in 0..MODELS.len(), mutations in proptest::collection::vec(mutation(), 1..4)) {

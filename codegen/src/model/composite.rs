@@ -172,8 +172,21 @@ fn singular_composite(joint: &Joint, c: &MassProperties) -> Option<String> {
         JointKind::Free if c.mass <= 0.0 => Some("has no mass".into()),
         JointKind::Prismatic if c.mass <= 0.0 => Some("has no mass along the axis".into()),
         JointKind::Prismatic => None,
-        JointKind::Free => (!positive_definite(c.inertia))
-            .then(|| format!("has an inertia about its CoM that is not positive definite (eigenvalues {})", eigen_text(c.inertia))),
+        JointKind::Free if !positive_definite(c.inertia) => {
+            Some(format!("has an inertia about its CoM that is not positive definite (eigenvalues {})", eigen_text(c.inertia)))
+        }
+        // The mass matrix of a free joint is taken about the joint point; its
+        // factorisation recovers the CoM inertia as `I_joint - m r r^T`, which
+        // rounding loses when the CoM inertia is below f64 precision of it.
+        JointKind::Free => {
+            let (own, joint_scale) = (symmetric_eigenvalues(c.inertia)[0], symmetric_eigenvalues(about_joint)[2]);
+            (own <= POSITIVE * joint_scale).then(|| {
+                format!(
+                    "has an inertia about its CoM (smallest moment {own:e} kg m^2) that rounding loses next to its inertia \
+                     about the joint point ({joint_scale:e} kg m^2): the mass matrix is singular in f64; put `child_point` nearer the CoM"
+                )
+            })
+        }
         JointKind::Spherical => (!positive_definite(about_joint)).then(|| {
             format!("has an inertia about the joint point that is not positive definite (eigenvalues {})", eigen_text(about_joint))
         }),
@@ -338,6 +351,17 @@ mod tests {
             crate::model::parse_str(src, "t.toml").map(|_| ()).map_err(|e| e.to_string())
         });
         assert!(e.unwrap_err().contains("free joint `f` moves body `p`, which has an inertia about its CoM that is not positive definite"));
+        // ... and one that f64 keeps next to its inertia about the joint point
+        let far = |x: &str| {
+            let src = format!(
+                "name = \"t\"\n[[bodies]]\nname = \"p\"\nmass = 1.0\ninertia = [1e-3, 1e-3, 1e-3]\n\
+                 [[joints]]\nname = \"f\"\nkind = \"free\"\nparent = \"world\"\nchild = \"p\"\nchild_point = [{x}, 0.0, 0.0]\n"
+            );
+            crate::model::parse_str(&src, "t.toml").map(|_| ()).map_err(|e| e.to_string())
+        };
+        assert!(far("1e3").is_ok());
+        let e = far("1e8").unwrap_err();
+        assert!(e.contains("free joint `f` moves body `p`, which has an inertia about its CoM (smallest moment 1e-3 kg m^2) that rounding loses"), "{e}");
         // a negative moment is never a body
         let e = model("fixed", "mass = 1.0\ninertia = [1.0, 1.0, -0.5]", POINT).unwrap_err();
         assert!(e.contains("negative principal moment"), "{e}");

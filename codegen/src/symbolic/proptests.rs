@@ -241,7 +241,8 @@ fn point() -> impl Strategy<Value = ([f64; 3], [f64; 2], f64, f64)> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+    // A fixed seed keeps CI repeatable; `PROPTEST_CASES` does not apply here.
+    #![proptest_config(ProptestConfig { cases: 400, rng_seed: proptest::test_runner::RngSeed::Fixed(0x5eed), ..ProptestConfig::default() })]
 
     #[test]
     fn simplification_cse_and_printing_keep_values(t in tree(), (q, p, v, u) in point()) {
