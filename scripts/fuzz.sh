@@ -2,7 +2,7 @@
 # Coverage-guided fuzzing (nightly libFuzzer, cargo-fuzz), a bounded time per
 # target. The seed corpus in codegen/fuzz/corpus is read; new inputs go to a
 # temporary directory (copy the interesting ones into the corpus by hand).
-# The parse corpus is replayed on stable by `cargo test` (codegen/tests/reliability.rs).
+# The parse corpus is replayed on stable by `cargo test` (codegen/tests/suite/reliability.rs).
 #   FUZZ_SECONDS=300 scripts/fuzz.sh      # default 30 s per target
 # Not part of `.ci/run` by default (two ASAN builds of the whole graph take
 # longer than CI's budget); `.ci/run` calls it when FUZZ_SECONDS is set.

@@ -10,7 +10,7 @@
 //! docs/model-format.md, "Campaign files (Monte Carlo)".
 //!
 //! `eomgen schema model` / `eomgen schema campaign` print them; the copies in
-//! `docs/` are checked to be current by `codegen/tests/schema.rs`.
+//! `docs/` are checked to be current by `codegen/tests/suite/schema.rs`.
 #![warn(missing_docs)]
 
 use std::collections::BTreeMap;
