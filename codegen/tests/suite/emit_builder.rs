@@ -100,8 +100,11 @@ fn no_out_dir_is_an_error_not_a_panic() {
     }
     // Whether or not this process has OUT_DIR (cargo may set it for tests),
     // run this test again in a child process without it.
+    // The test's name in the harness: its module path without the crate's.
+    let module = module_path!().split_once("::").map_or("", |(_, m)| m);
+    let name = format!("{module}::no_out_dir_is_an_error_not_a_panic");
     let out = std::process::Command::new(std::env::current_exe().unwrap())
-        .args(["--exact", "no_out_dir_is_an_error_not_a_panic", "--test-threads=1"])
+        .args(["--exact", &name, "--test-threads=1"])
         .env_remove("OUT_DIR")
         .env(CHILD, "1")
         .output()
