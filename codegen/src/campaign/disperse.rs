@@ -14,7 +14,7 @@ use rand_distr::{Distribution as _, Normal, StandardNormal, Uniform};
 
 use super::file::{Campaign, Dispersion, Distribution, Target};
 use crate::model::{
-    BodySpec, InitialSpec, InitialState, JointKind, JointSpec, LoadKind, LoadSpec, Model, ModelErrors, ParamRef, Parent,
+    BodySpec, InitialKey, InitialSpec, InitialState, JointKind, JointSpec, LoadKind, LoadSpec, Model, ModelErrors, ParamRef, Parent,
 };
 
 /// The seed of run `run` of a campaign seeded with `seed`.
@@ -236,16 +236,13 @@ pub fn revalidate(m: &Model) -> Result<Model, ModelErrors> {
     b.build()
 }
 
+/// The `[initial]` entry of a joint's state: every key its kind takes, read
+/// from the key's slot.
 fn initial_spec(m: &Model, s: &InitialState) -> InitialSpec {
-    let spec = InitialSpec::new(&m.joints[s.joint].name);
-    let (q, v) = (&s.q, &s.v);
-    let v3 = |x: &[f64]| [x[0], x[1], x[2]];
-    let q4 = |x: &[f64]| [x[0], x[1], x[2], x[3]];
-    match m.joints[s.joint].kind {
-        JointKind::Free => spec.position(v3(q)).orientation(q4(&q[3..])).velocity(v3(v)).angular_velocity(v3(&v[3..])),
-        JointKind::Spherical => spec.orientation(q4(q)).angular_velocity(v3(v)),
-        JointKind::Revolute => spec.angle(q[0]).rate(v[0]),
-        JointKind::Prismatic => spec.displacement(q[0]).rate(v[0]),
-        JointKind::Fixed => spec,
-    }
+    let kind = m.joints[s.joint].kind;
+    InitialKey::for_kind(kind).iter().fold(InitialSpec::new(&m.joints[s.joint].name), |spec, &key| {
+        let Some((in_q, at)) = key.slot(kind) else { return spec };
+        let from = if in_q { &s.q } else { &s.v };
+        spec.set(key, &from[at..at + key.len()])
+    })
 }

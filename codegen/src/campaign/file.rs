@@ -11,7 +11,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::CampaignError;
-use crate::model::{ErrorKind, InitialKey, JointKind, Model, ModelError, ModelErrors, ParamRef, load_file};
+use crate::model::{ErrorKind, InitialKey, Model, ModelError, ModelErrors, ParamRef, load_file};
 
 /// Defaults of the optional integrator keys: those of `eomgen simulate`
 /// (a test checks that they agree with `cli::simulate`).
@@ -401,7 +401,7 @@ fn initial_target(model: &Model, rest: &str) -> Result<Target, String> {
             allowed.join(", ")
         )
     })?;
-    let (in_q, start) = slot(kind, key).ok_or_else(|| {
+    let (in_q, start) = key.slot(kind).ok_or_else(|| {
         format!("`initial.{rest}`: orbit elements and LVLH attitudes are not dispersed (disperse `position` and `velocity`)")
     })?;
     if key == InitialKey::Orientation {
@@ -421,19 +421,6 @@ fn initial_target(model: &Model, rest: &str) -> Result<Target, String> {
         (Some(i), n) => return Err(format!("`initial.{rest}`: index {i} is out of range ({n} entries)")),
     };
     Ok(Target::Initial { joint: j, in_q, at: start + at })
-}
-
-/// Where a key's values sit in a joint's `q` (true) or `v` slice
-/// (docs/model-format.md, "Coordinates and state"; the same table as validation's);
-/// `None` for the orbit keys, which are converted, not stored.
-pub fn slot(kind: JointKind, key: InitialKey) -> Option<(bool, usize)> {
-    Some(match (kind, key) {
-        (JointKind::Free, InitialKey::Orientation) => (true, 3),
-        (JointKind::Free, InitialKey::AngularVelocity) => (false, 3),
-        (_, InitialKey::Position | InitialKey::Orientation | InitialKey::Angle | InitialKey::Displacement) => (true, 0),
-        (_, InitialKey::Velocity | InitialKey::AngularVelocity | InitialKey::Rate) => (false, 0),
-        _ => return None,
-    })
 }
 
 /// 64-bit FNV-1a over the concatenated byte strings (a fingerprint, not security).

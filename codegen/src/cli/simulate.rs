@@ -640,11 +640,7 @@ pub fn report(o: &Outcome) -> String {
         let _ = writeln!(r, "  {name:<width$} {value:>+.9e}");
     }
     for (j, slots) in m.joints.iter().zip(m.joint_slots()) {
-        let quat_at = match j.kind {
-            JointKind::Free => slots.q + 3,
-            JointKind::Spherical => slots.q,
-            _ => continue,
-        };
+        let Some(quat_at) = j.kind.quaternion_at().map(|at| slots.q + at) else { continue };
         if let Some(q) = s.final_state.get(quat_at..quat_at + 4) {
             let e = quat_to_euler321(&[q[0], q[1], q[2], q[3]]);
             let _ = writeln!(

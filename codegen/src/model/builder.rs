@@ -218,7 +218,7 @@ impl InitialSpec {
     pub fn new(joint: impl Into<String>) -> Self {
         InitialSpec { joint: Field::given(joint.into()), ..Default::default() }
     }
-    fn set(mut self, key: InitialKey, values: &[f64]) -> Self {
+    pub(crate) fn set(mut self, key: InitialKey, values: &[f64]) -> Self {
         self.values.push((key, Field::given(values.to_vec())));
         self
     }

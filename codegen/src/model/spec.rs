@@ -210,6 +210,23 @@ impl InitialKey {
             JointKind::Fixed => &[],
         }
     }
+
+    /// Where this key's values sit in the `q` (true) or `v` slice of a joint
+    /// of `kind` (docs/model-format.md, "Coordinates and state"): quaternions
+    /// and their angular velocities where the joint model puts them, the
+    /// other coordinates first. `None` for the orbit keys, which are
+    /// converted to a state, not stored.
+    pub fn slot(self, kind: JointKind) -> Option<(bool, usize)> {
+        use InitialKey::*;
+        let joint = kind.model();
+        match self {
+            Orientation => joint.quaternion_at().map(|at| (true, at)),
+            AngularVelocity => joint.quaternion_rate_at().map(|at| (false, at)),
+            Position | Angle | Displacement => Some((true, 0)),
+            Velocity | Rate => Some((false, 0)),
+            _ => None,
+        }
+    }
 }
 
 /// One `[initial]` entry: the initial coordinates of the joint `joint`

@@ -987,12 +987,7 @@ fn validate_initial(
     let kind = model.joints[j].kind;
     let allowed = InitialKey::for_kind(kind);
     let allowed_names: Vec<&str> = allowed.iter().map(|k| k.as_str()).collect();
-    let mut state = InitialState { joint: j, q: vec![0.0; kind.nq()], v: vec![0.0; kind.nv()] };
-    match kind {
-        JointKind::Free => state.q[6] = 1.0,
-        JointKind::Spherical => state.q[3] = 1.0,
-        _ => {}
-    }
+    let mut state = InitialState { joint: j, q: kind.model().neutral_q().to_vec(), v: vec![0.0; kind.nv()] };
     let mut ok = true;
     let mut given: Vec<InitialKey> = Vec::new();
     let mut orbit = Vec::new();
@@ -1066,17 +1061,8 @@ fn validate_initial(
             orbit.push(gravity::OrbitValue { key: *k, values, span: s.clone() });
             continue;
         }
-        // Slots of docs/model-format.md, "Coordinates and state".
-        let (into_q, at) = match (kind, k) {
-            (JointKind::Free, InitialKey::Position) => (true, 0),
-            (JointKind::Free, InitialKey::Orientation) => (true, 3),
-            (JointKind::Free, InitialKey::Velocity) => (false, 0),
-            (JointKind::Free, InitialKey::AngularVelocity) => (false, 3),
-            (JointKind::Spherical, InitialKey::Orientation) => (true, 0),
-            (JointKind::Spherical, InitialKey::AngularVelocity) => (false, 0),
-            (_, InitialKey::Angle | InitialKey::Displacement) => (true, 0),
-            (_, InitialKey::Rate) => (false, 0),
-            _ => continue, // not reachable: filtered by `allowed`
+        let Some((into_q, at)) = k.slot(kind) else {
+            continue; // not reachable: orbit keys are taken above
         };
         let target = if into_q { &mut state.q } else { &mut state.v };
         target[at..at + values.len()].copy_from_slice(&values);

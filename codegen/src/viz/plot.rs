@@ -123,11 +123,9 @@ fn figures(model: &Model, s: &Samples) -> Vec<Figure> {
     let mut rate_panels = Vec::new();
     let mut translation_panels = Vec::new();
     for (j, joint) in model.joints.iter().enumerate() {
-        let (quat_at, w_at) = match joint.kind {
-            JointKind::Free => (slots[j].q + 3, slots[j].v + 3),
-            JointKind::Spherical => (slots[j].q, slots[j].v),
-            _ => continue,
-        };
+        let model_j = joint.kind.model();
+        let (Some(q_at), Some(w_at)) = (model_j.quaternion_at(), model_j.quaternion_rate_at()) else { continue };
+        let (quat_at, w_at) = (slots[j].q + q_at, slots[j].v + w_at);
         let quats: Vec<[f64; 4]> = s.q.iter().map(|q| [q[quat_at], q[quat_at + 1], q[quat_at + 2], q[quat_at + 3]]).collect();
         let euler: Vec<[f64; 3]> = quats
             .iter()
