@@ -212,7 +212,7 @@ pub fn revalidate(m: &Model) -> Result<Model, ModelErrors> {
             JointKind::Prismatic => JointSpec::prismatic(&j.name, parent, child, j.axis),
         };
         spec = spec.parent_point(j.parent_point).child_point(j.child_point).orientation(j.orientation);
-        if matches!(j.kind, JointKind::Revolute | JointKind::Prismatic) {
+        if j.kind.model().input_name().is_some() {
             spec = spec.actuated(j.actuated);
         }
         if let Some(s) = j.spring {

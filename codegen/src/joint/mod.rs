@@ -82,6 +82,14 @@ pub trait JointModel: Sync {
     fn input_unit(&self) -> &'static str {
         "N m"
     }
+    /// Whether the joint moves along or about an `axis` of the model file.
+    fn takes_axis(&self) -> bool {
+        false
+    }
+    /// Units of a spring on the joint: stiffness, damping and rest position.
+    fn spring_units(&self) -> [&'static str; 3] {
+        ["N m/rad", "N m s/rad", "rad"]
+    }
     /// Numeric motion for this joint's coordinates `q`: `R_{JI,JO}` and the
     /// origin of `F_JO` in `F_JI` (the numeric counterpart of [`JointModel::calc`]).
     fn pose(&self, axis: [f64; 3], q: &[f64]) -> Rigid;

@@ -32,6 +32,12 @@ impl JointModel for Prismatic {
     fn input_unit(&self) -> &'static str {
         "N"
     }
+    fn takes_axis(&self) -> bool {
+        true
+    }
+    fn spring_units(&self) -> [&'static str; 3] {
+        ["N/m", "N s/m", "m"]
+    }
     fn pose(&self, axis: [f64; 3], q: &[f64]) -> Rigid {
         (IDENTITY3, axis.map(|a| a * q[0]))
     }

@@ -29,6 +29,9 @@ impl JointModel for Revolute {
     fn v_is_rate_of(&self) -> &'static [Option<usize>] {
         &[Some(0)]
     }
+    fn takes_axis(&self) -> bool {
+        true
+    }
     fn pose(&self, axis: [f64; 3], q: &[f64]) -> Rigid {
         (axis_angle_matrix(axis, q[0]), [0.0; 3])
     }

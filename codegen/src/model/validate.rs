@@ -554,7 +554,7 @@ fn validate_joint(
     };
     let parent_point = v.vec3(&j.parent_point, [0.0; 3], &key("parent_point")).unwrap_or([0.0; 3]);
     let child_point = v.vec3(&j.child_point, [0.0; 3], &key("child_point")).unwrap_or([0.0; 3]);
-    let has_axis = matches!(kind, Some(JointKind::Revolute | JointKind::Prismatic));
+    let has_axis = kind.is_some_and(|k| k.model().takes_axis());
     let kind_name = kind.map_or("?", |k| k.as_str());
 
     let mut axis = [0.0, 0.0, 1.0];

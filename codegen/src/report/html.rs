@@ -6,7 +6,7 @@
 use std::fmt::Write as _;
 
 use crate::derive::{Derived, ModelStats};
-use crate::model::{Inertia, JointKind, LoadKind, Model, Parent, Shape};
+use crate::model::{Inertia, LoadKind, Model, Parent, Shape};
 use crate::number_format::{human, human_list};
 
 use super::equations::{self, Form, Part};
@@ -221,7 +221,7 @@ conventions as in <code>docs/model-format.md</code>.</p>\n",
         .joints
         .iter()
         .map(|j| {
-            let axis = if matches!(j.kind, JointKind::Revolute | JointKind::Prismatic) { vec3(&j.axis) } else { "-".into() };
+            let axis = if j.kind.model().takes_axis() { vec3(&j.axis) } else { "-".into() };
             let q = j.orientation;
             let spring = j.spring.map_or("-".to_string(), |s| {
                 format!("stiffness {}, damping {}, rest {}", human(s.stiffness), human(s.damping), human(s.rest))

@@ -9,7 +9,7 @@
 //! child point of joint 2), `k2`, `d2`, `r2` (spring stiffness, damping,
 //! rest of joint 2), `gy` (gravity).
 
-use crate::model::{JointKind, LoadKind, Model, ParamRef, Parameter};
+use crate::model::{LoadKind, Model, ParamRef, Parameter};
 use crate::symbolic::Sym;
 
 /// One name in the three output forms.
@@ -201,7 +201,7 @@ impl Symbols {
 
 /// Name and unit of one parameter (see the module docs).
 fn parameter_name(model: &Model, p: ParamRef) -> (Name, &'static str) {
-    let revolute = |j: usize| model.joints[j].kind == JointKind::Revolute;
+    let spring = |j: usize, k: usize| model.joints[j].kind.model().spring_units()[k];
     let indexed = |base: &str, index: usize, suffix: &str| Name::simple(base, &format!("{}{suffix}", index + 1));
     match p {
         ParamRef::Mass(b) => (indexed("m", b, ""), "kg"),
@@ -209,9 +209,9 @@ fn parameter_name(model: &Model, p: ParamRef) -> (Name, &'static str) {
         ParamRef::Inertia(b, r, c) => (indexed("I", b, INERTIA[r][c]), "kg m²"),
         ParamRef::ParentPoint(j, k) => (indexed("a", j, XYZ[k]), "m"),
         ParamRef::ChildPoint(j, k) => (indexed("b", j, XYZ[k]), "m"),
-        ParamRef::Stiffness(j) => (indexed("k", j, ""), if revolute(j) { "N m/rad" } else { "N/m" }),
-        ParamRef::Damping(j) => (indexed("d", j, ""), if revolute(j) { "N m s/rad" } else { "N s/m" }),
-        ParamRef::Rest(j) => (indexed("r", j, ""), if revolute(j) { "rad" } else { "m" }),
+        ParamRef::Stiffness(j) => (indexed("k", j, ""), spring(j, 0)),
+        ParamRef::Damping(j) => (indexed("d", j, ""), spring(j, 1)),
+        ParamRef::Rest(j) => (indexed("r", j, ""), spring(j, 2)),
         ParamRef::Gravity(k) => (Name::simple("g", XYZ[k]), "m/s²"),
         ParamRef::GravityMu => (Name { text: "mu".into(), latex: "\\mu".into(), mathml: "<mi>μ</mi>".into() }, "m³/s²"),
         ParamRef::J2Coefficient => (Name::simple("J", "2"), "1"),

@@ -13,7 +13,7 @@ use super::printer::{float_tokens, ident};
 use super::{FunctionStats, allowed_lints};
 use crate::emit::EmitError;
 use crate::ident::camel_ident;
-use crate::model::{JointKind, Model, ParamRef, Parameter};
+use crate::model::{Model, ParamRef, Parameter};
 use crate::outputs::{Arg, Body, Function, OutputFn, Outputs, Shape, quaternion_offsets};
 
 /// The emitted methods, sorted into the two impl blocks.
@@ -258,17 +258,14 @@ pub(super) fn derivatives_impl(model: &Model, derivative_fns: &TokenStream) -> T
 
 /// Unit of a parameter, for the doc comment of its field.
 fn param_unit(model: &Model, p: &Parameter) -> &'static str {
-    let prismatic = |j: usize| model.joints.get(j).is_some_and(|j| j.kind == JointKind::Prismatic);
+    let spring = |j: usize, k: usize| model.joints.get(j).map_or("", |j| j.kind.model().spring_units()[k]);
     match p.target {
         ParamRef::Mass(_) => "kg",
         ParamRef::Com(..) | ParamRef::ParentPoint(..) | ParamRef::ChildPoint(..) => "m",
         ParamRef::Inertia(..) => "kg m^2",
-        ParamRef::Stiffness(j) if prismatic(j) => "N/m",
-        ParamRef::Stiffness(_) => "N m/rad",
-        ParamRef::Damping(j) if prismatic(j) => "N s/m",
-        ParamRef::Damping(_) => "N m s/rad",
-        ParamRef::Rest(j) if prismatic(j) => "m",
-        ParamRef::Rest(_) => "rad",
+        ParamRef::Stiffness(j) => spring(j, 0),
+        ParamRef::Damping(j) => spring(j, 1),
+        ParamRef::Rest(j) => spring(j, 2),
         ParamRef::Gravity(_) => "m/s^2",
         ParamRef::GravityMu => "m^3/s^2",
         ParamRef::J2Coefficient => "1",
