@@ -1,6 +1,7 @@
 //! The compiled generated code (crate `eomgen-models`) against the tape
 //! interpreter over the same derived expressions, for every bundled model
-//! at random states: `M`, `h`, `Q`, `vdot`, `qdot`, energies, momenta and
+//! at random states (orbit models: the base 6600 to 8000 km from the
+//! Earth's centre): `M`, `h`, `Q`, `vdot`, `qdot`, energies, momenta and
 //! the centre of mass agree to 1e-13 relative to each output's magnitude.
 //! Also: changing a symbolic parameter changes both the same way.
 
@@ -34,15 +35,25 @@ fn random_state(rng: &mut StdRng, nq: usize, nv: usize, nu: usize, quats: &[usiz
     (q, v, u)
 }
 
-fn compare<M, const NQ: usize, const NV: usize, const NU: usize>(name: &str, compiled: &M, interp: &mut Interpreted, seed: u64)
-where
+fn compare<M, const NQ: usize, const NV: usize, const NU: usize>(
+    name: &str,
+    model: &eomgen::model::Model,
+    compiled: &M,
+    interp: &mut Interpreted,
+    seed: u64,
+) where
     M: Dynamics<NQ, NV, NU>,
 {
     assert_eq!((interp.nq(), interp.nv(), interp.nu()), (NQ, NV, NU), "{name}: sizes");
     assert_eq!(M::QUATERNIONS, interp.quaternions(), "{name}: quaternion layout");
     let mut rng = StdRng::seed_from_u64(seed);
     for _ in 0..STATES {
-        let (q, v, u) = random_state(&mut rng, NQ, NV, NU, M::QUATERNIONS);
+        let (mut q, mut v, u) = random_state(&mut rng, NQ, NV, NU, M::QUATERNIONS);
+        if model.central_gravity.is_some() {
+            // In orbit, by the reference's layout-aware state.
+            let (qo, vo) = eomgen_tests::random::random_state(model, &mut rng);
+            (q, v) = (qo.as_slice().to_vec(), vo.as_slice().to_vec());
+        }
         let (qa, va, ua): ([f64; NQ], [f64; NV], [f64; NU]) =
             (q.clone().try_into().unwrap(), v.clone().try_into().unwrap(), u.clone().try_into().unwrap());
 
@@ -88,7 +99,7 @@ macro_rules! generated_matches_interpreter {
                 let mut interp = Interpreted::new(&model);
                 let compiled = $ty::new();
                 assert_eq!(<$ty as Dynamics<{ $ty::NQ }, { $ty::NV }, { $ty::NU }>>::NAME, stringify!($module));
-                compare(stringify!($module), &compiled, &mut interp, 0x5eed ^ stringify!($module).len() as u64);
+                compare(stringify!($module), &model, &compiled, &mut interp, 0x5eed ^ stringify!($module).len() as u64);
                 // Centre of mass is inherent (not in the trait).
                 let (q, _) = model.initial_state();
                 let qa: [f64; $ty::NQ] = q.clone().try_into().unwrap();
@@ -103,9 +114,11 @@ generated_matches_interpreter! {
     bus_wheel::BusWheel,
     four_body::FourBody,
     gantry_telescope::GantryTelescope,
+    gravity_gradient_boom::GravityGradientBoom,
     planar_2dof_manipulator::Planar2dofManipulator,
     satellite_arm_wheel::SatelliteArmWheel,
     satellite_three_link_arm::SatelliteThreeLinkArm,
+    satellite_three_link_arm_leo::SatelliteThreeLinkArmLeo,
     satellite_three_wheels::SatelliteThreeWheels,
     solar_array_deployment::SolarArrayDeployment,
     two_body_spherical::TwoBodySpherical,
@@ -117,7 +130,7 @@ fn split_functions_match_the_interpreter() {
     use eomgen_models::satellite_three_wheels_split::SatelliteThreeWheels;
     let model = model_file("satellite_three_wheels");
     let mut interp = Interpreted::new(&model);
-    compare("satellite_three_wheels (split)", &SatelliteThreeWheels::new(), &mut interp, 7);
+    compare("satellite_three_wheels (split)", &model, &SatelliteThreeWheels::new(), &mut interp, 7);
 }
 
 /// Symbolic parameters: the generated `Params` default to the file values and
@@ -137,7 +150,7 @@ fn symbolic_parameters_agree_after_a_change() {
     let k = interp.parameters().iter().position(|p| p.ident == "hinge_p1_spring_stiffness").unwrap();
     let k_value = interp.param_values()[k] * 3.0;
     interp.set_param("hinge_p1_spring_stiffness", k_value).unwrap();
-    compare("solar_array_deployment (changed)", &compiled, &mut interp, 99);
+    compare("solar_array_deployment (changed)", &model, &compiled, &mut interp, 99);
     // And the change matters: the default model disagrees.
     let (q, v) = model.initial_state();
     let qa: [f64; SolarArrayDeployment::NQ] = q.clone().try_into().unwrap();

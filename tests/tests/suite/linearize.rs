@@ -128,7 +128,7 @@ mod generated {
     use super::{retract, tangent_rate};
     use eomgen::derive::linearize::{Jacobians, tangent_form};
     use eomgen::derive::{DeriveOptions, derive_with};
-    use eomgen::model::Model;
+    use eomgen::model::{JointKind, Model, Parent};
     use eomgen::symbolic::{Env, Tape};
     use eomgen_runtime::{Dynamics, DynamicsDerivatives};
     use rand::rngs::StdRng;
@@ -140,14 +140,35 @@ mod generated {
     }
 
     /// Angles and positions in [-2, 2], unit quaternions, rates in [-3, 3], inputs in [-5, 5].
-    fn random_state(rng: &mut StdRng, nq: usize, nv: usize, nu: usize, quats: &[usize]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-        let mut q: Vec<f64> = (0..nq).map(|_| rng.random_range(-2.0..2.0)).collect();
+    fn random_state(rng: &mut StdRng, model: &Model, quats: &[usize]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let mut q: Vec<f64> = (0..model.nq()).map(|_| rng.random_range(-2.0..2.0)).collect();
         for &k in quats {
             let n = q[k..k + 4].iter().map(|x| x * x).sum::<f64>().sqrt();
             q[k..k + 4].iter_mut().for_each(|x| *x /= n);
         }
-        let v = (0..nv).map(|_| rng.random_range(-3.0..3.0)).collect();
-        let u = (0..nu).map(|_| rng.random_range(-5.0..5.0)).collect();
+        let v = (0..model.nv()).map(|_| rng.random_range(-3.0..3.0)).collect();
+        let u = (0..model.nu()).map(|_| rng.random_range(-5.0..5.0)).collect();
+        (q, v, u)
+    }
+
+    /// A state in low Earth orbit: every free joint on the world at a random
+    /// point 400 to 500 km above the Earth's radius, rates in [-1e-3, 1e-3]
+    /// and inputs in [-1e-6, 1e-6], so that the central gravity's gradient,
+    /// J2 and the gravity-gradient torques (about 1e-6 s^-2) are as large as
+    /// the inertial terms in the derivatives, not hidden behind them.
+    fn orbit_state(rng: &mut StdRng, model: &Model, quats: &[usize]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let (mut q, v, u) = random_state(rng, model, quats);
+        let l = eomgen_tests::joints::layout(model);
+        for (j, joint) in model.joints.iter().enumerate() {
+            if joint.kind == JointKind::Free && joint.parent == Parent::World {
+                let d: [f64; 3] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+                let r = 6378137.0 + rng.random_range(400e3..500e3);
+                let n = d.iter().map(|x| x * x).sum::<f64>().sqrt();
+                (0..3).for_each(|k| q[l.q_offset[j] + k] = r * d[k] / n);
+            }
+        }
+        let v = v.iter().map(|x: &f64| x * 1e-3 / 3.0).collect();
+        let u = u.iter().map(|x: &f64| x * 1e-6 / 5.0).collect();
         (q, v, u)
     }
 
@@ -155,8 +176,124 @@ mod generated {
         assert!((got - want).abs() <= tol * (1.0 + got.abs().max(want.abs())), "{what}: {got}, expected {want}");
     }
 
+    /// Entries agree to `tol` relative to `1 + ` the larger magnitude.
+    fn close_entries(what: &str, got: &[Vec<f64>], want: &[Vec<f64>], tol: f64) {
+        for (r, (g, w)) in got.iter().zip(want).enumerate() {
+            for (c, (g, w)) in g.iter().zip(w).enumerate() {
+                close(&format!("{what}[{r}][{c}]"), *g, *w, tol);
+            }
+        }
+    }
+
+    /// Entries agree to `tol` relative to the smaller of their row's and
+    /// their column's largest entry (both sides), plus 1e-13 absolute for
+    /// rounding (1e-7 of a gravity-gradient term): a derivative is checked on the scale of its own output and
+    /// direction, so that small ones, such as those of the gravity gradient
+    /// in orbit (1e-6 s^-2), are not hidden behind a damper's in the same
+    /// row or an inertial term's in the same column.
+    fn close_scaled(what: &str, got: &[Vec<f64>], want: &[Vec<f64>], tol: f64) {
+        use eomgen_tests::compare::max_abs;
+        assert_eq!(got.len(), want.len(), "{what}: rows");
+        let columns = got.first().map_or(0, Vec::len);
+        let column = |m: &[Vec<f64>], c: usize| m.iter().map(|r| r[c]).collect::<Vec<f64>>();
+        let col_scale: Vec<f64> =
+            (0..columns).map(|c| max_abs(&column(got, c)).max(max_abs(&column(want, c)))).collect();
+        for (r, (g, w)) in got.iter().zip(want).enumerate() {
+            assert_eq!((g.len(), w.len()), (columns, columns), "{what}: columns of row {r}");
+            let row_scale = max_abs(g).max(max_abs(w));
+            for (c, (x, y)) in g.iter().zip(w).enumerate() {
+                let scale = row_scale.min(col_scale[c]);
+                assert!(
+                    (x - y).abs() <= tol * scale + 1e-13,
+                    "{what}[{r}][{c}]: {x}, expected {y} (scale {scale:e})"
+                );
+            }
+        }
+    }
+
+    /// [`close_scaled`] for `d dq~' / d q~` and `d vdot / d q~` (columns
+    /// `0..n`) and the same of `v` (the rest) apart, when `got` has `2n`
+    /// columns for `n` rows or more (`A`), else the whole.
+    fn close_blocks(what: &str, got: &[Vec<f64>], want: &[Vec<f64>], tol: f64) {
+        let n = got.first().map_or(0, Vec::len) / 2;
+        if n == 0 || got.len() != 2 * n {
+            return close_scaled(what, got, want, tol);
+        }
+        let block = |m: &[Vec<f64>], k: usize| m.iter().map(|r| r[k * n..(k + 1) * n].to_vec()).collect::<Vec<_>>();
+        close_scaled(&format!("{what} (q~ columns)"), &block(got, 0), &block(want, 0), tol);
+        close_scaled(&format!("{what} (v columns)"), &block(got, 1), &block(want, 1), tol);
+    }
+
+    /// How a model is probed: its states, the central-difference step of each
+    /// tangent coordinate, and the comparison of matrices.
+    struct Probe {
+        state: fn(&mut StdRng, &Model, &[usize]) -> (Vec<f64>, Vec<f64>, Vec<f64>),
+        /// Step of tangent position coordinate `c` at the state's `q`.
+        step: fn(&Model, &[f64], usize) -> f64,
+        /// Step of the rates and inputs.
+        rate_step: f64,
+        /// Size of the accelerations at which inverse dynamics is differentiated.
+        acceleration: f64,
+        compare: fn(&str, &[Vec<f64>], &[Vec<f64>], f64),
+        /// The comparison with the interpreter's Jacobians.
+        compare_interpreter: fn(&str, &[Vec<f64>], &[Vec<f64>], f64),
+    }
+
+    /// The whole matrices agree to `tol` relative to their largest entry (at least 1).
+    fn close_matrices(what: &str, got: &[Vec<f64>], want: &[Vec<f64>], tol: f64) {
+        let flat = |m: &[Vec<f64>]| m.iter().flatten().copied().collect::<Vec<f64>>();
+        eomgen_tests::compare::assert_close(what, &flat(got), &flat(want), tol);
+    }
+
+    /// Random states, steps 1e-6, entries to 1e-6 relative to `1 + |x|`
+    /// (the interpreter's Jacobians: matrices to 1e-10 of their largest entry).
+    const GROUND: Probe = Probe {
+        state: random_state,
+        step: |_, _, _| 1e-6,
+        rate_step: 1e-6,
+        acceleration: 3.0,
+        compare: close_entries,
+        compare_interpreter: close_matrices,
+    };
+
+    /// Orbit states; steps 1e-6 relative for the free joints' positions
+    /// (6.8e6 m), 1e-2 for the other coordinates, rates and inputs (a
+    /// smaller step would lose derivatives of 1e-6 in the rounding of the
+    /// base's 8.7 m/s^2; vdot is quadratic in v and linear in u); entries to 1e-6 of their row's and column's scale
+    /// (the interpreter's Jacobians: to 1e-10).
+    const ORBIT: Probe = Probe {
+        state: orbit_state,
+        step: |model, q, c| {
+            let l = eomgen_tests::joints::layout(model);
+            let position = model.joints.iter().enumerate().find_map(|(j, joint)| {
+                (joint.kind == JointKind::Free && (l.v_offset[j]..l.v_offset[j] + 3).contains(&c))
+                    .then(|| q[l.q_offset[j] + c - l.v_offset[j]])
+            });
+            position.map_or(1e-2, |x| 1e-6 * x.abs().max(1.0))
+        },
+        rate_step: 1e-2,
+        acceleration: 1e-3,
+        compare: close_blocks,
+        compare_interpreter: close_blocks,
+    };
+
+    /// The fourth-order central difference
+    /// `(8 (f(h) - f(-h)) - (f(2h) - f(-2h))) / 12h` of `f(c, h)` (`f` at
+    /// `x + h e_c`) for each column `c`, returned as rows.
+    fn central_differences(n: usize, steps: &[f64], f: &dyn Fn(usize, f64) -> Vec<f64>) -> Vec<Vec<f64>> {
+        let cols: Vec<Vec<f64>> = (0..n)
+            .map(|c| {
+                let h = steps[c];
+                let (f1, f_1, f2, f_2) = (f(c, h), f(c, -h), f(c, 2.0 * h), f(c, -2.0 * h));
+                (0..f1.len()).map(|r| (8.0 * (f1[r] - f_1[r]) - (f2[r] - f_2[r])) / (12.0 * h)).collect()
+            })
+            .collect();
+        let rows = cols.first().map_or(0, Vec::len);
+        (0..rows).map(|r| cols.iter().map(|col| col[r]).collect()).collect()
+    }
+
     /// `A`, `B` (row-major, as `Vec` rows) of the generated `linearize` and the
-    /// generated derivatives, checked at random states: against central
+    /// generated derivatives, checked at the probe's states: against central
     /// differences of the generated `forward_dynamics` and `inverse_dynamics`
     /// on the manifold (quaternions by `q0 ⊗ exp(dθ/2)`), and against the
     /// interpreter's Jacobians of the whole unrolled `vdot` (`Jacobians`,
@@ -164,6 +301,7 @@ mod generated {
     #[allow(clippy::type_complexity)]
     fn check<M, const NQ: usize, const NV: usize, const NU: usize>(
         name: &str,
+        probe: &Probe,
         compiled: &M,
         linearize: &dyn Fn(&[f64; NQ], &[f64; NV], &[f64; NU]) -> (Vec<Vec<f64>>, Vec<Vec<f64>>),
         inverse: &dyn Fn(&[f64; NQ], &[f64; NV], &[f64; NV]) -> [f64; NV],
@@ -178,7 +316,7 @@ mod generated {
         let p: Vec<f64> = d.params.iter().map(|p| p.value).collect();
         let mut rng = StdRng::seed_from_u64(0xd0d0 ^ name.len() as u64);
         for _ in 0..3 {
-            let (q, v, u) = random_state(&mut rng, NQ, NV, NU, M::QUATERNIONS);
+            let (q, v, u) = (probe.state)(&mut rng, &model, M::QUATERNIONS);
             let (qa, va, ua): ([f64; NQ], [f64; NV], [f64; NU]) =
                 (q.clone().try_into().unwrap(), v.clone().try_into().unwrap(), u.clone().try_into().unwrap());
             let (a, b) = linearize(&qa, &va, &ua);
@@ -195,10 +333,11 @@ mod generated {
             // The interpreter's Jacobians of the unrolled forward dynamics.
             let values = tape.eval(&Env { q: &q, v: &v, u: &u, p: &p, ..Default::default() });
             let lin = tangent_form(&model, &q, &v, &values);
-            let flat = |m: &[Vec<f64>]| m.iter().flatten().copied().collect::<Vec<f64>>();
-            eomgen_tests::compare::assert_close(&format!("{name} A vs interpreter"), &flat(&a), &flat(&lin.a), 1e-10);
-            eomgen_tests::compare::assert_close(&format!("{name} B vs interpreter"), &flat(&b), &flat(&lin.b), 1e-10);
+            (probe.compare_interpreter)(&format!("{name} A vs interpreter"), &a, &lin.a, 1e-10);
+            (probe.compare_interpreter)(&format!("{name} B vs interpreter"), &b, &lin.b, 1e-10);
             // Central differences of the generated forward dynamics on the manifold.
+            let steps: Vec<f64> =
+                (0..NV).map(|c| (probe.step)(&model, &q, c)).chain((0..NV).map(|_| probe.rate_step)).collect();
             let f = |x: &[f64], u: &[f64; NU]| -> Vec<f64> {
                 let qx: [f64; NQ] = retract(&model, &q, &x[..NV]).try_into().unwrap();
                 let vx: [f64; NV] = x[NV..].try_into().unwrap();
@@ -206,45 +345,36 @@ mod generated {
                 out.extend(compiled.forward_dynamics(&qx, &vx, u));
                 out
             };
-            let h = 1e-6;
             let x0: Vec<f64> = vec![0.0; NV].into_iter().chain(v.iter().copied()).collect();
-            for c in 0..2 * NV {
-                let (mut xp, mut xm) = (x0.clone(), x0.clone());
-                xp[c] += h;
-                xm[c] -= h;
-                let (fp, fm) = (f(&xp, &ua), f(&xm, &ua));
-                for r in 0..2 * NV {
-                    close(&format!("{name} A[{r}][{c}] vs central difference"), a[r][c], (fp[r] - fm[r]) / (2.0 * h), 1e-6);
-                }
-            }
-            for c in 0..NU {
-                let (mut up, mut um) = (ua, ua);
-                up[c] += h;
-                um[c] -= h;
-                let (fp, fm) = (f(&x0, &up), f(&x0, &um));
-                for r in 0..2 * NV {
-                    close(&format!("{name} B[{r}][{c}] vs central difference"), b[r][c], (fp[r] - fm[r]) / (2.0 * h), 1e-6);
-                }
+            let numeric_a = central_differences(2 * NV, &steps, &|c, h| {
+                let mut x = x0.clone();
+                x[c] += h;
+                f(&x, &ua)
+            });
+            (probe.compare)(&format!("{name} A vs central differences"), &a, &numeric_a, 1e-6);
+            if NU > 0 {
+                let numeric_b = central_differences(NU, &vec![probe.rate_step; NU], &|c, h| {
+                    let mut u = ua;
+                    u[c] += h;
+                    f(&x0, &u)
+                });
+                (probe.compare)(&format!("{name} B vs central differences"), &b, &numeric_b, 1e-6);
             }
             // Inverse dynamics at a random acceleration.
-            let acc: [f64; NV] = std::array::from_fn(|_| rng.random_range(-3.0..3.0));
+            let acc: [f64; NV] = std::array::from_fn(|_| rng.random_range(-1.0..1.0) * probe.acceleration);
             let (did_dq, did_dv) = compiled.inverse_dynamics_derivatives(&qa, &va, &acc);
-            for c in 0..NV {
+            let numeric_dq = central_differences(NV, &steps[..NV], &|c, h| {
                 let mut e = vec![0.0; NV];
                 e[c] = h;
-                let qp: [f64; NQ] = retract(&model, &q, &e).try_into().unwrap();
-                e[c] = -h;
-                let qm: [f64; NQ] = retract(&model, &q, &e).try_into().unwrap();
-                let (tp, tm) = (inverse(&qp, &va, &acc), inverse(&qm, &va, &acc));
-                let (mut vp, mut vm) = (va, va);
-                vp[c] += h;
-                vm[c] -= h;
-                let (sp, sm) = (inverse(&qa, &vp, &acc), inverse(&qa, &vm, &acc));
-                for r in 0..NV {
-                    close(&format!("{name} dID/dq~[{r}][{c}]"), did_dq[r][c], (tp[r] - tm[r]) / (2.0 * h), 1e-6);
-                    close(&format!("{name} dID/dv[{r}][{c}]"), did_dv[r][c], (sp[r] - sm[r]) / (2.0 * h), 1e-6);
-                }
-            }
+                inverse(&retract(&model, &q, &e).try_into().unwrap(), &va, &acc).to_vec()
+            });
+            let numeric_dv = central_differences(NV, &steps[NV..], &|c, h| {
+                let mut vx = va;
+                vx[c] += h;
+                inverse(&qa, &vx, &acc).to_vec()
+            });
+            (probe.compare)(&format!("{name} dID/dq~"), &rows(did_dq), &numeric_dq, 1e-6);
+            (probe.compare)(&format!("{name} dID/dv"), &rows(did_dv), &numeric_dv, 1e-6);
         }
     }
 
@@ -253,7 +383,7 @@ mod generated {
     }
 
     macro_rules! derivatives_of_bundled_models {
-        ($($module:ident :: $ty:ident),* $(,)?) => {
+        ($($module:ident :: $ty:ident in $probe:ident),* $(,)?) => {
             $(
                 #[test]
                 fn $module() {
@@ -261,6 +391,7 @@ mod generated {
                     let m = $ty::new();
                     check::<$ty, { $ty::NQ }, { $ty::NV }, { $ty::NU }>(
                         stringify!($module),
+                        &$probe,
                         &m,
                         &|q, v, u| {
                             let (a, b) = m.linearize(q, v, u);
@@ -274,16 +405,18 @@ mod generated {
     }
 
     derivatives_of_bundled_models! {
-        axisymmetric_top::AxisymmetricTop,
-        bus_wheel::BusWheel,
-        four_body::FourBody,
-        gantry_telescope::GantryTelescope,
-        planar_2dof_manipulator::Planar2dofManipulator,
-        satellite_arm_wheel::SatelliteArmWheel,
-        satellite_three_link_arm::SatelliteThreeLinkArm,
-        satellite_three_wheels::SatelliteThreeWheels,
-        solar_array_deployment::SolarArrayDeployment,
-        two_body_spherical::TwoBodySpherical,
+        axisymmetric_top::AxisymmetricTop in GROUND,
+        bus_wheel::BusWheel in GROUND,
+        four_body::FourBody in GROUND,
+        gantry_telescope::GantryTelescope in GROUND,
+        gravity_gradient_boom::GravityGradientBoom in ORBIT,
+        planar_2dof_manipulator::Planar2dofManipulator in GROUND,
+        satellite_arm_wheel::SatelliteArmWheel in GROUND,
+        satellite_three_link_arm::SatelliteThreeLinkArm in GROUND,
+        satellite_three_link_arm_leo::SatelliteThreeLinkArmLeo in ORBIT,
+        satellite_three_wheels::SatelliteThreeWheels in GROUND,
+        solar_array_deployment::SolarArrayDeployment in GROUND,
+        two_body_spherical::TwoBodySpherical in GROUND,
     }
 
     /// Upright equilibrium of the planar arm (`q = [pi/2, 0]`, gravity `-y`):
