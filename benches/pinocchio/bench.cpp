@@ -1,16 +1,20 @@
 // Side-by-side benchmark: eomgen's generated code (the static library built
 // from crate/, C interface below) against Pinocchio's ABA, CRBA and RNEA on
-// the same models and the same random states. Built and run by run.sh.
+// the same models and the same random states, and eomgen's generated
+// forward-dynamics derivatives against Pinocchio's computeABADerivatives.
+// Built and run by run.sh.
 //
 // For every model: build the Pinocchio model from the description that the
 // crate's build.rs wrote from the same model file, draw random states in
 // eomgen's layout, convert them to Pinocchio's, check on a few states that
-// both sides agree (forward dynamics, mass matrix, inverse dynamics), then
+// both sides agree (forward dynamics, mass matrix, inverse dynamics, the
+// derivatives of forward dynamics), then
 // time both, interleaved, best of the repetitions. Prints one JSON object per
 // model on stdout (run.sh turns them into a table). Exit status 1 if any
 // model disagrees.
 //
-// Usage: bench [--states N] [--reps R] [--min-ms T] [--wall] [--callgrind] [--tol X] [--only NAME,...]
+// Usage: bench [--states N] [--reps R] [--min-ms T] [--wall] [--callgrind] [--tol X] [--tol-derivatives X]
+//              [--only NAME,...]
 //              [--perturb REL]   (Pinocchio's masses times 1 + REL: every model must then disagree)
 
 #include <pinocchio/algorithm/aba-derivatives.hpp>
@@ -40,6 +44,8 @@ const char *eom_model_pinocchio(size_t i);
 bool eom_model_dims(size_t i, size_t *dims);
 void eom_eval(size_t i, const double *q, const double *v, const double *u, const double *a, double *vdot,
               double *mass, double *id, double *generalized_forces);
+void eom_eval_derivatives(size_t i, const double *q, const double *v, const double *u, double *dq, double *dv,
+                          double *du);
 double eom_run(size_t i, unsigned f, const double *q, const double *v, const double *u, const double *a, size_t n,
                size_t loops, double (*clock)());
 }
@@ -58,6 +64,7 @@ struct Options {
   double perturb = 0.0;  // relative change of every Pinocchio body mass (proves the check)
   bool callgrind = false;
   double tol = 1e-9;
+  double tol_derivatives = 1e-8;
   std::vector<std::string> only;
 };
 
@@ -229,17 +236,116 @@ static std::vector<State> random_states(size_t model, const pinocchio::Model &pm
   return out;
 }
 
+// ---------------------------------------------------------------- derivatives
+
+// eomgen's chart of the tangent state (docs/model-format.md, "Linearization"):
+// revolute and prismatic coordinates and a free joint's position (in the
+// parent frame) move by dq~, a quaternion q0 becomes q0 * exp(dtheta / 2)
+// (rotation vector dtheta in the child frame).
+static VectorXd retract(const pinocchio::Model &pm, const VectorXd &q, const VectorXd &dq) {
+  VectorXd out = q;
+  for (pinocchio::JointIndex j = 1; j < (pinocchio::JointIndex)pm.njoints; ++j) {
+    std::string kind = pm.joints[j].shortname();
+    Index iq = pm.joints[j].idx_q(), iv = pm.joints[j].idx_v(), quat_q = iq, quat_v = iv;
+    if (kind == "JointModelFreeFlyer") {
+      out.segment<3>(iq) += dq.segment<3>(iv);
+      quat_q += 3;
+      quat_v += 3;
+    } else if (kind != "JointModelSpherical") {
+      out[iq] += dq[iv];  // revolute, prismatic: one coordinate
+      continue;
+    }
+    Eigen::Quaterniond q0(q[quat_q + 3], q[quat_q], q[quat_q + 1], q[quat_q + 2]);
+    Vector3d t = dq.segment<3>(quat_v);
+    Eigen::Quaterniond d = Eigen::Quaterniond::Identity();
+    if (t.norm() > 0) d = Eigen::Quaterniond(Eigen::AngleAxisd(t.norm(), t / t.norm()));
+    Eigen::Quaterniond r = q0 * d;
+    out.segment<4>(quat_q) << r.x(), r.y(), r.z(), r.w();
+  }
+  return out;
+}
+
+// d/dt at t = 0 of eomgen's generalized forces Q(q (+) t dq, v + t dv, u + t du)
+// (springs, dampers, loads and inputs: Pinocchio's derivatives hold tau
+// fixed), by the fourth-order central difference of step 1e-3 (error about
+// 1e-12 relative for these smooth forces; exact for the linear ones).
+static VectorXd force_derivative(size_t model, const pinocchio::Model &pm, const State &s, const VectorXd &dq,
+                                 const VectorXd &dv, const VectorXd &du) {
+  const double h = 1e-3;
+  VectorXd vdot(pm.nv), id(pm.nv), q_gen(pm.nv), zero = VectorXd::Zero(pm.nv);
+  MatrixXd mass(pm.nv, pm.nv);
+  auto q_at = [&](double t) {
+    VectorXd q = retract(pm, s.q, t * dq), v = s.v + t * dv, u = s.u + t * du;
+    eom_eval(model, q.data(), v.data(), u.data(), zero.data(), vdot.data(), mass.data(), id.data(), q_gen.data());
+    return VectorXd(q_gen);
+  };
+  return (8.0 * (q_at(h) - q_at(-h)) - (q_at(2 * h) - q_at(-2 * h))) / (12.0 * h);
+}
+
+// The derivatives of eomgen's forward dynamics in its own tangent chart.
+struct Derivatives {
+  MatrixXd dq, dv, du;  // d vdot / d q~, d vdot / d v, d vdot / d u
+};
+
+// eomgen's derivatives from Pinocchio's computeABADerivatives (ddq_dq,
+// ddq_dv, Minv), one column per eomgen tangent direction (dq~, dv, du):
+// Pinocchio's inputs move by dq_pin = T dq~ (its free-flyer tangent is local:
+// dp = R drho), dv_pin = T dv + [v_pin_lin]x dtheta, dtau = T dQ +
+// [tau_lin]x dtheta (d(R^T x) = (R^T x) x dtheta), with dQ of eomgen's Q by
+// force_derivative; then da_pin = ddq_dq dq_pin + ddq_dv dv_pin + Minv dtau,
+// and eomgen's linear acceleration R (a_lin + w x v_pin_lin) is
+// differentiated by the product rule. Without free joints T = 1 and this is
+// ddq_dq + Minv dQ/dq~ (and likewise for v, u).
+static Derivatives pinocchio_derivatives(size_t model, const pinocchio::Model &pm, pinocchio::Data &data,
+                                         const State &s) {
+  const Index nv = pm.nv, nu = s.u.size();
+  VectorXd a = pinocchio::aba(pm, data, s.q, s.v_pin, s.tau_pin);
+  pinocchio::computeABADerivatives(pm, data, s.q, s.v_pin, s.tau_pin);
+  MatrixXd minv = data.Minv.triangularView<Eigen::Upper>();
+  minv.triangularView<Eigen::StrictlyLower>() = minv.transpose();
+  MatrixXd ddq_dq = data.ddq_dq, ddq_dv = data.ddq_dv;
+  auto column = [&](const VectorXd &dq, const VectorXd &dv, const VectorXd &du) {
+    VectorXd dv_pin = s.t * dv, dtau = s.t * force_derivative(model, pm, s, dq, dv, du);
+    for (Index j : free_joints(pm)) {
+      Index iv = pm.joints[j].idx_v();
+      Vector3d theta = dq.segment<3>(iv + 3);
+      dv_pin.segment<3>(iv) += s.v_pin.segment<3>(iv).cross(theta);
+      dtau.segment<3>(iv) += s.tau_pin.segment<3>(iv).cross(theta);
+    }
+    VectorXd da = ddq_dq * (s.t * dq) + ddq_dv * dv_pin + minv * dtau, out = da;
+    for (Index j : free_joints(pm)) {
+      Index iq = pm.joints[j].idx_q(), iv = pm.joints[j].idx_v();
+      Vector3d theta = dq.segment<3>(iv + 3), w = s.v.segment<3>(iv + 3), dw = dv.segment<3>(iv + 3);
+      Vector3d v_lin = s.v_pin.segment<3>(iv), a_lin = a.segment<3>(iv);
+      out.segment<3>(iv) = quat_rotation(s.q, iq + 3) *
+                           (theta.cross(a_lin + w.cross(v_lin)) + da.segment<3>(iv) + dw.cross(v_lin) +
+                            w.cross(dv_pin.segment<3>(iv)));
+    }
+    return out;
+  };
+  Derivatives out{MatrixXd(nv, nv), MatrixXd(nv, nv), MatrixXd(nv, nu)};
+  VectorXd zero_v = VectorXd::Zero(nv), zero_u = VectorXd::Zero(nu);
+  for (Index k = 0; k < nv; ++k) {
+    out.dq.col(k) = column(VectorXd::Unit(nv, k), zero_v, zero_u);
+    out.dv.col(k) = column(zero_v, VectorXd::Unit(nv, k), zero_u);
+  }
+  for (Index k = 0; k < nu; ++k) out.du.col(k) = column(zero_v, zero_v, VectorXd::Unit(nu, k));
+  return out;
+}
+
 // ---------------------------------------------------------------- agreement
 
 // max |x - y| / max |y| (|y| at least 1e-12); NaN when either holds NaN.
 static double relative_error(const Eigen::Ref<const MatrixXd> &x, const Eigen::Ref<const MatrixXd> &y) {
   if (x.hasNaN() || y.hasNaN()) return NAN;
+  if (y.size() == 0) return 0.0;
   double scale = std::max(y.cwiseAbs().maxCoeff(), 1e-12);
   return (x - y).cwiseAbs().maxCoeff() / scale;
 }
 
 struct Agreement {
   double fd = 0, mass = 0, id = 0;
+  double dq = 0, dv = 0, du = 0;  // forward-dynamics derivatives
 };
 
 // Worst relative errors over the first `count` states; NaN propagates.
@@ -261,12 +367,20 @@ static Agreement check(size_t model, const pinocchio::Model &pm, pinocchio::Data
     keep(worst.mass, relative_error(mass, s.t.transpose() * m_pin * s.t));
     VectorXd id_pin = pinocchio::rnea(pm, data, s.q, s.v_pin, s.a_pin);
     keep(worst.id, relative_error(id, s.t.transpose() * id_pin));
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> dq(pm.nv, pm.nv), dv(pm.nv, pm.nv),
+        du(pm.nv, s.u.size());
+    eom_eval_derivatives(model, s.q.data(), s.v.data(), s.u.data(), dq.data(), dv.data(), du.data());
+    Derivatives pin = pinocchio_derivatives(model, pm, data, s);
+    keep(worst.dq, relative_error(dq, pin.dq));
+    keep(worst.dv, relative_error(dv, pin.dv));
+    keep(worst.du, relative_error(du, pin.du));
   }
   return worst;
 }
 
 // ---------------------------------------------------------------- timing
 
+// ABA_DERIVATIVES: eomgen's forward_dynamics_derivatives / Pinocchio's computeABADerivatives.
 enum Function : unsigned { FD = 0, MASS = 1, ID = 2, ABA_DERIVATIVES = 3 };
 static const char *const FUNCTION_NAMES[] = {"fd", "mass", "id", "aba_derivatives"};
 
@@ -316,7 +430,7 @@ __attribute__((noinline)) static double eomgen_run(Function f, size_t model, con
 }
 
 struct Timing {
-  double eomgen[3] = {NAN, NAN, NAN};
+  double eomgen[4] = {NAN, NAN, NAN, NAN};
   double pinocchio[4] = {NAN, NAN, NAN, NAN};
 };
 
@@ -332,13 +446,11 @@ static Timing time_model(size_t model, const pinocchio::Model &pm, pinocchio::Da
   size_t n = states.size();
   Timing best;
   for (unsigned f = FD; f <= ABA_DERIVATIVES; ++f) {
-    bool has_eomgen = f != ABA_DERIVATIVES;
     size_t pin_loops = calibrate(pinocchio_run(Function(f), pm, data, states, 1), opt.min_ms);
-    size_t eom_loops = has_eomgen ? calibrate(eomgen_run(Function(f), model, flat, n, 1), opt.min_ms) : 0;
+    size_t eom_loops = calibrate(eomgen_run(Function(f), model, flat, n, 1), opt.min_ms);
     for (int r = 0; r < opt.reps; ++r) {
       double p = pinocchio_run(Function(f), pm, data, states, pin_loops) / double(pin_loops * n);
       best.pinocchio[f] = r == 0 ? p : std::min(best.pinocchio[f], p);
-      if (!has_eomgen) continue;
       double e = eomgen_run(Function(f), model, flat, n, eom_loops) / double(eom_loops * n);
       best.eomgen[f] = r == 0 ? e : std::min(best.eomgen[f], e);
     }
@@ -361,7 +473,6 @@ static void callgrind_model(size_t model, const std::string &name, const pinocch
     CALLGRIND_ZERO_STATS;
     pinocchio_run(Function(f), pm, data, states, 1);
     CALLGRIND_DUMP_STATS_AT(pin_tag.c_str());
-    if (f == ABA_DERIVATIVES) continue;
     // The Rust side copies the states into arrays first: a pass of no
     // loops measures that, for table.py to subtract.
     eomgen_run(Function(f), model, flat, states.size(), 1);
@@ -387,6 +498,7 @@ static Options parse_options(int argc, char **argv) {
     else if (a == "--reps") opt.reps = std::stoi(next());
     else if (a == "--min-ms") opt.min_ms = std::stod(next());
     else if (a == "--tol") opt.tol = std::stod(next());
+    else if (a == "--tol-derivatives") opt.tol_derivatives = std::stod(next());
     else if (a == "--callgrind") opt.callgrind = true;
     else if (a == "--wall") opt.wall = true;
     else if (a == "--perturb") opt.perturb = std::stod(next());
@@ -410,8 +522,10 @@ static void print_json(const std::string &name, const pinocchio::Model &pm, cons
   std::printf("{\"model\": \"%s\", \"nq\": %d, \"nv\": %d, \"agree\": %s, \"err_fd\": %s, \"err_mass\": %s, \"err_id\": %s",
               name.c_str(), pm.nq, pm.nv, ok ? "true" : "false", num(agree.fd).c_str(), num(agree.mass).c_str(),
               num(agree.id).c_str());
+  std::printf(", \"err_dq\": %s, \"err_dv\": %s, \"err_du\": %s", num(agree.dq).c_str(), num(agree.dv).c_str(),
+              num(agree.du).c_str());
   if (t) {
-    for (int f = 0; f < 3; ++f) std::printf(", \"eomgen_%s\": %.1f", FUNCTION_NAMES[f], t->eomgen[f]);
+    for (int f = 0; f < 4; ++f) std::printf(", \"eomgen_%s\": %.1f", FUNCTION_NAMES[f], t->eomgen[f]);
     for (int f = 0; f < 4; ++f) std::printf(", \"pinocchio_%s\": %.1f", FUNCTION_NAMES[f], t->pinocchio[f]);
   }
   std::printf("}\n");
@@ -434,11 +548,14 @@ int main(int argc, char **argv) try {
     pinocchio::Data data(pm);
     std::vector<State> states = random_states(i, pm, opt.states, dims[2]);
     Agreement agree = check(i, pm, data, states, 8);
-    bool ok = agree.fd <= opt.tol && agree.mass <= opt.tol && agree.id <= opt.tol;
+    bool ok = agree.fd <= opt.tol && agree.mass <= opt.tol && agree.id <= opt.tol &&
+              agree.dq <= opt.tol_derivatives && agree.dv <= opt.tol_derivatives && agree.du <= opt.tol_derivatives;
     if (!ok) {
       std::fprintf(stderr,
-                   "DISAGREEMENT %s: relative error fd %.3g, mass matrix %.3g, inverse dynamics %.3g (tolerance %.0e)\n",
-                   name.c_str(), agree.fd, agree.mass, agree.id, opt.tol);
+                   "DISAGREEMENT %s: relative error fd %.3g, mass matrix %.3g, inverse dynamics %.3g (tolerance %.0e); "
+                   "d vdot / d q~ %.3g, d vdot / d v %.3g, d vdot / d u %.3g (tolerance %.0e)\n",
+                   name.c_str(), agree.fd, agree.mass, agree.id, opt.tol, agree.dq, agree.dv, agree.du,
+                   opt.tol_derivatives);
       all_agree = false;
       print_json(name, pm, agree, false, nullptr);
       continue;

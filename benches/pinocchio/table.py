@@ -12,6 +12,7 @@ FUNCTIONS = [
     ("fd", "FD: eomgen `forward_dynamics` / Pinocchio `aba`"),
     ("mass", "M: eomgen `mass_matrix` / Pinocchio `crba`"),
     ("id", "ID: eomgen `inverse_dynamics` / Pinocchio `rnea`"),
+    ("aba_derivatives", "dFD: eomgen `forward_dynamics_derivatives` / Pinocchio `computeABADerivatives`"),
 ]
 
 
@@ -59,11 +60,10 @@ def rows(results, values, robots):
             for key, _ in FUNCTIONS:
                 e, p = values(r, key, "eomgen"), values(r, key, "pinocchio")
                 cells += [number(e), number(p), ratio(p, e)]
-            cells.append(number(values(r, "aba_derivatives", "pinocchio")))
         else:
-            cells += ["**disagrees with Pinocchio: not measured**"] + [""] * 9
-        errs = [r["err_fd"], r["err_mass"], r["err_id"]]
-        cells.append("NaN" if any(x != x for x in errs) else f"{max(errs):.0e}")
+            cells += ["**disagrees with Pinocchio: not measured**"] + [""] * 11
+        for errs in ([r["err_fd"], r["err_mass"], r["err_id"]], [r["err_dq"], r["err_dv"], r["err_du"]]):
+            cells.append("NaN" if any(x != x for x in errs) else f"{max(errs):.0e}")
         out.append("| " + " | ".join(cells) + " |")
     return out
 
@@ -95,9 +95,10 @@ def main():
     print()
     head = ["model", "nq", "nv"]
     for key, _ in FUNCTIONS:
-        label = {"fd": ("FD eomgen", "ABA Pinocchio"), "mass": ("M eomgen", "CRBA Pinocchio"), "id": ("ID eomgen", "RNEA Pinocchio")}[key]
+        label = {"fd": ("FD eomgen", "ABA Pinocchio"), "mass": ("M eomgen", "CRBA Pinocchio"), "id": ("ID eomgen", "RNEA Pinocchio"),
+                 "aba_derivatives": ("dFD eomgen", "ABA derivatives Pinocchio")}[key]
         head += [label[0], label[1], "ratio"]
-    head += ["ABA derivatives Pinocchio", "max rel. diff"]
+    head += ["max rel. diff", "max rel. diff dFD"]
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
     robots = [line.split("\t") for line in pathlib.Path(a.robots).read_text().splitlines()]
@@ -105,10 +106,12 @@ def main():
     print("\n".join(rows(results, values, {r[0]: r[1] for r in robots if r[3] == "imported"})))
     print()
     print("Ratio = Pinocchio / eomgen (above 1: the generated code is faster). M: eomgen's `mass_matrix`")
-    print("returns the full symmetric matrix, Pinocchio's `crba` fills the upper triangle. ABA derivatives:")
-    print("Pinocchio's `computeABADerivatives`, for reference (eomgen generates no derivatives yet). Max rel.")
-    print("diff: largest of the FD, M and ID differences between the two sides over 8 states, each relative")
-    print("to the largest entry (the run stops timing a model above 1e-9).")
+    print("returns the full symmetric matrix, Pinocchio's `crba` fills the upper triangle. dFD: eomgen's")
+    print("`forward_dynamics_derivatives` (d vdot / d q~, d vdot / d v, d vdot / d u) against Pinocchio's")
+    print("`computeABADerivatives` (ddq_dq, ddq_dv, Minv; it also computes ddq). Max rel. diff: largest of")
+    print("the FD, M and ID differences between the two sides over 8 states, each relative to the largest")
+    print("entry (the run stops timing a model above 1e-9); dFD: the same for the three derivative matrices,")
+    print("Pinocchio's converted to eomgen's tangent chart (bench.cpp, `pinocchio_derivatives`; limit 1e-8).")
     refused = [r for r in robots if r[3].startswith("refused")]
     failed = [line.split("\t", 1) for line in pathlib.Path(a.generation_failures).read_text().splitlines() if line]
     if failed:

@@ -80,8 +80,10 @@ fn run(dir: &Path, out_dir: &Path) -> Result<(), String> {
 fn generate(file: &Path, out_dir: &Path) -> Result<Model, String> {
     let model = eomgen::model::load_file(file).map_err(|e| e.to_string())?;
     let started = std::time::Instant::now();
+    // The default functions and the forward-dynamics derivatives (issue 16).
     eomgen::Builder::new()
         .model(file)
+        .functions(["default", "forward_dynamics_derivatives"])
         .generate()
         .map_err(|e| e.to_string())?;
     println!(

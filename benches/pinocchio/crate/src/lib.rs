@@ -19,6 +19,7 @@ pub struct Entry {
     nv: usize,
     nu: usize,
     eval: fn(&States, &mut Outputs),
+    derivatives: fn(&States, &mut Derivatives),
     run: fn(Function, &States, usize, Clock) -> f64,
 }
 
@@ -28,6 +29,15 @@ struct Outputs<'a> {
     mass_matrix: &'a mut [f64],
     inverse_dynamics: &'a mut [f64],
     generalized_forces: &'a mut [f64],
+}
+
+/// `forward_dynamics_derivatives` of one state, each matrix row-major:
+/// `dq` = d vdot / d q~ (nv x nv), `dv` = d vdot / d v (nv x nv), `du` =
+/// d vdot / d u (nv x nu).
+struct Derivatives<'a> {
+    dq: &'a mut [f64],
+    dv: &'a mut [f64],
+    du: &'a mut [f64],
 }
 
 /// The driver's clock (nanoseconds), so that both sides are timed alike.
@@ -47,6 +57,7 @@ enum Function {
     ForwardDynamics,
     MassMatrix,
     InverseDynamics,
+    ForwardDynamicsDerivatives,
 }
 
 macro_rules! model_entry {
@@ -56,7 +67,7 @@ macro_rules! model_entry {
         mod $module {
             include!(concat!(env!("OUT_DIR"), "/", $name, ".rs"));
 
-            use super::{Dynamics as _, Entry, Function, Outputs, States, black_box};
+            use super::{Derivatives, Dynamics as _, Entry, Function, Outputs, States, black_box};
 
             pub static ENTRY: Entry = Entry {
                 name: concat!($name, "\0"),
@@ -68,6 +79,7 @@ macro_rules! model_entry {
                 nv: $nv,
                 nu: $nu,
                 eval,
+                derivatives,
                 run,
             };
 
@@ -87,6 +99,20 @@ macro_rules! model_entry {
                     .copy_from_slice(&m.inverse_dynamics(q, v, a));
                 out.generalized_forces
                     .copy_from_slice(&m.generalized_forces(q, v, u));
+            }
+
+            /// `forward_dynamics_derivatives` at the first state of `s`.
+            fn derivatives(s: &States, out: &mut Derivatives) {
+                let m = $ty::new();
+                let (q, v, u) = (
+                    &super::arrays::<$nq>(s.q, 1)[0],
+                    &super::arrays::<$nv>(s.v, 1)[0],
+                    &super::arrays::<$nu>(s.u, 1)[0],
+                );
+                let (dq, dv, du) = m.forward_dynamics_derivatives(q, v, u);
+                out.dq.copy_from_slice(dq.as_flattened());
+                out.dv.copy_from_slice(dv.as_flattened());
+                out.du.copy_from_slice(du.as_flattened());
             }
 
             /// Nanoseconds of `loops` passes over the states.
@@ -113,6 +139,13 @@ macro_rules! model_entry {
                             black_box(&q[k]),
                             black_box(&v[k]),
                             black_box(&a[k]),
+                        ));
+                    }),
+                    Function::ForwardDynamicsDerivatives => super::time(n, loops, clock, |k| {
+                        black_box(m.forward_dynamics_derivatives(
+                            black_box(&q[k]),
+                            black_box(&v[k]),
+                            black_box(&u[k]),
                         ));
                     }),
                 }
@@ -214,8 +247,42 @@ pub unsafe extern "C" fn eom_eval(
     }
 }
 
+/// `forward_dynamics_derivatives` of model `i` at one state, row-major:
+/// `dq` and `dv` nv x nv, `du` nv x nu.
+///
+/// # Safety
+/// `q` holds nq, `v` nv, `u` nu `f64`; `dq` and `dv` nv * nv, `du` nv * nu, writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn eom_eval_derivatives(
+    i: usize,
+    q: *const f64,
+    v: *const f64,
+    u: *const f64,
+    dq: *mut f64,
+    dv: *mut f64,
+    du: *mut f64,
+) {
+    let Some(m) = MODELS.get(i) else { return };
+    // SAFETY: sizes as documented above.
+    unsafe {
+        let mut out = Derivatives {
+            dq: std::slice::from_raw_parts_mut(dq, m.nv * m.nv),
+            dv: std::slice::from_raw_parts_mut(dv, m.nv * m.nv),
+            du: slice_or_empty_mut(du, m.nv * m.nu),
+        };
+        let state = States {
+            n: 1,
+            q: std::slice::from_raw_parts(q, m.nq),
+            v: std::slice::from_raw_parts(v, m.nv),
+            u: slice_or_empty(u, m.nu),
+            vdot: &[],
+        };
+        (m.derivatives)(&state, &mut out);
+    }
+}
+
 /// Runs `loops` passes of function `f` (0 forward dynamics, 1 mass matrix,
-/// 2 inverse dynamics) of model `i` over `n` states stored one after the
+/// 2 inverse dynamics, 3 forward-dynamics derivatives) of model `i` over `n` states stored one after the
 /// other; returns the nanoseconds they took by `clock` (NaN for an unknown
 /// `i` or `f`).
 ///
@@ -239,6 +306,7 @@ pub unsafe extern "C" fn eom_run(
             Function::ForwardDynamics,
             Function::MassMatrix,
             Function::InverseDynamics,
+            Function::ForwardDynamicsDerivatives,
         ]
         .get(f as usize),
     ) else {
@@ -267,5 +335,18 @@ unsafe fn slice_or_empty<'a>(p: *const f64, len: usize) -> &'a [f64] {
         &[]
     } else {
         unsafe { std::slice::from_raw_parts(p, len) }
+    }
+}
+
+/// [`slice_or_empty`], writable.
+///
+/// # Safety
+/// `p` holds `len` writable `f64` when `len > 0`.
+unsafe fn slice_or_empty_mut<'a>(p: *mut f64, len: usize) -> &'a mut [f64] {
+    // SAFETY: as documented.
+    if len == 0 {
+        &mut []
+    } else {
+        unsafe { std::slice::from_raw_parts_mut(p, len) }
     }
 }
