@@ -335,11 +335,12 @@ static Derivatives pinocchio_derivatives(size_t model, const pinocchio::Model &p
 
 // ---------------------------------------------------------------- agreement
 
-// max |x - y| / max |y| (|y| at least 1e-12); NaN when either holds NaN.
-static double relative_error(const Eigen::Ref<const MatrixXd> &x, const Eigen::Ref<const MatrixXd> &y) {
-  if (x.hasNaN() || y.hasNaN()) return NAN;
+// max |x - y| / max(max |y|, scale, 1e-12); NaN when either holds NaN.
+static double relative_error(const Eigen::Ref<const MatrixXd> &x, const Eigen::Ref<const MatrixXd> &y,
+                             double scale = 0.0) {
+  if (x.hasNaN() || y.hasNaN() || std::isnan(scale)) return NAN;
   if (y.size() == 0) return 0.0;
-  double scale = std::max(y.cwiseAbs().maxCoeff(), 1e-12);
+  scale = std::max({y.cwiseAbs().maxCoeff(), scale, 1e-12});
   return (x - y).cwiseAbs().maxCoeff() / scale;
 }
 
@@ -371,9 +372,13 @@ static Agreement check(size_t model, const pinocchio::Model &pm, pinocchio::Data
         du(pm.nv, s.u.size());
     eom_eval_derivatives(model, s.q.data(), s.v.data(), s.u.data(), dq.data(), dv.data(), du.data());
     Derivatives pin = pinocchio_derivatives(model, pm, data, s);
-    keep(worst.dq, relative_error(dq, pin.dq));
-    keep(worst.dv, relative_error(dv, pin.dv));
-    keep(worst.du, relative_error(du, pin.du));
+    // Each relative to the largest entry of the three (d vdot / d q~ is
+    // zero for a free body in free space, and Pinocchio's rounding noise).
+    double scale = std::max({pin.dq.cwiseAbs().maxCoeff(), pin.dv.cwiseAbs().maxCoeff(),
+                             pin.du.size() ? pin.du.cwiseAbs().maxCoeff() : 0.0});
+    keep(worst.dq, relative_error(dq, pin.dq, scale));
+    keep(worst.dv, relative_error(dv, pin.dv, scale));
+    keep(worst.du, relative_error(du, pin.du, scale));
   }
   return worst;
 }

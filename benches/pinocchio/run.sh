@@ -6,7 +6,8 @@
 #
 #   benches/pinocchio/run.sh                 # time; prints a Markdown table
 #   benches/pinocchio/run.sh --callgrind     # instructions per call instead (valgrind)
-#   benches/pinocchio/run.sh --only ur5,g1   # some models (names as in the table)
+#   benches/pinocchio/run.sh --only ur5,g1   # some models (names as in the table; only
+#                                            # these are generated and built)
 #   benches/pinocchio/run.sh -- --perturb 1e-6   # arguments after -- go to bench
 #                                            # (this one must make every model disagree)
 #
@@ -27,12 +28,13 @@ OUT=$TARGET/pinocchio-bench
 CPU=${BENCH_CPU:-1}
 MODE=time
 ONLY=()
+ONLY_NAMES=
 EXTRA=()
 COMMAND="benches/pinocchio/run.sh $*"
 while [ $# -gt 0 ]; do
     case $1 in
         --callgrind) MODE=callgrind ;;
-        --only) ONLY=(--only "$2"); shift ;;
+        --only) ONLY=(--only "$2"); ONLY_NAMES=",$2,"; shift ;;
         --) shift; EXTRA=("$@"); break ;;
         *) echo "run.sh: unknown argument $1 (see the header of $0)" >&2; exit 2 ;;
     esac
@@ -85,6 +87,13 @@ while read -r name base urdf; do
         log "import of $name refused (see $OUT/import-$name.log)"
     fi
 done < "$HERE/robots.txt"
+# With --only, the other models are neither generated nor built (the
+# derivatives of a 35-DoF humanoid take a while).
+if [ -n "$ONLY_NAMES" ]; then
+    for f in "$STAGE"/*.toml; do
+        case $ONLY_NAMES in *",$(basename "$f" .toml),"*) ;; *) rm "$f" ;; esac
+    done
+fi
 for f in "$STAGE"/*.toml; do
     cmp -s "$f" "$OUT/models/$(basename "$f")" || cp "$f" "$OUT/models/"
 done
@@ -106,6 +115,8 @@ LIB=$TARGET/release/libeomgen_pinocchio_bench.a
 grep -E 'generated .* in [0-9.]+ s' "$OUT/cargo.log" | sed 's/^warning: [^:]*: //' | sort -u >&2 || true
 grep -E 'generation failed' "$OUT/cargo.log" | sed 's/^warning: [^:]*: generation failed.//' | sort -u \
     > "$OUT/generation-failures.tsv" || true
+# Models without a Pinocchio counterpart (build.rs: "left out<TAB>name<TAB>reason").
+grep -E 'left out' "$OUT/cargo.log" | sed 's/^warning: [^:]*: left out.//' | sort -u > "$OUT/left-out.tsv" || true
 
 # 4. The Pinocchio side: g++ -O3 against the wheel's headers and libraries.
 CXXFLAGS=(-std=c++17 -O3 -DNDEBUG -DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION
@@ -139,7 +150,7 @@ else
     taskset -c "$CPU" "$OUT/bench" "${ARGS[@]}" > "$RESULTS" || status=$?
 fi
 "$PY" "$HERE/table.py" --mode "$MODE" --results "$RESULTS" --robots "$OUT/robots.tsv" \
-    --generation-failures "$OUT/generation-failures.tsv" \
+    --generation-failures "$OUT/generation-failures.tsv" --left-out "$OUT/left-out.tsv" \
     --callgrind-dir "$OUT/callgrind" --pinocchio "$PIN_VERSION" --clock "$CLOCK" --load "$LOAD" --cpu "$CPU" \
     --states "${BENCH_STATES:-$([ "$MODE" = callgrind ] && echo 16 || echo 256)}" --command "$COMMAND"
 if [ "$status" -ne 0 ]; then

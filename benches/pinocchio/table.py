@@ -70,7 +70,7 @@ def rows(results, values, robots):
 
 def main():
     ap = argparse.ArgumentParser()
-    for name in ["mode", "results", "robots", "generation-failures", "callgrind-dir", "pinocchio", "clock", "load", "cpu", "command", "states"]:
+    for name in ["mode", "results", "robots", "generation-failures", "left-out", "callgrind-dir", "pinocchio", "clock", "load", "cpu", "command", "states"]:
         ap.add_argument("--" + name, required=True)
     a = ap.parse_args()
     results = [json.loads(line) for line in pathlib.Path(a.results).read_text().splitlines() if line.strip()]
@@ -111,11 +111,15 @@ def main():
     print("`computeABADerivatives` (ddq_dq, ddq_dv, Minv; it also computes ddq). Max rel. diff: largest of")
     print("the FD, M and ID differences between the two sides over 8 states, each relative to the largest")
     print("entry (the run stops timing a model above 1e-9); dFD: the same for the three derivative matrices,")
-    print("Pinocchio's converted to eomgen's tangent chart (bench.cpp, `pinocchio_derivatives`; limit 1e-8).")
+    print("each relative to the largest entry of the three, Pinocchio's converted to eomgen's tangent chart")
+    print("(bench.cpp, `pinocchio_derivatives`; limit 1e-8).")
     refused = [r for r in robots if r[3].startswith("refused")]
     failed = [line.split("\t", 1) for line in pathlib.Path(a.generation_failures).read_text().splitlines() if line]
     if failed:
         print("**Generation failed** (not measured): " + "; ".join(f"{f[0]}: {f[-1]}" for f in failed))
+    left_out = [line.split("\t", 1) for line in pathlib.Path(a.left_out).read_text().splitlines() if line]
+    if left_out:
+        print("Left out (no Pinocchio counterpart): " + "; ".join(f"{f[0]}: {f[-1]}" for f in left_out))
     if refused:
         print("Not imported by `eomgen import` today: " + "; ".join(f"{r[0]} ({r[2]}): {r[3][len('refused: '):]}" for r in refused))
     return 0

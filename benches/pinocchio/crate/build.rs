@@ -29,7 +29,8 @@ fn main() {
 
 /// A model that does not load or generate is left out with a
 /// `generation failed` warning (run.sh lists it), so that the others are
-/// still measured.
+/// still measured; one that Pinocchio cannot describe (a central gravity
+/// field) with a `left out` warning.
 fn run(dir: &Path, out_dir: &Path) -> Result<(), String> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
         .map_err(|e| format!("cannot list {}: {e}", dir.display()))?
@@ -41,7 +42,8 @@ fn run(dir: &Path, out_dir: &Path) -> Result<(), String> {
     let mut entries = Vec::new();
     for file in &files {
         match generate(file, out_dir) {
-            Ok(model) => {
+            Ok(None) => {}
+            Ok(Some(model)) => {
                 let i = entries.len();
                 writeln!(
                     registry,
@@ -76,9 +78,16 @@ fn run(dir: &Path, out_dir: &Path) -> Result<(), String> {
         .map_err(|e| format!("cannot write registry.rs: {e}"))
 }
 
-/// Generates one model file into `out_dir` (module and Pinocchio description).
-fn generate(file: &Path, out_dir: &Path) -> Result<Model, String> {
+/// Generates one model file into `out_dir` (module and Pinocchio
+/// description); `None` when the model has no Pinocchio counterpart.
+fn generate(file: &Path, out_dir: &Path) -> Result<Option<Model>, String> {
     let model = eomgen::model::load_file(file).map_err(|e| e.to_string())?;
+    if model.central_gravity.is_some() {
+        // Pinocchio's gravity is uniform: the central field, J2 and the
+        // gravity-gradient torques have no counterpart there.
+        println!("cargo:warning=left out\t{}\tcentral gravity field (Pinocchio's gravity is uniform)", model.name);
+        return Ok(None);
+    }
     let started = std::time::Instant::now();
     // The default functions and the forward-dynamics derivatives (issue 16).
     eomgen::Builder::new()
@@ -101,7 +110,7 @@ fn generate(file: &Path, out_dir: &Path) -> Result<Model, String> {
             model.name
         )
     })?;
-    Ok(model)
+    Ok(Some(model))
 }
 
 /// The model as Pinocchio joints and bodies, one per line:
