@@ -30,7 +30,7 @@ for f in "$@"; do
     header=$(sed '/^$/q' <<< "$module")
     nv=$(sed -n 's|^// nq = [0-9]*, nv = \([0-9]*\),.*|\1|p' <<< "$header")
     # `forward_dynamics` calls the route the generator chose (direct or recursive).
-    route=$(grep -A1 'fn forward_dynamics(&self' <<< "$module" | grep -o 'forward_dynamics_[a-z]*' | head -1)
+    route=$(sed -n '/fn forward_dynamics(/,/}/p' <<< "$module" | grep -o 'forward_dynamics_[a-z]*' | head -1)
     total() { sed -n "s|^//   $1 .*(\([0-9]*\) total).*|\1|p" <<< "$header"; }
     fd=$(total "$route") dfd=$(total forward_dynamics_derivatives)
     if [ -z "$fd" ] || [ -z "$dfd" ]; then
