@@ -187,10 +187,11 @@ mod generated {
 
     /// Entries agree to `tol` relative to the smaller of their row's and
     /// their column's largest entry (both sides), plus 1e-13 absolute for
-    /// rounding (1e-7 of a gravity-gradient term): a derivative is checked on the scale of its own output and
-    /// direction, so that small ones, such as those of the gravity gradient
-    /// in orbit (1e-6 s^-2), are not hidden behind a damper's in the same
-    /// row or an inertial term's in the same column.
+    /// rounding (1e-7 of a gravity-gradient term): a derivative is checked
+    /// on the scale of its own output and direction, so that small ones,
+    /// such as those of the gravity gradient in orbit (1e-6 s^-2), are not
+    /// hidden behind a damper's in the same row or an inertial term's in
+    /// the same column.
     fn close_scaled(what: &str, got: &[Vec<f64>], want: &[Vec<f64>], tol: f64) {
         use eomgen_tests::compare::max_abs;
         assert_eq!(got.len(), want.len(), "{what}: rows");
@@ -259,8 +260,9 @@ mod generated {
     /// Orbit states; steps 1e-6 relative for the free joints' positions
     /// (6.8e6 m), 1e-2 for the other coordinates, rates and inputs (a
     /// smaller step would lose derivatives of 1e-6 in the rounding of the
-    /// base's 8.7 m/s^2; vdot is quadratic in v and linear in u); entries to 1e-6 of their row's and column's scale
-    /// (the interpreter's Jacobians: to 1e-10).
+    /// base's 8.7 m/s^2; vdot is quadratic in v and linear in u); entries
+    /// to 1e-6 of their row's and column's scale (the interpreter's
+    /// Jacobians: to 1e-10).
     const ORBIT: Probe = Probe {
         state: orbit_state,
         step: |model, q, c| {
