@@ -225,19 +225,25 @@ mod generated {
         close_scaled(&format!("{what} (v columns)"), &block(got, 1), &block(want, 1), tol);
     }
 
+    /// A state `(q, v, u)` of a model with quaternions at the given `q` offsets.
+    type StateFn = fn(&mut StdRng, &Model, &[usize]) -> (Vec<f64>, Vec<f64>, Vec<f64>);
+
+    /// A comparison of two matrices (rows) to a tolerance, panicking with the name.
+    type CompareFn = fn(&str, &[Vec<f64>], &[Vec<f64>], f64);
+
     /// How a model is probed: its states, the central-difference step of each
     /// tangent coordinate, and the comparison of matrices.
     struct Probe {
-        state: fn(&mut StdRng, &Model, &[usize]) -> (Vec<f64>, Vec<f64>, Vec<f64>),
+        state: StateFn,
         /// Step of tangent position coordinate `c` at the state's `q`.
         step: fn(&Model, &[f64], usize) -> f64,
         /// Step of the rates and inputs.
         rate_step: f64,
         /// Size of the accelerations at which inverse dynamics is differentiated.
         acceleration: f64,
-        compare: fn(&str, &[Vec<f64>], &[Vec<f64>], f64),
+        compare: CompareFn,
         /// The comparison with the interpreter's Jacobians.
-        compare_interpreter: fn(&str, &[Vec<f64>], &[Vec<f64>], f64),
+        compare_interpreter: CompareFn,
     }
 
     /// The whole matrices agree to `tol` relative to their largest entry (at least 1).
