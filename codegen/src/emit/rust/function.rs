@@ -2,15 +2,18 @@
 //! expressions as `let`s, the outputs written into a fixed array, and for
 //! long programs helper parts of at most `max_statements` statements.
 
+use std::cell::RefCell;
 use std::collections::{BTreeSet, HashMap};
 use std::ops::Range;
+use std::str::FromStr;
 
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::quote;
 
 use super::FunctionStats;
+use super::code::{Code, Stmt};
 use super::docs::{doc_line, doc_lines, ops_doc};
-use super::printer::{Pos, Printer, ident};
+use super::printer::{Printer, ident};
 use crate::derive::Derived;
 use crate::emit::{EmitError, EmitOptions};
 use crate::ident::Namer;
@@ -32,7 +35,14 @@ pub(super) struct ModuleCx<'a> {
     no_std: bool,
     /// See [`EmitOptions::max_statements_per_fn`].
     max_statements: usize,
+    /// Runs of statements written as text: the tokens hold a marker
+    /// statement in their place ([`ModuleCx::defer`]).
+    pub(super) texts: RefCell<Vec<Vec<Stmt>>>,
 }
+
+/// The macro name of the marker statement `__eomgen_text!(k);` standing for
+/// the `k`-th run of text statements until the module text is assembled.
+pub(super) const TEXT_MARKER: &str = "__eomgen_text";
 
 /// A function's tokens, the helper parts it calls (inherent methods) and its statistics.
 pub(super) struct Emitted {
@@ -60,7 +70,20 @@ impl ModuleCx<'_> {
         let u_idents = m.u_names().iter().map(|n| state.fresh(n)).collect();
         let a_idents = m.v_names().iter().map(|n| state.fresh(&format!("{n}_dot"))).collect();
         let (no_std, max_statements) = (opts.no_std, opts.max_statements_per_fn.max(1));
-        ModuleCx { d, param_fields, q_idents, v_idents, u_idents, a_idents, no_std, max_statements }
+        let texts = RefCell::new(Vec::new());
+        ModuleCx { d, param_fields, q_idents, v_idents, u_idents, a_idents, no_std, max_statements, texts }
+    }
+
+    /// The marker statement standing for `stmts` (nothing when there are none).
+    fn defer(&self, stmts: Vec<Stmt>) -> TokenStream {
+        if stmts.is_empty() {
+            return TokenStream::new();
+        }
+        let mut texts = self.texts.borrow_mut();
+        let k = Literal::usize_unsuffixed(texts.len());
+        texts.push(stmts);
+        let marker = ident(TEXT_MARKER);
+        quote!(#marker!(#k);)
     }
 
     fn idents(&self, a: Arg) -> &[String] {
@@ -83,16 +106,16 @@ impl ModuleCx<'_> {
 
     /// Tokens of every symbol in `used`: coordinates by name, parameters
     /// through `p`; a symbol of an array the function does not take is an error.
-    fn leaves(&self, f: &OutputFn, used: &BTreeSet<Sym>) -> Result<HashMap<Sym, TokenStream>, EmitError> {
+    fn leaves(&self, f: &OutputFn, used: &BTreeSet<Sym>) -> Result<HashMap<Sym, Code>, EmitError> {
         let mut leaves = HashMap::new();
         for &s in used {
             let tokens = match (s, Arg::of(s)) {
-                (Sym::P(i), _) => self.param_fields.get(i as usize).map(|p| quote!(p.#p)),
+                (Sym::P(i), _) => self
+                    .param_fields
+                    .get(i as usize)
+                    .map(|p| Code::Field(Box::new(Code::Word("p".to_string())), p.to_string())),
                 (Sym::Q(i) | Sym::V(i) | Sym::U(i) | Sym::A(i), Some(a)) if f.args.contains(&a) => {
-                    self.idents(a).get(i as usize).map(|n| {
-                        let n = ident(n);
-                        quote!(#n)
-                    })
+                    self.idents(a).get(i as usize).map(|n| Code::Word(n.clone()))
                 }
                 _ => None,
             };
@@ -189,8 +212,8 @@ struct FnCx<'a> {
     /// Symbols the function reads.
     used: BTreeSet<Sym>,
     program: Program,
-    temp_names: HashMap<Expr, Ident>,
-    leaves: HashMap<Sym, TokenStream>,
+    temp_names: HashMap<Expr, String>,
+    leaves: HashMap<Sym, Code>,
 }
 
 impl<'a> FnCx<'a> {
@@ -213,7 +236,7 @@ impl<'a> FnCx<'a> {
         for r in &reserved {
             namer.reserve(r);
         }
-        let temp_names = program.temps.iter().map(|t| (t.expr, ident(&namer.fresh(&t.name)))).collect();
+        let temp_names = program.temps.iter().map(|t| (t.expr, namer.fresh(&t.name))).collect();
         Ok(FnCx { cx, f, exprs, used, program, temp_names, leaves })
     }
 
@@ -229,14 +252,17 @@ impl<'a> FnCx<'a> {
     }
 
     /// `let name = rhs;` of temporary `i`.
-    fn let_statement(&self, i: usize) -> Result<TokenStream, EmitError> {
-        let name = self.name_of(i);
-        let rhs = self.printer().infix(&self.program.rhs(&self.cx.d.ctx, i), Pos::Top)?;
-        Ok(quote!(let #name = #rhs;))
+    fn let_statement(&self, i: usize) -> Result<Stmt, EmitError> {
+        let rhs = self.printer().expr(&self.program.rhs(&self.cx.d.ctx, i))?;
+        Ok(Stmt::Let(self.name_of(i).to_string(), rhs))
     }
 
-    fn name_of(&self, i: usize) -> &Ident {
+    fn name_of(&self, i: usize) -> &str {
         &self.temp_names[&self.program.temps[i].expr]
+    }
+
+    fn ident_of(&self, i: usize) -> Ident {
+        ident(self.name_of(i))
     }
 
     /// Symbols printed directly by `roots` (not through a temporary).
@@ -286,9 +312,8 @@ impl<'a> FnCx<'a> {
         let used_here: BTreeSet<Sym> =
             self.temp_leaves(0..n).into_iter().chain(self.direct_leaves(self.exprs.to_vec())).collect();
         let (args, mut body) = self.cx.prologue(self.f.args, &used_here, &used_here);
-        for i in (0..n).filter(|&i| Some(i) != tail) {
-            body.extend(self.let_statement(i)?);
-        }
+        let lets = (0..n).filter(|&i| Some(i) != tail).map(|i| self.let_statement(i)).collect::<Result<_, _>>()?;
+        body.extend(self.cx.defer(lets));
         Ok((args, body, TokenStream::new()))
     }
 
@@ -336,16 +361,15 @@ impl<'a> FnCx<'a> {
             self.f.args.iter().copied().filter(|a| leaves.iter().any(|s| Arg::of(*s) == Some(*a))).collect();
         let (mut sig, mut body) = self.cx.prologue(&args, &leaves, &leaves);
         let part = ident(&format!("{}_part{}", self.f.name, k + 1));
-        let input_names: Vec<&Ident> = chunk.inputs.iter().map(|&j| self.name_of(j)).collect();
-        let export_names: Vec<&Ident> = exports.iter().map(|&j| self.name_of(j)).collect();
+        let input_names: Vec<Ident> = chunk.inputs.iter().map(|&j| self.ident_of(j)).collect();
+        let export_names: Vec<Ident> = exports.iter().map(|&j| self.ident_of(j)).collect();
         if !input_names.is_empty() {
             let n = Literal::usize_unsuffixed(input_names.len());
             sig.push(quote!(inputs: &[f64; #n]));
             body.extend(quote!(let [#(#input_names),*] = *inputs;));
         }
-        for i in chunk.temps.clone() {
-            body.extend(self.let_statement(i)?);
-        }
+        let lets = chunk.temps.clone().map(|i| self.let_statement(i)).collect::<Result<_, _>>()?;
+        body.extend(self.cx.defer(lets));
         let ne = Literal::usize_unsuffixed(export_names.len());
         let doc = doc_line(&format!("Part {} of `{}`: temporaries it computes that later parts use.", k + 1, self.f.name));
         let helper = quote! {
@@ -375,27 +399,21 @@ impl<'a> FnCx<'a> {
         Ok(match &self.f.shape {
             Shape::Scalar => {
                 let value = match tail {
-                    Some(i) => printer.infix(&self.program.rhs(ctx, i), Pos::Top)?,
-                    None => printer.operand(self.exprs[0], Pos::Top)?,
+                    Some(i) => printer.expr(&self.program.rhs(ctx, i))?,
+                    None => printer.operand_expr(self.exprs[0])?,
                 };
-                (quote!(f64), value)
+                (quote!(f64), tokens(&value)?)
             }
             &Shape::Vector(n) => {
                 let len = Literal::usize_unsuffixed(n);
                 let zero = quote!([0.0; #len]);
-                let assigns = self.assignments(|k| {
-                    let i = Literal::usize_unsuffixed(k);
-                    quote!(out[#i])
-                })?;
+                let assigns = self.assignments(|k| index(out(), &[k]))?;
                 (quote!([f64; #len]), fill(zero, assigns))
             }
             &Shape::Matrix(rows, cols) => {
                 let (rows_l, cols_l) = (Literal::usize_unsuffixed(rows), Literal::usize_unsuffixed(cols));
                 let zero = quote!([[0.0; #cols_l]; #rows_l]);
-                let assigns = self.assignments(|k| {
-                    let (r, c) = (Literal::usize_unsuffixed(k / cols), Literal::usize_unsuffixed(k % cols));
-                    quote!(out[#r][#c])
-                })?;
+                let assigns = self.assignments(|k| index(out(), &[k / cols, k % cols]))?;
                 (quote!([[f64; #cols_l]; #rows_l]), fill(zero, assigns))
             }
             Shape::Matrices(blocks) => self.matrices_result(blocks)?,
@@ -416,24 +434,37 @@ impl<'a> FnCx<'a> {
         let assigns = self.assignments(|k| {
             let b = starts.iter().rposition(|&s| s <= k).unwrap_or(0);
             let (local, cols) = (k - starts[b], blocks[b].1);
-            let (bl, r, c) = (Literal::usize_unsuffixed(b), Literal::usize_unsuffixed(local / cols), Literal::usize_unsuffixed(local % cols));
-            quote!(out.#bl[#r][#c])
+            index(Code::Field(Box::new(out()), b.to_string()), &[local / cols, local % cols])
         })?;
         Ok((quote!((#(#types),*)), fill(quote!((#(#zeros),*)), assigns)))
     }
 
-    /// `place(k) = output k;` for every output that is not zero.
-    fn assignments(&self, place: impl Fn(usize) -> TokenStream) -> Result<TokenStream, EmitError> {
+    /// `place(k) = output k;` for every output that is not zero (a marker statement).
+    fn assignments(&self, place: impl Fn(usize) -> Code) -> Result<TokenStream, EmitError> {
         let printer = self.printer();
         let zero = self.cx.d.ctx.zero();
-        let mut assigns = TokenStream::new();
+        let mut assigns = Vec::new();
         for (k, &e) in self.exprs.iter().enumerate().filter(|(_, e)| **e != zero) {
-            let lhs = place(k);
-            let rhs = printer.operand(e, Pos::Top)?;
-            assigns.extend(quote!(#lhs = #rhs;));
+            assigns.push(Stmt::Assign(place(k), printer.operand_expr(e)?));
         }
-        Ok(assigns)
+        Ok(self.cx.defer(assigns))
     }
+}
+
+fn out() -> Code {
+    Code::Word("out".to_string())
+}
+
+/// `base[i][j]..`.
+fn index(base: Code, at: &[usize]) -> Code {
+    at.iter().fold(base, |b, i| Code::Index(Box::new(b), i.to_string()))
+}
+
+/// An expression as tokens, for the parts still assembled by `quote!`.
+fn tokens(code: &Code) -> Result<TokenStream, EmitError> {
+    let mut text = String::new();
+    code.write_flat(&mut text);
+    TokenStream::from_str(&text).map_err(|e| EmitError::Syntax(format!("`{text}`: {e}")))
 }
 
 /// `zero` when nothing is assigned, else `let mut out = zero; assigns out`.

@@ -3,23 +3,30 @@
 //!
 //! Every method is a straight-line program of [`Program`](crate::symbolic::Program)
 //! (CSE of the DAG): a `let` per named temporary, the outputs written into a
-//! fixed array. The tokens are built with `quote`, parsed by `syn` (so a bug
-//! in the emitter is an [`EmitError`], not a compile error in the user's
-//! crate) and formatted by `prettyplease`. Output is deterministic: the same
-//! model gives the same bytes.
+//! fixed array. The items around them are built with `quote`, parsed by
+//! `syn` (so a bug in the emitter is an [`EmitError`], not a compile error
+//! in the user's crate) and formatted by `prettyplease`. The statements of
+//! the straight-line programs (the `let`s and the output assignments, nearly
+//! all of the text) are built as a small syntax tree (`code`) and laid out
+//! by the same line-breaking algorithm with the same boxes (`layout`), then
+//! put in place of a marker statement: the same bytes, without parsing them.
+//! Output is deterministic: the same model gives the same bytes.
 //!
 //! The functions are those of [`crate::outputs`], restricted to
 //! [`EmitOptions::functions`]. The module implements `Dynamics` only when the
 //! selection holds every method of the trait; otherwise the selected trait
 //! methods are inherent `pub fn`s with the same signatures.
 //!
-//! Parts: `printer` (expressions as tokens), `function` (one function from
+//! Parts: `printer` (expressions as `code`), `code` (expressions and
+//! statements, their boxes and breaks), `layout` (line breaking), `function` (one function from
 //! its table entry), `module` (the items), `header` (the `//` comment),
 //! `docs` (every `///` line).
 
+mod code;
 mod docs;
 mod function;
 mod header;
+mod layout;
 mod module;
 mod printer;
 
@@ -96,8 +103,34 @@ pub fn emit_with_stats(d: &Derived, opts: &EmitOptions) -> Result<(String, Vec<F
         #derivatives
     };
     let parsed: syn::File = syn::parse2(file).map_err(|e| EmitError::Syntax(e.to_string()))?;
-    let body = module::space_items(&prettyplease::unparse(&parsed));
+    let body = module::space_items(&fill_texts(&prettyplease::unparse(&parsed), &cx.texts.borrow())?);
     Ok((format!("{}{body}", header::header(d, opts, &methods.stats, with_trait)), methods.stats))
+}
+
+/// `text` with every marker statement `__eomgen_text!(k);` replaced by the
+/// `k`-th run of statements, laid out at the marker's indentation.
+fn fill_texts(text: &str, runs: &[Vec<code::Stmt>]) -> Result<String, EmitError> {
+    let mut out = String::with_capacity(text.len() * 2);
+    let mut filled = 0;
+    for line in text.split_inclusive('\n') {
+        let body = line.trim_start_matches(' ');
+        let k = body
+            .strip_prefix(function::TEXT_MARKER)
+            .and_then(|r| r.strip_prefix("!("))
+            .and_then(|r| r.trim_end().strip_suffix(");"))
+            .and_then(|k| k.parse::<usize>().ok());
+        match k.and_then(|k| runs.get(k)) {
+            Some(run) => {
+                out = code::write_stmts(run, line.len() - body.len(), out);
+                filled += 1;
+            }
+            None => out.push_str(line),
+        }
+    }
+    if filled != runs.len() {
+        return Err(EmitError::Syntax(format!("{filled} of {} statement runs placed", runs.len())));
+    }
+    Ok(out)
 }
 
 /// The module text of a derived model (see the module docs).

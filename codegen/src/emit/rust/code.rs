@@ -1,0 +1,319 @@
+//! Expressions and statements of the generated function bodies as a small
+//! syntax tree, and their text.
+//!
+//! The printer ([`super::printer`]) writes an expression as a flat run of
+//! operands and operators, as the `quote!` tokens were; [`parse`] groups it
+//! by Rust's precedence exactly as `syn` did, and [`Stmt::lay_out`] feeds the
+//! tree to the line breaker ([`super::layout`]) with the boxes and breaks
+//! `prettyplease` 0.3 uses for each kind of expression (its `expr.rs` and
+//! `stmt.rs`), so the text is the same bytes as before.
+
+use std::fmt::Write as _;
+
+use super::layout::{INDENT, Layout};
+use crate::emit::EmitError;
+
+/// A binary operator of the generated expressions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Op {
+    Add,
+    Sub,
+    Mul,
+    Div,
+}
+
+impl Op {
+    fn text(self) -> &'static str {
+        match self {
+            Op::Add => "+",
+            Op::Sub => "-",
+            Op::Mul => "*",
+            Op::Div => "/",
+        }
+    }
+
+    fn precedence(self) -> u8 {
+        match self {
+            Op::Add | Op::Sub => 1,
+            Op::Mul | Op::Div => 2,
+        }
+    }
+}
+
+/// An expression as `syn` parses the generated tokens.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) enum Code {
+    /// An identifier, a literal or a path (`eomgen_runtime::libm::sin`).
+    Word(String),
+    /// `base.member`.
+    Field(Box<Code>, String),
+    /// `-x`.
+    Neg(Box<Code>),
+    /// `(x)`.
+    Paren(Box<Code>),
+    Binary(Box<Code>, Op, Box<Code>),
+    /// `receiver.method(args)`.
+    Method(Box<Code>, &'static str, Vec<Code>),
+    /// `path(args)`.
+    Call(&'static str, Vec<Code>),
+    /// `base[index]`.
+    Index(Box<Code>, String),
+}
+
+/// One element of a flat run: an operand or an operator (`-` is unary at
+/// the start and after an operator, binary after an operand).
+#[derive(Clone, Debug, PartialEq)]
+pub(super) enum Tok {
+    Operand(Code),
+    Plus,
+    Minus,
+    Star,
+    Slash,
+}
+
+/// Groups a flat run by precedence, left-associative, unary `-` binding
+/// tightest: the tree `syn` builds from the same tokens.
+pub(super) fn parse(run: Vec<Tok>, function: &str) -> Result<Code, EmitError> {
+    let mut it = run.into_iter().peekable();
+    let code = binary(&mut it, 0, function)?;
+    match it.next() {
+        None => Ok(code),
+        Some(t) => Err(bug(function, &format!("unexpected {t:?}"))),
+    }
+}
+
+type Run = std::iter::Peekable<std::vec::IntoIter<Tok>>;
+
+fn bug(function: &str, what: &str) -> EmitError {
+    EmitError::Syntax(format!("expression of `{function}`: {what}"))
+}
+
+fn binary(it: &mut Run, min: u8, function: &str) -> Result<Code, EmitError> {
+    let mut lhs = unary(it, function)?;
+    loop {
+        let op = match it.peek() {
+            Some(Tok::Plus) => Op::Add,
+            Some(Tok::Minus) => Op::Sub,
+            Some(Tok::Star) => Op::Mul,
+            Some(Tok::Slash) => Op::Div,
+            _ => return Ok(lhs),
+        };
+        if op.precedence() < min {
+            return Ok(lhs);
+        }
+        it.next();
+        let rhs = binary(it, op.precedence() + 1, function)?;
+        lhs = Code::Binary(Box::new(lhs), op, Box::new(rhs));
+    }
+}
+
+fn unary(it: &mut Run, function: &str) -> Result<Code, EmitError> {
+    match it.next() {
+        Some(Tok::Minus) => Ok(Code::Neg(Box::new(unary(it, function)?))),
+        Some(Tok::Operand(c)) => Ok(c),
+        other => Err(bug(function, &format!("operand expected, found {other:?}"))),
+    }
+}
+
+impl Code {
+    /// `prettyplease`'s `expr` for the kinds of expression here.
+    fn lay_out<'a>(&'a self, p: &mut Layout<'a>) {
+        match self {
+            Code::Word(s) => p.word(s),
+            Code::Field(..) | Code::Method(..) => {
+                p.cbox(INDENT);
+                self.lay_out_prefix(p);
+                p.end();
+            }
+            Code::Neg(x) => {
+                p.word("-");
+                x.lay_out(p);
+            }
+            Code::Paren(x) => {
+                p.word("(");
+                x.lay_out(p);
+                p.word(")");
+            }
+            Code::Binary(l, op, r) => {
+                p.ibox(INDENT);
+                p.ibox(-INDENT);
+                l.lay_out(p);
+                p.end();
+                p.space();
+                p.word(op.text());
+                p.nbsp();
+                r.lay_out(p);
+                p.end();
+            }
+            Code::Call(path, args) => {
+                p.word(path);
+                p.word("(");
+                call_args(p, args);
+                p.word(")");
+            }
+            Code::Index(base, i) => {
+                base.lay_out(p);
+                p.word("[");
+                p.word(i);
+                p.word("]");
+            }
+        }
+    }
+
+    /// `prettyplease`'s `prefix_subexpr`: a receiver chain without its own box.
+    fn lay_out_prefix<'a>(&'a self, p: &mut Layout<'a>) {
+        match self {
+            Code::Field(base, member) => {
+                base.lay_out_prefix(p);
+                p.zerobreak();
+                p.word(".");
+                p.word(member);
+            }
+            Code::Method(recv, method, args) => {
+                recv.lay_out_prefix(p);
+                p.zerobreak();
+                p.word(".");
+                p.word(method);
+                p.cbox(0);
+                p.word("(");
+                call_args(p, args);
+                p.word(")");
+                p.end();
+            }
+            Code::Call(path, args) => {
+                p.cbox(-INDENT);
+                p.word(path);
+                p.end();
+                p.word("(");
+                call_args(p, args);
+                p.word(")");
+            }
+            Code::Index(base, i) => {
+                base.lay_out_prefix(p);
+                p.word("[");
+                p.word(i);
+                p.word("]");
+            }
+            _ => {
+                p.cbox(-INDENT);
+                self.lay_out(p);
+                p.end();
+            }
+        }
+    }
+
+    /// One-line text that tokenizes to this expression (`-` spaced off, so
+    /// `- 2.0` stays a negation of a literal, as `quote!` wrote it).
+    pub(super) fn write_flat(&self, out: &mut String) {
+        match self {
+            Code::Word(s) => out.push_str(s),
+            Code::Field(base, member) => {
+                base.write_flat(out);
+                let _ = write!(out, ".{member}");
+            }
+            Code::Neg(x) => {
+                out.push_str("- ");
+                x.write_flat(out);
+            }
+            Code::Paren(x) => {
+                out.push('(');
+                x.write_flat(out);
+                out.push(')');
+            }
+            Code::Binary(l, op, r) => {
+                l.write_flat(out);
+                let _ = write!(out, " {} ", op.text());
+                r.write_flat(out);
+            }
+            Code::Method(recv, method, args) => {
+                recv.write_flat(out);
+                let _ = write!(out, ".{method}");
+                write_args(out, args);
+            }
+            Code::Call(path, args) => {
+                out.push_str(path);
+                write_args(out, args);
+            }
+            Code::Index(base, i) => {
+                base.write_flat(out);
+                let _ = write!(out, "[{i}]");
+            }
+        }
+    }
+}
+
+fn write_args(out: &mut String, args: &[Code]) {
+    out.push('(');
+    for (k, a) in args.iter().enumerate() {
+        if k > 0 {
+            out.push_str(", ");
+        }
+        a.write_flat(out);
+    }
+    out.push(')');
+}
+
+/// `prettyplease`'s `call_args` (none of ours is block-like).
+fn call_args<'a>(p: &mut Layout<'a>, args: &'a [Code]) {
+    p.cbox(INDENT);
+    p.zerobreak();
+    for (k, a) in args.iter().enumerate() {
+        a.lay_out(p);
+        if k + 1 == args.len() {
+            p.trailing_comma();
+        } else {
+            p.word(",");
+            p.space();
+        }
+    }
+    p.shift(-INDENT);
+    p.end();
+}
+
+/// A statement of a straight-line body.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) enum Stmt {
+    /// `let name = value;`
+    Let(String, Code),
+    /// `place = value;`
+    Assign(Code, Code),
+}
+
+impl Stmt {
+    /// `prettyplease`'s `stmt` for a `let` and for an assignment with `;`.
+    fn lay_out<'a>(&'a self, p: &mut Layout<'a>) {
+        match self {
+            Stmt::Let(name, value) => {
+                p.ibox(0);
+                p.word("let ");
+                p.word(name);
+                p.word(" = ");
+                p.neverbreak();
+                value.lay_out(p);
+                p.end();
+                p.word(";");
+            }
+            Stmt::Assign(place, value) => {
+                p.ibox(0);
+                p.ibox(0);
+                place.lay_out(p);
+                p.word(" = ");
+                p.neverbreak();
+                value.lay_out(p);
+                p.end();
+                p.word(";");
+                p.end();
+            }
+        }
+        p.hardbreak();
+    }
+}
+
+/// The statements as lines indented by `indent` columns, each ending in `\n`.
+pub(super) fn write_stmts(stmts: &[Stmt], indent: usize, out: String) -> String {
+    let mut p = Layout::new(indent, out);
+    for s in stmts {
+        s.lay_out(&mut p);
+    }
+    p.finish()
+}
