@@ -8,6 +8,7 @@
 //! `prettyplease` 0.3 uses for each kind of expression (its `expr.rs` and
 //! `stmt.rs`), so the text is the same bytes as before.
 
+use std::borrow::Cow;
 use std::fmt::Write as _;
 
 use super::layout::{INDENT, Layout};
@@ -40,31 +41,34 @@ impl Op {
     }
 }
 
-/// An expression as `syn` parses the generated tokens.
+/// An expression as `syn` parses the generated tokens; names are borrowed
+/// from the function being emitted.
 #[derive(Clone, Debug, PartialEq)]
-pub(super) enum Code {
+pub(super) enum Code<'a> {
     /// An identifier, a literal or a path (`eomgen_runtime::libm::sin`).
-    Word(String),
+    Word(Cow<'a, str>),
+    /// `p.name`: a field of the parameters.
+    Param(&'a str),
     /// `base.member`.
-    Field(Box<Code>, String),
+    Field(Box<Code<'a>>, Cow<'a, str>),
     /// `-x`.
-    Neg(Box<Code>),
+    Neg(Box<Code<'a>>),
     /// `(x)`.
-    Paren(Box<Code>),
-    Binary(Box<Code>, Op, Box<Code>),
+    Paren(Box<Code<'a>>),
+    Binary(Box<Code<'a>>, Op, Box<Code<'a>>),
     /// `receiver.method(args)`.
-    Method(Box<Code>, &'static str, Vec<Code>),
+    Method(Box<Code<'a>>, &'static str, Vec<Code<'a>>),
     /// `path(args)`.
-    Call(&'static str, Vec<Code>),
+    Call(&'static str, Vec<Code<'a>>),
     /// `base[index]`.
-    Index(Box<Code>, String),
+    Index(Box<Code<'a>>, Cow<'a, str>),
 }
 
 /// One element of a flat run: an operand or an operator (`-` is unary at
 /// the start and after an operator, binary after an operand).
 #[derive(Clone, Debug, PartialEq)]
-pub(super) enum Tok {
-    Operand(Code),
+pub(super) enum Tok<'a> {
+    Operand(Code<'a>),
     Plus,
     Minus,
     Star,
@@ -73,8 +77,8 @@ pub(super) enum Tok {
 
 /// Groups a flat run by precedence, left-associative, unary `-` binding
 /// tightest: the tree `syn` builds from the same tokens.
-pub(super) fn parse(run: Vec<Tok>, function: &str) -> Result<Code, EmitError> {
-    let mut it = run.into_iter().peekable();
+pub(super) fn parse<'a>(run: impl Iterator<Item = Tok<'a>>, function: &str) -> Result<Code<'a>, EmitError> {
+    let mut it = run.peekable();
     let code = binary(&mut it, 0, function)?;
     match it.next() {
         None => Ok(code),
@@ -82,13 +86,16 @@ pub(super) fn parse(run: Vec<Tok>, function: &str) -> Result<Code, EmitError> {
     }
 }
 
-type Run = std::iter::Peekable<std::vec::IntoIter<Tok>>;
 
 fn bug(function: &str, what: &str) -> EmitError {
     EmitError::Syntax(format!("expression of `{function}`: {what}"))
 }
 
-fn binary(it: &mut Run, min: u8, function: &str) -> Result<Code, EmitError> {
+fn binary<'a, I: Iterator<Item = Tok<'a>>>(
+    it: &mut std::iter::Peekable<I>,
+    min: u8,
+    function: &str,
+) -> Result<Code<'a>, EmitError> {
     let mut lhs = unary(it, function)?;
     loop {
         let op = match it.peek() {
@@ -107,7 +114,7 @@ fn binary(it: &mut Run, min: u8, function: &str) -> Result<Code, EmitError> {
     }
 }
 
-fn unary(it: &mut Run, function: &str) -> Result<Code, EmitError> {
+fn unary<'a, I: Iterator<Item = Tok<'a>>>(it: &mut std::iter::Peekable<I>, function: &str) -> Result<Code<'a>, EmitError> {
     match it.next() {
         Some(Tok::Minus) => Ok(Code::Neg(Box::new(unary(it, function)?))),
         Some(Tok::Operand(c)) => Ok(c),
@@ -115,12 +122,12 @@ fn unary(it: &mut Run, function: &str) -> Result<Code, EmitError> {
     }
 }
 
-impl Code {
+impl<'c> Code<'c> {
     /// `prettyplease`'s `expr` for the kinds of expression here.
     fn lay_out<'a>(&'a self, p: &mut Layout<'a>) {
         match self {
             Code::Word(s) => p.word(s),
-            Code::Field(..) | Code::Method(..) => {
+            Code::Param(..) | Code::Field(..) | Code::Method(..) => {
                 p.cbox(INDENT);
                 self.lay_out_prefix(p);
                 p.end();
@@ -163,6 +170,14 @@ impl Code {
     /// `prettyplease`'s `prefix_subexpr`: a receiver chain without its own box.
     fn lay_out_prefix<'a>(&'a self, p: &mut Layout<'a>) {
         match self {
+            Code::Param(name) => {
+                p.cbox(-INDENT);
+                p.word("p");
+                p.end();
+                p.zerobreak();
+                p.word(".");
+                p.word(name);
+            }
             Code::Field(base, member) => {
                 base.lay_out_prefix(p);
                 p.zerobreak();
@@ -207,6 +222,9 @@ impl Code {
     pub(super) fn write_flat(&self, out: &mut String) {
         match self {
             Code::Word(s) => out.push_str(s),
+            Code::Param(name) => {
+                let _ = write!(out, "p.{name}");
+            }
             Code::Field(base, member) => {
                 base.write_flat(out);
                 let _ = write!(out, ".{member}");
@@ -242,7 +260,7 @@ impl Code {
     }
 }
 
-fn write_args(out: &mut String, args: &[Code]) {
+fn write_args(out: &mut String, args: &[Code<'_>]) {
     out.push('(');
     for (k, a) in args.iter().enumerate() {
         if k > 0 {
@@ -254,7 +272,7 @@ fn write_args(out: &mut String, args: &[Code]) {
 }
 
 /// `prettyplease`'s `call_args` (none of ours is block-like).
-fn call_args<'a>(p: &mut Layout<'a>, args: &'a [Code]) {
+fn call_args<'a>(p: &mut Layout<'a>, args: &'a [Code<'_>]) {
     p.cbox(INDENT);
     p.zerobreak();
     for (k, a) in args.iter().enumerate() {
@@ -272,14 +290,14 @@ fn call_args<'a>(p: &mut Layout<'a>, args: &'a [Code]) {
 
 /// A statement of a straight-line body.
 #[derive(Clone, Debug, PartialEq)]
-pub(super) enum Stmt {
+pub(super) enum Stmt<'a> {
     /// `let name = value;`
-    Let(String, Code),
+    Let(&'a str, Code<'a>),
     /// `place = value;`
-    Assign(Code, Code),
+    Assign(Code<'a>, Code<'a>),
 }
 
-impl Stmt {
+impl Stmt<'_> {
     /// `prettyplease`'s `stmt` for a `let` and for an assignment with `;`.
     fn lay_out<'a>(&'a self, p: &mut Layout<'a>) {
         match self {
@@ -310,7 +328,7 @@ impl Stmt {
 }
 
 /// The statements as lines indented by `indent` columns, each ending in `\n`.
-pub(super) fn write_stmts(stmts: &[Stmt], indent: usize, out: String) -> String {
+pub(super) fn write_stmts(stmts: &[Stmt<'_>], indent: usize, out: String) -> String {
     let mut p = Layout::new(indent, out);
     for s in stmts {
         s.lay_out(&mut p);

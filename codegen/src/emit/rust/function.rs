@@ -2,6 +2,7 @@
 //! expressions as `let`s, the outputs written into a fixed array, and for
 //! long programs helper parts of at most `max_statements` statements.
 
+use std::borrow::Cow;
 use std::cell::RefCell;
 use std::collections::{BTreeSet, HashMap};
 use std::ops::Range;
@@ -11,7 +12,7 @@ use proc_macro2::{Ident, Literal, TokenStream};
 use quote::quote;
 
 use super::FunctionStats;
-use super::code::{Code, Stmt};
+use super::code::{Code, Stmt, write_stmts};
 use super::docs::{doc_line, doc_lines, ops_doc};
 use super::printer::{Printer, ident};
 use crate::derive::Derived;
@@ -25,6 +26,8 @@ pub(super) struct ModuleCx<'a> {
     pub(super) d: &'a Derived,
     /// Field identifier of every symbolic parameter, in `Sym::P` order.
     pub(super) param_fields: Vec<Ident>,
+    /// The same as text.
+    param_names: Vec<String>,
     /// Identifiers of q, v and u entries in their functions (`base_qx`, `wheel_x_rate`).
     q_idents: Vec<String>,
     v_idents: Vec<String>,
@@ -37,8 +40,12 @@ pub(super) struct ModuleCx<'a> {
     max_statements: usize,
     /// Runs of statements written as text: the tokens hold a marker
     /// statement in their place ([`ModuleCx::defer`]).
-    pub(super) texts: RefCell<Vec<Vec<Stmt>>>,
+    pub(super) texts: RefCell<Vec<String>>,
 }
+
+/// Indentation of a statement of a method body (`impl T {` > `fn` > body),
+/// where every run of text statements stands.
+pub(super) const BODY_INDENT: usize = 8;
 
 /// The macro name of the marker statement `__eomgen_text!(k);` standing for
 /// the `k`-th run of text statements until the module text is assembled.
@@ -57,7 +64,8 @@ const RESERVED: &[&str] = &["q", "v", "u", "vdot", "p", "out", "params", "self"]
 impl ModuleCx<'_> {
     pub(super) fn new<'a>(d: &'a Derived, opts: &EmitOptions) -> ModuleCx<'a> {
         let mut fields = Namer::new();
-        let param_fields = d.params.iter().map(|p| ident(&fields.fresh(&p.ident))).collect();
+        let param_names: Vec<String> = d.params.iter().map(|p| fields.fresh(&p.ident)).collect();
+        let param_fields = param_names.iter().map(|p| ident(p)).collect();
         // Coordinates get their own namespace per function; names are unique
         // among themselves and never clash with the reserved ones.
         let mut state = Namer::new();
@@ -71,17 +79,18 @@ impl ModuleCx<'_> {
         let a_idents = m.v_names().iter().map(|n| state.fresh(&format!("{n}_dot"))).collect();
         let (no_std, max_statements) = (opts.no_std, opts.max_statements_per_fn.max(1));
         let texts = RefCell::new(Vec::new());
-        ModuleCx { d, param_fields, q_idents, v_idents, u_idents, a_idents, no_std, max_statements, texts }
+        ModuleCx { d, param_fields, param_names, q_idents, v_idents, u_idents, a_idents, no_std, max_statements, texts }
     }
 
-    /// The marker statement standing for `stmts` (nothing when there are none).
-    fn defer(&self, stmts: Vec<Stmt>) -> TokenStream {
+    /// The marker statement standing for `stmts`, written now as text
+    /// (nothing when there are none).
+    fn defer(&self, stmts: &[Stmt<'_>]) -> TokenStream {
         if stmts.is_empty() {
             return TokenStream::new();
         }
         let mut texts = self.texts.borrow_mut();
         let k = Literal::usize_unsuffixed(texts.len());
-        texts.push(stmts);
+        texts.push(write_stmts(stmts, BODY_INDENT, String::new()));
         let marker = ident(TEXT_MARKER);
         quote!(#marker!(#k);)
     }
@@ -106,16 +115,13 @@ impl ModuleCx<'_> {
 
     /// Tokens of every symbol in `used`: coordinates by name, parameters
     /// through `p`; a symbol of an array the function does not take is an error.
-    fn leaves(&self, f: &OutputFn, used: &BTreeSet<Sym>) -> Result<HashMap<Sym, Code>, EmitError> {
+    fn leaves(&self, f: &OutputFn, used: &BTreeSet<Sym>) -> Result<HashMap<Sym, Code<'_>>, EmitError> {
         let mut leaves = HashMap::new();
         for &s in used {
             let tokens = match (s, Arg::of(s)) {
-                (Sym::P(i), _) => self
-                    .param_fields
-                    .get(i as usize)
-                    .map(|p| Code::Field(Box::new(Code::Word("p".to_string())), p.to_string())),
+                (Sym::P(i), _) => self.param_names.get(i as usize).map(|p| Code::Param(p)),
                 (Sym::Q(i) | Sym::V(i) | Sym::U(i) | Sym::A(i), Some(a)) if f.args.contains(&a) => {
-                    self.idents(a).get(i as usize).map(|n| Code::Word(n.clone()))
+                    self.idents(a).get(i as usize).map(|n| Code::Word(Cow::Borrowed(n)))
                 }
                 _ => None,
             };
@@ -213,7 +219,7 @@ struct FnCx<'a> {
     used: BTreeSet<Sym>,
     program: Program,
     temp_names: HashMap<Expr, String>,
-    leaves: HashMap<Sym, Code>,
+    leaves: HashMap<Sym, Code<'a>>,
 }
 
 impl<'a> FnCx<'a> {
@@ -252,9 +258,9 @@ impl<'a> FnCx<'a> {
     }
 
     /// `let name = rhs;` of temporary `i`.
-    fn let_statement(&self, i: usize) -> Result<Stmt, EmitError> {
+    fn let_statement(&self, i: usize) -> Result<Stmt<'_>, EmitError> {
         let rhs = self.printer().expr(&self.program.rhs(&self.cx.d.ctx, i))?;
-        Ok(Stmt::Let(self.name_of(i).to_string(), rhs))
+        Ok(Stmt::Let(self.name_of(i), rhs))
     }
 
     fn name_of(&self, i: usize) -> &str {
@@ -312,8 +318,8 @@ impl<'a> FnCx<'a> {
         let used_here: BTreeSet<Sym> =
             self.temp_leaves(0..n).into_iter().chain(self.direct_leaves(self.exprs.to_vec())).collect();
         let (args, mut body) = self.cx.prologue(self.f.args, &used_here, &used_here);
-        let lets = (0..n).filter(|&i| Some(i) != tail).map(|i| self.let_statement(i)).collect::<Result<_, _>>()?;
-        body.extend(self.cx.defer(lets));
+        let lets: Vec<Stmt> = (0..n).filter(|&i| Some(i) != tail).map(|i| self.let_statement(i)).collect::<Result<_, _>>()?;
+        body.extend(self.cx.defer(&lets));
         Ok((args, body, TokenStream::new()))
     }
 
@@ -368,8 +374,8 @@ impl<'a> FnCx<'a> {
             sig.push(quote!(inputs: &[f64; #n]));
             body.extend(quote!(let [#(#input_names),*] = *inputs;));
         }
-        let lets = chunk.temps.clone().map(|i| self.let_statement(i)).collect::<Result<_, _>>()?;
-        body.extend(self.cx.defer(lets));
+        let lets: Vec<Stmt> = chunk.temps.clone().map(|i| self.let_statement(i)).collect::<Result<_, _>>()?;
+        body.extend(self.cx.defer(&lets));
         let ne = Literal::usize_unsuffixed(export_names.len());
         let doc = doc_line(&format!("Part {} of `{}`: temporaries it computes that later parts use.", k + 1, self.f.name));
         let helper = quote! {
@@ -434,34 +440,34 @@ impl<'a> FnCx<'a> {
         let assigns = self.assignments(|k| {
             let b = starts.iter().rposition(|&s| s <= k).unwrap_or(0);
             let (local, cols) = (k - starts[b], blocks[b].1);
-            index(Code::Field(Box::new(out()), b.to_string()), &[local / cols, local % cols])
+            index(Code::Field(Box::new(out()), Cow::Owned(b.to_string())), &[local / cols, local % cols])
         })?;
         Ok((quote!((#(#types),*)), fill(quote!((#(#zeros),*)), assigns)))
     }
 
     /// `place(k) = output k;` for every output that is not zero (a marker statement).
-    fn assignments(&self, place: impl Fn(usize) -> Code) -> Result<TokenStream, EmitError> {
+    fn assignments(&self, place: impl Fn(usize) -> Code<'static>) -> Result<TokenStream, EmitError> {
         let printer = self.printer();
         let zero = self.cx.d.ctx.zero();
         let mut assigns = Vec::new();
         for (k, &e) in self.exprs.iter().enumerate().filter(|(_, e)| **e != zero) {
             assigns.push(Stmt::Assign(place(k), printer.operand_expr(e)?));
         }
-        Ok(self.cx.defer(assigns))
+        Ok(self.cx.defer(&assigns))
     }
 }
 
-fn out() -> Code {
-    Code::Word("out".to_string())
+fn out() -> Code<'static> {
+    Code::Word(Cow::Borrowed("out"))
 }
 
 /// `base[i][j]..`.
-fn index(base: Code, at: &[usize]) -> Code {
-    at.iter().fold(base, |b, i| Code::Index(Box::new(b), i.to_string()))
+fn index(base: Code<'static>, at: &[usize]) -> Code<'static> {
+    at.iter().fold(base, |b, i| Code::Index(Box::new(b), Cow::Owned(i.to_string())))
 }
 
 /// An expression as tokens, for the parts still assembled by `quote!`.
-fn tokens(code: &Code) -> Result<TokenStream, EmitError> {
+fn tokens(code: &Code<'_>) -> Result<TokenStream, EmitError> {
     let mut text = String::new();
     code.write_flat(&mut text);
     TokenStream::from_str(&text).map_err(|e| EmitError::Syntax(format!("`{text}`: {e}")))

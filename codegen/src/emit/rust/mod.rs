@@ -108,9 +108,9 @@ pub fn emit_with_stats(d: &Derived, opts: &EmitOptions) -> Result<(String, Vec<F
 }
 
 /// `text` with every marker statement `__eomgen_text!(k);` replaced by the
-/// `k`-th run of statements, laid out at the marker's indentation.
-fn fill_texts(text: &str, runs: &[Vec<code::Stmt>]) -> Result<String, EmitError> {
-    let mut out = String::with_capacity(text.len() * 2);
+/// `k`-th run of statements (written at [`function::BODY_INDENT`]).
+fn fill_texts(text: &str, runs: &[String]) -> Result<String, EmitError> {
+    let mut out = String::with_capacity(text.len() + runs.iter().map(String::len).sum::<usize>());
     let mut filled = 0;
     for line in text.split_inclusive('\n') {
         let body = line.trim_start_matches(' ');
@@ -120,8 +120,11 @@ fn fill_texts(text: &str, runs: &[Vec<code::Stmt>]) -> Result<String, EmitError>
             .and_then(|r| r.trim_end().strip_suffix(");"))
             .and_then(|k| k.parse::<usize>().ok());
         match k.and_then(|k| runs.get(k)) {
+            Some(_) if line.len() - body.len() != function::BODY_INDENT => {
+                return Err(EmitError::Syntax(format!("statements at column {}", line.len() - body.len())));
+            }
             Some(run) => {
-                out = code::write_stmts(run, line.len() - body.len(), out);
+                out.push_str(run);
                 filled += 1;
             }
             None => out.push_str(line),

@@ -1,6 +1,7 @@
 //! Expressions of a [`Program`] as [`Code`]: float literals, parentheses by
 //! position, and the [`Infix`] descriptions printed term by term.
 
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::str::FromStr;
 
@@ -56,180 +57,202 @@ enum Pos {
 }
 
 /// Prints the [`Infix`] descriptions of one program as flat runs of
-/// operands and operators (see [`code`](super::code)).
+/// operands and operators (see [`code`](super::code)), appended to a run.
 pub(super) struct Printer<'a> {
     pub(super) ctx: &'a Ctx,
     pub(super) program: &'a Program,
     /// Final identifiers of the program's temporaries.
     pub(super) temp_names: &'a HashMap<Expr, String>,
     /// Expression of each free symbol the function may read.
-    pub(super) leaves: &'a HashMap<Sym, Code>,
+    pub(super) leaves: &'a HashMap<Sym, Code<'a>>,
     pub(super) function: &'a str,
     /// Math through `eomgen_runtime::libm` functions instead of `f64` methods (std-only).
     pub(super) no_std: bool,
 }
 
-/// A run that is one operand.
-fn single(c: Code) -> Vec<Tok> {
-    vec![Tok::Operand(c)]
-}
+type Run<'a> = Vec<Tok<'a>>;
 
-impl Printer<'_> {
+impl<'a> Printer<'a> {
     /// The right-hand side of a statement or an output: `d` grouped as `syn` parses it.
-    pub(super) fn expr(&self, d: &Infix) -> Result<Code, EmitError> {
-        parse(self.infix(d, Pos::Top)?, self.function)
+    pub(super) fn expr(&self, d: &Infix) -> Result<Code<'a>, EmitError> {
+        let mut run = Vec::new();
+        self.infix(d, Pos::Top, &mut run)?;
+        parse(run.into_iter(), self.function)
     }
 
     /// An operand as a whole right-hand side.
-    pub(super) fn operand_expr(&self, e: Expr) -> Result<Code, EmitError> {
-        parse(self.operand(e, Pos::Top)?, self.function)
+    pub(super) fn operand_expr(&self, e: Expr) -> Result<Code<'a>, EmitError> {
+        let mut run = Vec::new();
+        self.operand(e, Pos::Top, &mut run)?;
+        parse(run.into_iter(), self.function)
     }
 
-    fn leaf(&self, s: Sym) -> Result<Vec<Tok>, EmitError> {
+    fn leaf(&self, s: Sym, run: &mut Run<'a>) -> Result<(), EmitError> {
         let code = self.leaves.get(&s).cloned().ok_or_else(|| EmitError::UnexpectedSymbol {
             function: self.function.to_string(),
             symbol: format!("{s:?}"),
         })?;
-        Ok(single(code))
+        run.push(Tok::Operand(code));
+        Ok(())
     }
 
-    fn num(&self, x: f64, pos: Pos) -> Result<Vec<Tok>, EmitError> {
-        let lit = Code::Word(float_text(x, self.function)?);
-        Ok(match (x < 0.0, pos) {
-            (false, _) => single(lit),
-            (true, Pos::Top) => vec![Tok::Minus, Tok::Operand(lit)],
-            (true, _) => single(Code::Paren(Box::new(Code::Neg(Box::new(lit))))),
-        })
+    fn num(&self, x: f64, pos: Pos, run: &mut Run<'a>) -> Result<(), EmitError> {
+        let lit = Code::Word(Cow::Owned(float_text(x, self.function)?));
+        match (x < 0.0, pos) {
+            (false, _) => run.push(Tok::Operand(lit)),
+            (true, Pos::Top) => run.extend([Tok::Minus, Tok::Operand(lit)]),
+            (true, _) => run.push(Tok::Operand(Code::Paren(Box::new(Code::Neg(Box::new(lit)))))),
+        }
+        Ok(())
     }
 
-    /// `(run)` as one operand.
-    fn paren(&self, run: Vec<Tok>) -> Result<Vec<Tok>, EmitError> {
-        Ok(single(Code::Paren(Box::new(parse(run, self.function)?))))
+    /// The run from `start` on, parsed, as one operand: `(..)` when `paren`.
+    fn group(&self, start: usize, paren: bool, run: &mut Run<'a>) -> Result<Code<'a>, EmitError> {
+        let inner = parse(run.drain(start..), self.function)?;
+        Ok(if paren { Code::Paren(Box::new(inner)) } else { inner })
     }
 
-    /// An operand that must be one (a receiver or an argument).
-    fn atom(&self, e: Expr, pos: Pos) -> Result<Code, EmitError> {
-        parse(self.operand(e, pos)?, self.function)
+    /// An operand that must be one expression (a receiver or an argument).
+    fn atom(&self, e: Expr, pos: Pos, run: &mut Run<'a>) -> Result<Code<'a>, EmitError> {
+        let start = run.len();
+        self.operand(e, pos, run)?;
+        self.group(start, false, run)
     }
 
-    fn operand(&self, e: Expr, pos: Pos) -> Result<Vec<Tok>, EmitError> {
+    fn operand(&self, e: Expr, pos: Pos, run: &mut Run<'a>) -> Result<(), EmitError> {
         match self.program.operand(self.ctx, e) {
-            Operand::Num(x) => self.num(x, pos),
-            Operand::Sym(s) => self.leaf(s),
+            Operand::Num(x) => self.num(x, pos, run),
+            Operand::Sym(s) => self.leaf(s, run),
             Operand::Named(e) => {
                 let name = self
                     .temp_names
                     .get(&e)
                     .ok_or_else(|| EmitError::Syntax(format!("temporary {e:?} of `{}` has no name", self.function)))?;
-                Ok(single(Code::Word(name.clone())))
+                run.push(Tok::Operand(Code::Word(Cow::Borrowed(name))));
+                Ok(())
             }
-            Operand::Inline(d) => self.infix(&d, pos),
+            Operand::Inline(d) => self.infix(&d, pos, run),
         }
     }
 
-    fn infix(&self, d: &Infix, pos: Pos) -> Result<Vec<Tok>, EmitError> {
-        Ok(match d {
-            Infix::Num(x) => self.num(*x, pos)?,
-            Infix::Sym(s) => self.leaf(*s)?,
+    fn infix(&self, d: &Infix, pos: Pos, run: &mut Run<'a>) -> Result<(), EmitError> {
+        match d {
+            Infix::Num(x) => self.num(*x, pos, run)?,
+            Infix::Sym(s) => self.leaf(*s, run)?,
             Infix::Sum(terms) => {
-                let mut run = Vec::new();
+                let start = run.len();
                 for (i, (sign, t)) in terms.iter().enumerate() {
                     match (i, sign) {
                         (0, Sign::Plus) => {}
                         (_, Sign::Plus) => run.push(Tok::Plus),
                         (_, Sign::Minus) => run.push(Tok::Minus),
                     }
-                    run.extend(self.term(t)?);
+                    self.term(t, run)?;
                 }
-                if pos == Pos::Top { run } else { self.paren(run)? }
+                if pos != Pos::Top {
+                    let c = self.group(start, true, run)?;
+                    run.push(Tok::Operand(c));
+                }
             }
             Infix::Product(sign, t) => {
-                let mut run = if sign.is_minus() { vec![Tok::Minus] } else { Vec::new() };
-                run.extend(self.term(t)?);
+                let start = run.len();
+                if sign.is_minus() {
+                    run.push(Tok::Minus);
+                }
+                self.term(t, run)?;
                 let wrap = match pos {
                     Pos::Top => false,
                     Pos::Factor => sign.is_minus() || !t.den.is_empty(),
                     Pos::Base => true,
                 };
-                if wrap { self.paren(run)? } else { run }
+                if wrap {
+                    let c = self.group(start, true, run)?;
+                    run.push(Tok::Operand(c));
+                }
             }
             Infix::Call(f, x) if self.no_std => {
-                let arg = self.atom(*x, Pos::Top)?;
+                let arg = self.atom(*x, Pos::Top, run)?;
                 let func = match f {
                     Func::Sin => "eomgen_runtime::libm::sin",
                     Func::Cos => "eomgen_runtime::libm::cos",
                     Func::Sqrt => "eomgen_runtime::libm::sqrt",
                 };
-                single(Code::Call(func, vec![arg]))
+                run.push(Tok::Operand(Code::Call(func, vec![arg])));
             }
             Infix::Call(f, x) => {
-                let recv = self.atom(*x, Pos::Base)?;
+                let recv = self.atom(*x, Pos::Base, run)?;
                 let method = match f {
                     Func::Sin => "sin",
                     Func::Cos => "cos",
                     Func::Sqrt => "sqrt",
                 };
-                single(Code::Method(Box::new(recv), method, Vec::new()))
+                run.push(Tok::Operand(Code::Method(Box::new(recv), method, Vec::new())));
             }
-        })
+        }
+        Ok(())
     }
 
     /// `b`, `b * b`, `b.powi(k)` (no_std: `libm::pow(b, k)`).
-    fn factor(&self, f: &Factor, pos: Pos) -> Result<Vec<Tok>, EmitError> {
-        Ok(match f.exp {
-            1 => self.operand(f.base, pos)?,
+    fn factor(&self, f: &Factor, pos: Pos, run: &mut Run<'a>) -> Result<(), EmitError> {
+        match f.exp {
+            1 => self.operand(f.base, pos, run)?,
             2 => {
-                let b = self.atom(f.base, Pos::Base)?;
-                vec![Tok::Operand(b.clone()), Tok::Star, Tok::Operand(b)]
+                let b = self.atom(f.base, Pos::Base, run)?;
+                run.extend([Tok::Operand(b.clone()), Tok::Star, Tok::Operand(b)]);
             }
             k if self.no_std => {
-                let b = self.atom(f.base, Pos::Top)?;
-                let k = Code::Word(float_text(f64::from(k), self.function)?);
-                single(Code::Call("eomgen_runtime::libm::pow", vec![b, k]))
+                let b = self.atom(f.base, Pos::Top, run)?;
+                let k = Code::Word(Cow::Owned(float_text(f64::from(k), self.function)?));
+                run.push(Tok::Operand(Code::Call("eomgen_runtime::libm::pow", vec![b, k])));
             }
             k => {
-                let b = self.atom(f.base, Pos::Base)?;
-                let k = Code::Word(i32::try_from(k).unwrap_or(i32::MAX).to_string());
-                single(Code::Method(Box::new(b), "powi", vec![k]))
+                let b = self.atom(f.base, Pos::Base, run)?;
+                let k = Code::Word(Cow::Owned(i32::try_from(k).unwrap_or(i32::MAX).to_string()));
+                run.push(Tok::Operand(Code::Method(Box::new(b), "powi", vec![k])));
             }
-        })
+        }
+        Ok(())
     }
 
-    fn factors(&self, coeff: Option<f64>, fs: &[Factor]) -> Result<Vec<Tok>, EmitError> {
-        let mut run = Vec::new();
+    fn factors(&self, coeff: Option<f64>, fs: &[Factor], run: &mut Run<'a>) -> Result<(), EmitError> {
+        let mut first = true;
         if let Some(c) = coeff {
-            run.extend(self.num(c, Pos::Top)?);
+            self.num(c, Pos::Top, run)?;
+            first = false;
         }
         for f in fs {
-            if !run.is_empty() {
+            if !first {
                 run.push(Tok::Star);
             }
-            run.extend(self.factor(f, Pos::Factor)?);
+            first = false;
+            self.factor(f, Pos::Factor, run)?;
         }
-        Ok(run)
+        Ok(())
     }
 
     /// `c * a * b / (d * e)` with `c > 0` (the sign is the caller's).
-    fn term(&self, t: &Term) -> Result<Vec<Tok>, EmitError> {
+    fn term(&self, t: &Term, run: &mut Run<'a>) -> Result<(), EmitError> {
         let coeff = t.shows_coeff().then_some(t.coeff);
-        let mut run = self.factors(coeff, &t.num)?;
+        self.factors(coeff, &t.num, run)?;
         match t.den.as_slice() {
             [] => {}
             [single] if single.exp == 1 => {
                 run.push(Tok::Slash);
-                run.extend(self.operand(single.base, Pos::Base)?);
+                self.operand(single.base, Pos::Base, run)?;
             }
             [single] if single.exp > 2 => {
                 run.push(Tok::Slash);
-                run.extend(self.factor(single, Pos::Base)?);
+                self.factor(single, Pos::Base, run)?;
             }
             many => {
-                let d = self.factors(None, many)?;
                 run.push(Tok::Slash);
-                run.extend(self.paren(d)?);
+                let start = run.len();
+                self.factors(None, many, run)?;
+                let c = self.group(start, true, run)?;
+                run.push(Tok::Operand(c));
             }
         }
-        Ok(run)
+        Ok(())
     }
 }
 
