@@ -10,6 +10,7 @@ mod cli_simulate;
 mod direct_vs_crba;
 mod emit_builder;
 mod emit_cli;
+mod emit_layout;
 mod emit_rust;
 mod emit_selection;
 mod model_names;

@@ -335,3 +335,130 @@ pub(super) fn write_stmts(stmts: &[Stmt<'_>], indent: usize, out: String) -> Str
     }
     p.finish()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic generator of runs shaped like the printer's: sums of
+    /// products of names, literals, parameters, parentheses, method and
+    /// function calls, with names long enough to make lines wrap.
+    struct Gen(u64);
+
+    const NAMES: [&str; 6] = ["q0", "t12", "vel_link2_wz", "r_forearm_link_10", "inv_d_3", "aba_12_articulated_inertia_55"];
+
+    impl Gen {
+        fn below(&mut self, n: u64) -> u64 {
+            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (self.0 >> 33) % n
+        }
+
+        fn pick(&mut self) -> &'static str {
+            NAMES[self.below(NAMES.len() as u64) as usize]
+        }
+
+        fn atom(&mut self, depth: u32) -> Code<'static> {
+            let choice = if depth == 0 { self.below(3) } else { self.below(8) };
+            match choice {
+                0 => Code::Word(Cow::Borrowed(self.pick())),
+                1 => Code::Param(self.pick()),
+                2 => Code::Word(Cow::Borrowed(["2.0", "0.5", "1e-20", "9.81"][self.below(4) as usize])),
+                3 | 4 => Code::Paren(Box::new(parse(self.run(depth - 1).into_iter(), "t").unwrap())),
+                5 => Code::Method(Box::new(self.atom(depth - 1)), ["sin", "cos", "sqrt"][self.below(3) as usize], vec![]),
+                6 => Code::Method(Box::new(self.atom(depth - 1)), "powi", vec![Code::Word(Cow::Borrowed("3"))]),
+                _ => {
+                    let arg = parse(self.run(depth - 1).into_iter(), "t").unwrap();
+                    Code::Call("eomgen_runtime::libm::pow", vec![arg, Code::Word(Cow::Borrowed("3.0"))])
+                }
+            }
+        }
+
+        fn run(&mut self, depth: u32) -> Vec<Tok<'static>> {
+            let mut run = Vec::new();
+            for t in 0..1 + self.below(5) {
+                match (t, self.below(2)) {
+                    (0, 0) => {}
+                    (0, _) => run.push(Tok::Minus),
+                    (_, 0) => run.push(Tok::Plus),
+                    _ => run.push(Tok::Minus),
+                }
+                for f in 0..1 + self.below(4) {
+                    if f > 0 {
+                        run.push(if self.below(5) == 0 { Tok::Slash } else { Tok::Star });
+                    }
+                    run.push(Tok::Operand(self.atom(depth)));
+                }
+            }
+            run
+        }
+    }
+
+    fn flat(run: &[Tok<'_>]) -> String {
+        let mut s = String::new();
+        for t in run {
+            match t {
+                Tok::Operand(c) => c.write_flat(&mut s),
+                Tok::Plus => s.push('+'),
+                Tok::Minus => s.push('-'),
+                Tok::Star => s.push('*'),
+                Tok::Slash => s.push('/'),
+            }
+            s.push(' ');
+        }
+        s
+    }
+
+    /// What `prettyplease` makes of `stmts` as the body of a method.
+    fn prettyplease_body(stmts: &str) -> String {
+        let file = syn::parse_file(&format!("impl T {{ fn f(&self) {{ {stmts} }} }}")).expect("parses");
+        let text = prettyplease::unparse(&file);
+        let lines: Vec<&str> = text.lines().collect();
+        // `impl T {`, `    fn f(&self) {`, the body, `    }`, `}`.
+        lines[2..lines.len() - 2].iter().map(|l| format!("{l}\n")).collect()
+    }
+
+    /// The tree the run parses into and its layout are those of `syn` and
+    /// `prettyplease`, on expressions up to several lines long.
+    #[test]
+    fn statements_lay_out_as_prettyplease_prints_them() {
+        let mut g = Gen(7);
+        let mut wrapped = 0;
+        for case in 0..300 {
+            let name = format!("t_{case}");
+            let mut stmts = Vec::new();
+            let mut source = String::new();
+            for k in 0..3 {
+                let run = g.run(2);
+                source.push_str(&match k {
+                    0 => format!("let t_{case} = {};", flat(&run)),
+                    1 => format!("out[3][4] = {};", flat(&run)),
+                    _ => format!("out.1[2] = {};", flat(&run)),
+                });
+                let value = parse(run.into_iter(), "t").unwrap();
+                stmts.push(match k {
+                    0 => Stmt::Let(&name, value),
+                    1 => Stmt::Assign(Code::Index(Box::new(Code::Index(Box::new(Code::Word("out".into())), "3".into())), "4".into()), value),
+                    _ => Stmt::Assign(Code::Index(Box::new(Code::Field(Box::new(Code::Word("out".into())), "1".into())), "2".into()), value),
+                });
+            }
+            let ours = write_stmts(&stmts, 8, String::new());
+            assert_eq!(ours, prettyplease_body(&source), "case {case}: {source}");
+            wrapped += usize::from(ours.lines().count() > 3);
+        }
+        assert!(wrapped > 50, "only {wrapped} cases wrap lines");
+    }
+
+    #[test]
+    fn runs_group_by_precedence() {
+        let w = |s: &'static str| Tok::Operand(Code::Word(Cow::Borrowed(s)));
+        let run = vec![Tok::Minus, w("a"), Tok::Star, w("b"), Tok::Minus, w("c"), Tok::Slash, w("d"), Tok::Plus, w("e")];
+        let mut text = String::new();
+        parse(run.into_iter(), "f").unwrap().write_flat(&mut text);
+        assert_eq!(text, "- a * b - c / d + e");
+        let tree = parse(vec![w("a"), Tok::Minus, w("b"), Tok::Minus, w("c")].into_iter(), "f").unwrap();
+        let Code::Binary(left, Op::Sub, _) = tree else { panic!("not a difference: {tree:?}") };
+        assert!(matches!(*left, Code::Binary(_, Op::Sub, _)), "left-associative");
+        assert!(parse(vec![w("a"), Tok::Plus].into_iter(), "f").is_err());
+        assert!(parse(vec![w("a"), w("b")].into_iter(), "f").is_err());
+    }
+}
