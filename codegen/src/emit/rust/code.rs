@@ -9,9 +9,8 @@
 //! `stmt.rs`), so the text is the same bytes as before.
 
 use std::borrow::Cow;
-use std::fmt::Write as _;
 
-use super::layout::{INDENT, Layout};
+use super::layout::{INDENT, Layout, push_spaces};
 use crate::emit::EmitError;
 
 /// A binary operator of the generated expressions.
@@ -220,53 +219,66 @@ impl<'c> Code<'c> {
     /// One-line text that tokenizes to this expression (`-` spaced off, so
     /// `- 2.0` stays a negation of a literal, as `quote!` wrote it).
     pub(super) fn write_flat(&self, out: &mut String) {
+        self.write_line(out, "- ");
+    }
+
+    /// The expression on one line, unary minus written as `neg`: with `"-"`
+    /// the layout of a box that fits (every break its blank space).
+    fn write_line(&self, out: &mut String, neg: &str) {
         match self {
             Code::Word(s) => out.push_str(s),
             Code::Param(name) => {
-                let _ = write!(out, "p.{name}");
+                out.push_str("p.");
+                out.push_str(name);
             }
             Code::Field(base, member) => {
-                base.write_flat(out);
-                let _ = write!(out, ".{member}");
+                base.write_line(out, neg);
+                out.push('.');
+                out.push_str(member);
             }
             Code::Neg(x) => {
-                out.push_str("- ");
-                x.write_flat(out);
+                out.push_str(neg);
+                x.write_line(out, neg);
             }
             Code::Paren(x) => {
                 out.push('(');
-                x.write_flat(out);
+                x.write_line(out, neg);
                 out.push(')');
             }
             Code::Binary(l, op, r) => {
-                l.write_flat(out);
-                let _ = write!(out, " {} ", op.text());
-                r.write_flat(out);
+                l.write_line(out, neg);
+                out.push(' ');
+                out.push_str(op.text());
+                out.push(' ');
+                r.write_line(out, neg);
             }
             Code::Method(recv, method, args) => {
-                recv.write_flat(out);
-                let _ = write!(out, ".{method}");
-                write_args(out, args);
+                recv.write_line(out, neg);
+                out.push('.');
+                out.push_str(method);
+                write_args(out, args, neg);
             }
             Code::Call(path, args) => {
                 out.push_str(path);
-                write_args(out, args);
+                write_args(out, args, neg);
             }
             Code::Index(base, i) => {
-                base.write_flat(out);
-                let _ = write!(out, "[{i}]");
+                base.write_line(out, neg);
+                out.push('[');
+                out.push_str(i);
+                out.push(']');
             }
         }
     }
 }
 
-fn write_args(out: &mut String, args: &[Code<'_>]) {
+fn write_args(out: &mut String, args: &[Code<'_>], neg: &str) {
     out.push('(');
     for (k, a) in args.iter().enumerate() {
         if k > 0 {
             out.push_str(", ");
         }
-        a.write_flat(out);
+        a.write_line(out, neg);
     }
     out.push(')');
 }
@@ -325,15 +337,49 @@ impl Stmt<'_> {
         }
         p.hardbreak();
     }
+
+    /// The statement on one line (without indentation and newline).
+    fn write_line(&self, out: &mut String) {
+        match self {
+            Stmt::Let(name, value) => {
+                out.push_str("let ");
+                out.push_str(name);
+                out.push_str(" = ");
+                value.write_line(out, "-");
+            }
+            Stmt::Assign(place, value) => {
+                place.write_line(out, "-");
+                out.push_str(" = ");
+                value.write_line(out, "-");
+            }
+        }
+        out.push(';');
+    }
 }
 
-/// The statements as lines indented by `indent` columns, each ending in `\n`.
-pub(super) fn write_stmts(stmts: &[Stmt<'_>], indent: usize, out: String) -> String {
-    let mut p = Layout::new(indent, out);
+/// The statements as lines indented by `indent` columns, each ending in `\n`,
+/// appended to `out`. A statement that fits in the line (with its `;`)
+/// prints on one line, every break as its blank space, which is what the
+/// layout gives then (no break is ever taken in a box that fits); only the
+/// longer ones go through [`Layout`]. Each statement is laid out on its
+/// own: `prettyplease` ends one with a hard break in the broken block of
+/// the body, which leaves nothing pending for the next.
+pub(super) fn write_stmts(stmts: &[Stmt<'_>], indent: usize, mut out: String) -> String {
+    let space = Layout::line_space(indent);
     for s in stmts {
-        s.lay_out(&mut p);
+        let start = out.len();
+        push_spaces(&mut out, indent);
+        s.write_line(&mut out);
+        if out.len() - start - indent <= space {
+            out.push('\n');
+        } else {
+            out.truncate(start);
+            let mut p = Layout::new(indent, out);
+            s.lay_out(&mut p);
+            out = p.finish();
+        }
     }
-    p.finish()
+    out
 }
 
 #[cfg(test)]

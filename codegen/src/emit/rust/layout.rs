@@ -82,7 +82,7 @@ impl<'a> Layout<'a> {
     pub(super) fn new(indent: usize, out: String) -> Layout<'a> {
         Layout {
             out,
-            space: (MARGIN - indent as isize).max(MIN_SPACE),
+            space: Layout::line_space(indent) as isize,
             buf: VecDeque::new(),
             offset: 0,
             left_total: 0,
@@ -92,6 +92,11 @@ impl<'a> Layout<'a> {
             indent,
             pending_indentation: indent,
         }
+    }
+
+    /// Columns a line indented by `indent` has for its text.
+    pub(super) fn line_space(indent: usize) -> usize {
+        (MARGIN - indent as isize).max(MIN_SPACE) as usize
     }
 
     /// The text, after flushing what is buffered.
@@ -339,7 +344,17 @@ impl<'a> Layout<'a> {
     }
 
     fn print_indent(&mut self) {
-        self.out.extend(std::iter::repeat_n(' ', self.pending_indentation));
+        push_spaces(&mut self.out, self.pending_indentation);
         self.pending_indentation = 0;
+    }
+}
+
+/// Appends `n` spaces.
+pub(super) fn push_spaces(out: &mut String, mut n: usize) {
+    const SPACES: &str = "                                                                ";
+    while n > 0 {
+        let k = n.min(SPACES.len());
+        out.push_str(&SPACES[..k]);
+        n -= k;
     }
 }
