@@ -1,12 +1,14 @@
-//! Expressions as Rust tokens: float literals, parentheses by position, and
-//! the [`Infix`] descriptions of a [`Program`] printed term by term.
+//! Expressions of a [`Program`] as [`Code`]: float literals, parentheses by
+//! position, and the [`Infix`] descriptions printed term by term.
 
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::str::FromStr;
 
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
 
+use super::code::{Code, Tok, parse};
 use crate::emit::EmitError;
 use crate::symbolic::{Ctx, Expr, Factor, Func, Infix, Operand, Program, Sign, Sym, Term};
 
@@ -14,11 +16,11 @@ pub(super) fn ident(name: &str) -> Ident {
     Ident::new(name, Span::call_site())
 }
 
-/// A float literal: shortest round-trip digits, exponent form far from 1.
-/// Exact on purpose: the text printers round to 10 digits
-/// ([`crate::number_format::human`]), the generated code must not.
-/// Non-finite values are an error (`quote` would panic, rustc would reject).
-pub(super) fn float_lit(x: f64, function: &str) -> Result<Literal, EmitError> {
+/// The digits of a float literal: shortest round-trip digits of `|x|`,
+/// exponent form far from 1. Exact on purpose: the text printers round to
+/// 10 digits ([`crate::number_format::human`]), the generated code must not.
+/// Non-finite values are an error (rustc would reject them).
+pub(super) fn float_text(x: f64, function: &str) -> Result<String, EmitError> {
     if !x.is_finite() {
         return Err(EmitError::NonFinite { function: function.to_string(), value: x });
     }
@@ -27,6 +29,12 @@ pub(super) fn float_lit(x: f64, function: &str) -> Result<Literal, EmitError> {
     if !s.contains(['.', 'e']) {
         s.push_str(".0");
     }
+    Ok(s)
+}
+
+/// A float literal (see [`float_text`]) as a token.
+pub(super) fn float_lit(x: f64, function: &str) -> Result<Literal, EmitError> {
+    let s = float_text(x, function)?;
     Literal::from_str(&s).map_err(|e| EmitError::Syntax(format!("float literal {s}: {e}")))
 }
 
@@ -38,7 +46,7 @@ pub(super) fn float_tokens(x: f64, function: &str) -> Result<TokenStream, EmitEr
 
 /// Where an operand stands, deciding parentheses (as in `symbolic::print`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(super) enum Pos {
+enum Pos {
     /// Whole right-hand side, or a term of a sum.
     Top,
     /// A factor of a product.
@@ -48,152 +56,203 @@ pub(super) enum Pos {
     Base,
 }
 
-/// Prints the [`Infix`] descriptions of one program as tokens.
+/// Prints the [`Infix`] descriptions of one program as flat runs of
+/// operands and operators (see [`code`](super::code)), appended to a run.
 pub(super) struct Printer<'a> {
     pub(super) ctx: &'a Ctx,
     pub(super) program: &'a Program,
     /// Final identifiers of the program's temporaries.
-    pub(super) temp_names: &'a HashMap<Expr, Ident>,
-    /// Tokens of each free symbol the function may read.
-    pub(super) leaves: &'a HashMap<Sym, TokenStream>,
+    pub(super) temp_names: &'a HashMap<Expr, String>,
+    /// Expression of each free symbol the function may read.
+    pub(super) leaves: &'a HashMap<Sym, Code<'a>>,
     pub(super) function: &'a str,
     /// Math through `eomgen_runtime::libm` functions instead of `f64` methods (std-only).
     pub(super) no_std: bool,
 }
 
-impl Printer<'_> {
-    fn leaf(&self, s: Sym) -> Result<TokenStream, EmitError> {
-        self.leaves.get(&s).cloned().ok_or_else(|| EmitError::UnexpectedSymbol {
+type Run<'a> = Vec<Tok<'a>>;
+
+impl<'a> Printer<'a> {
+    /// The right-hand side of a statement or an output: `d` grouped as `syn` parses it.
+    pub(super) fn expr(&self, d: &Infix) -> Result<Code<'a>, EmitError> {
+        let mut run = Vec::new();
+        self.infix(d, Pos::Top, &mut run)?;
+        parse(run.into_iter(), self.function)
+    }
+
+    /// An operand as a whole right-hand side.
+    pub(super) fn operand_expr(&self, e: Expr) -> Result<Code<'a>, EmitError> {
+        let mut run = Vec::new();
+        self.operand(e, Pos::Top, &mut run)?;
+        parse(run.into_iter(), self.function)
+    }
+
+    fn leaf(&self, s: Sym, run: &mut Run<'a>) -> Result<(), EmitError> {
+        let code = self.leaves.get(&s).cloned().ok_or_else(|| EmitError::UnexpectedSymbol {
             function: self.function.to_string(),
             symbol: format!("{s:?}"),
-        })
+        })?;
+        run.push(Tok::Operand(code));
+        Ok(())
     }
 
-    fn num(&self, x: f64, pos: Pos) -> Result<TokenStream, EmitError> {
-        let t = float_tokens(x, self.function)?;
-        Ok(if x < 0.0 && pos != Pos::Top { quote!((#t)) } else { t })
+    fn num(&self, x: f64, pos: Pos, run: &mut Run<'a>) -> Result<(), EmitError> {
+        let lit = Code::Word(Cow::Owned(float_text(x, self.function)?));
+        match (x < 0.0, pos) {
+            (false, _) => run.push(Tok::Operand(lit)),
+            (true, Pos::Top) => run.extend([Tok::Minus, Tok::Operand(lit)]),
+            (true, _) => run.push(Tok::Operand(Code::Paren(Box::new(Code::Neg(Box::new(lit)))))),
+        }
+        Ok(())
     }
 
-    pub(super) fn operand(&self, e: Expr, pos: Pos) -> Result<TokenStream, EmitError> {
+    /// The run from `start` on, parsed, as one operand: `(..)` when `paren`.
+    fn group(&self, start: usize, paren: bool, run: &mut Run<'a>) -> Result<Code<'a>, EmitError> {
+        let inner = parse(run.drain(start..), self.function)?;
+        Ok(if paren { Code::Paren(Box::new(inner)) } else { inner })
+    }
+
+    /// An operand that must be one expression (a receiver or an argument).
+    fn atom(&self, e: Expr, pos: Pos, run: &mut Run<'a>) -> Result<Code<'a>, EmitError> {
+        let start = run.len();
+        self.operand(e, pos, run)?;
+        self.group(start, false, run)
+    }
+
+    fn operand(&self, e: Expr, pos: Pos, run: &mut Run<'a>) -> Result<(), EmitError> {
         match self.program.operand(self.ctx, e) {
-            Operand::Num(x) => self.num(x, pos),
-            Operand::Sym(s) => self.leaf(s),
+            Operand::Num(x) => self.num(x, pos, run),
+            Operand::Sym(s) => self.leaf(s, run),
             Operand::Named(e) => {
                 let name = self
                     .temp_names
                     .get(&e)
                     .ok_or_else(|| EmitError::Syntax(format!("temporary {e:?} of `{}` has no name", self.function)))?;
-                Ok(quote!(#name))
+                run.push(Tok::Operand(Code::Word(Cow::Borrowed(name))));
+                Ok(())
             }
-            Operand::Inline(d) => self.infix(&d, pos),
+            Operand::Inline(d) => self.infix(&d, pos, run),
         }
     }
 
-    pub(super) fn infix(&self, d: &Infix, pos: Pos) -> Result<TokenStream, EmitError> {
-        Ok(match d {
-            Infix::Num(x) => self.num(*x, pos)?,
-            Infix::Sym(s) => self.leaf(*s)?,
+    fn infix(&self, d: &Infix, pos: Pos, run: &mut Run<'a>) -> Result<(), EmitError> {
+        match d {
+            Infix::Num(x) => self.num(*x, pos, run)?,
+            Infix::Sym(s) => self.leaf(*s, run)?,
             Infix::Sum(terms) => {
-                let mut ts = TokenStream::new();
+                let start = run.len();
                 for (i, (sign, t)) in terms.iter().enumerate() {
-                    let term = self.term(t)?;
-                    ts.extend(match (i, sign) {
-                        (0, Sign::Plus) => term,
-                        (0, Sign::Minus) => quote!(-#term),
-                        (_, Sign::Plus) => quote!(+ #term),
-                        (_, Sign::Minus) => quote!(- #term),
-                    });
+                    match (i, sign) {
+                        (0, Sign::Plus) => {}
+                        (_, Sign::Plus) => run.push(Tok::Plus),
+                        (_, Sign::Minus) => run.push(Tok::Minus),
+                    }
+                    self.term(t, run)?;
                 }
-                if pos == Pos::Top { ts } else { quote!((#ts)) }
+                if pos != Pos::Top {
+                    let c = self.group(start, true, run)?;
+                    run.push(Tok::Operand(c));
+                }
             }
             Infix::Product(sign, t) => {
-                let term = self.term(t)?;
-                let ts = if sign.is_minus() { quote!(-#term) } else { term };
+                let start = run.len();
+                if sign.is_minus() {
+                    run.push(Tok::Minus);
+                }
+                self.term(t, run)?;
                 let wrap = match pos {
                     Pos::Top => false,
                     Pos::Factor => sign.is_minus() || !t.den.is_empty(),
                     Pos::Base => true,
                 };
-                if wrap { quote!((#ts)) } else { ts }
+                if wrap {
+                    let c = self.group(start, true, run)?;
+                    run.push(Tok::Operand(c));
+                }
             }
             Infix::Call(f, x) if self.no_std => {
-                let arg = self.operand(*x, Pos::Top)?;
-                let func = ident(match f {
+                let arg = self.atom(*x, Pos::Top, run)?;
+                let func = match f {
+                    Func::Sin => "eomgen_runtime::libm::sin",
+                    Func::Cos => "eomgen_runtime::libm::cos",
+                    Func::Sqrt => "eomgen_runtime::libm::sqrt",
+                };
+                run.push(Tok::Operand(Code::Call(func, vec![arg])));
+            }
+            Infix::Call(f, x) => {
+                let recv = self.atom(*x, Pos::Base, run)?;
+                let method = match f {
                     Func::Sin => "sin",
                     Func::Cos => "cos",
                     Func::Sqrt => "sqrt",
-                });
-                quote!(eomgen_runtime::libm::#func(#arg))
+                };
+                run.push(Tok::Operand(Code::Method(Box::new(recv), method, Vec::new())));
             }
-            Infix::Call(f, x) => {
-                let recv = self.operand(*x, Pos::Base)?;
-                match f {
-                    Func::Sin => quote!(#recv.sin()),
-                    Func::Cos => quote!(#recv.cos()),
-                    Func::Sqrt => quote!(#recv.sqrt()),
-                }
-            }
-        })
+        }
+        Ok(())
     }
 
     /// `b`, `b * b`, `b.powi(k)` (no_std: `libm::pow(b, k)`).
-    fn factor(&self, f: &Factor, pos: Pos) -> Result<TokenStream, EmitError> {
-        Ok(match f.exp {
-            1 => self.operand(f.base, pos)?,
+    fn factor(&self, f: &Factor, pos: Pos, run: &mut Run<'a>) -> Result<(), EmitError> {
+        match f.exp {
+            1 => self.operand(f.base, pos, run)?,
             2 => {
-                let b = self.operand(f.base, Pos::Base)?;
-                quote!(#b * #b)
+                let b = self.atom(f.base, Pos::Base, run)?;
+                run.extend([Tok::Operand(b.clone()), Tok::Star, Tok::Operand(b)]);
             }
             k if self.no_std => {
-                let b = self.operand(f.base, Pos::Top)?;
-                let k = float_lit(f64::from(k), self.function)?;
-                quote!(eomgen_runtime::libm::pow(#b, #k))
+                let b = self.atom(f.base, Pos::Top, run)?;
+                let k = Code::Word(Cow::Owned(float_text(f64::from(k), self.function)?));
+                run.push(Tok::Operand(Code::Call("eomgen_runtime::libm::pow", vec![b, k])));
             }
             k => {
-                let b = self.operand(f.base, Pos::Base)?;
-                let k = Literal::i32_unsuffixed(i32::try_from(k).unwrap_or(i32::MAX));
-                quote!(#b.powi(#k))
+                let b = self.atom(f.base, Pos::Base, run)?;
+                let k = Code::Word(Cow::Owned(i32::try_from(k).unwrap_or(i32::MAX).to_string()));
+                run.push(Tok::Operand(Code::Method(Box::new(b), "powi", vec![k])));
             }
-        })
+        }
+        Ok(())
     }
 
-    fn factors(&self, coeff: Option<f64>, fs: &[Factor]) -> Result<TokenStream, EmitError> {
-        let mut ts = TokenStream::new();
+    fn factors(&self, coeff: Option<f64>, fs: &[Factor], run: &mut Run<'a>) -> Result<(), EmitError> {
         let mut first = true;
         if let Some(c) = coeff {
-            ts.extend(float_tokens(c, self.function)?);
+            self.num(c, Pos::Top, run)?;
             first = false;
         }
         for f in fs {
             if !first {
-                ts.extend(quote!(*));
+                run.push(Tok::Star);
             }
             first = false;
-            ts.extend(self.factor(f, Pos::Factor)?);
+            self.factor(f, Pos::Factor, run)?;
         }
-        Ok(ts)
+        Ok(())
     }
 
     /// `c * a * b / (d * e)` with `c > 0` (the sign is the caller's).
-    fn term(&self, t: &Term) -> Result<TokenStream, EmitError> {
+    fn term(&self, t: &Term, run: &mut Run<'a>) -> Result<(), EmitError> {
         let coeff = t.shows_coeff().then_some(t.coeff);
-        let mut ts = self.factors(coeff, &t.num)?;
+        self.factors(coeff, &t.num, run)?;
         match t.den.as_slice() {
             [] => {}
             [single] if single.exp == 1 => {
-                let d = self.operand(single.base, Pos::Base)?;
-                ts.extend(quote!(/ #d));
+                run.push(Tok::Slash);
+                self.operand(single.base, Pos::Base, run)?;
             }
             [single] if single.exp > 2 => {
-                let d = self.factor(single, Pos::Base)?;
-                ts.extend(quote!(/ #d));
+                run.push(Tok::Slash);
+                self.factor(single, Pos::Base, run)?;
             }
             many => {
-                let d = self.factors(None, many)?;
-                ts.extend(quote!(/ (#d)));
+                run.push(Tok::Slash);
+                let start = run.len();
+                self.factors(None, many, run)?;
+                let c = self.group(start, true, run)?;
+                run.push(Tok::Operand(c));
             }
         }
-        Ok(ts)
+        Ok(())
     }
 }
 
