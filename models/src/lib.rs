@@ -11,6 +11,10 @@ macro_rules! generated {
                 include!(concat!(env!("OUT_DIR"), "/", stringify!($name), ".rs"));
             }
         )*
+
+        /// The names of the bundled models (the modules above), one per
+        /// `models/*.toml`: the tests that list models check theirs against it.
+        pub const NAMES: &[&str] = &[$(stringify!($name)),*];
     };
 }
 

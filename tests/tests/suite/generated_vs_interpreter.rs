@@ -106,6 +106,11 @@ macro_rules! generated_matches_interpreter {
                 assert_close(stringify!($module), "center_of_mass", &compiled.center_of_mass(&qa), &interp.com(&q).unwrap());
             }
         )*
+
+        #[test]
+        fn every_bundled_model_is_compared() {
+            crate::common::assert_covers_bundled_models(&[$(stringify!($module)),*]);
+        }
     };
 }
 

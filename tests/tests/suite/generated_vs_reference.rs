@@ -141,6 +141,11 @@ macro_rules! compiled_matches_reference {
                 }
             }
         )*
+
+        #[test]
+        fn every_bundled_model_is_compared() {
+            crate::common::assert_covers_bundled_models(&[$(stringify!($module)),*]);
+        }
     };
 }
 

@@ -409,6 +409,11 @@ mod generated {
                     );
                 }
             )*
+
+            #[test]
+            fn every_bundled_model_is_checked() {
+                crate::common::assert_covers_bundled_models(&[$(stringify!($module)),*]);
+            }
         };
     }
 
