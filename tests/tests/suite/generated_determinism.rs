@@ -3,23 +3,11 @@
 //! (That the text parses with `syn` is checked by `eomgen::emit::rust::emit`
 //! itself and by `codegen/tests/suite/emit_rust.rs`.)
 
-use std::path::PathBuf;
-
-fn bundled_models() -> Vec<PathBuf> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../models");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .expect("models/")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "toml") && !p.ends_with("Cargo.toml"))
-        .collect();
-    files.sort();
-    assert!(files.len() >= 7, "the bundled models: {files:?}");
-    files
-}
+use crate::common;
 
 #[test]
 fn same_model_same_bytes() {
-    for path in bundled_models() {
+    for path in common::bundled_models() {
         let model = eomgen::model::load_file(&path).unwrap_or_else(|e| panic!("{e}"));
         let a = eomgen::generate_rust(&model).unwrap();
         let b = eomgen::generate_rust(&model.clone()).unwrap();
@@ -32,7 +20,7 @@ fn same_model_same_bytes() {
 fn builder_output_is_reproducible() {
     let base = std::env::temp_dir().join(format!("eomgen-determinism-{}", std::process::id()));
     let (d1, d2) = (base.join("a"), base.join("b"));
-    let models = bundled_models();
+    let models = common::bundled_models();
     let f1 = eomgen::Builder::new().models(&models).out_dir(&d1).quiet(true).generate().unwrap();
     let f2 = eomgen::Builder::new().models(&models).out_dir(&d2).quiet(true).generate().unwrap();
     assert_eq!(f1.len(), models.len());

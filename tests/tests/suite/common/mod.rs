@@ -127,18 +127,25 @@ pub fn try_check_model(d: &Derived, seed: u64, states: usize, plant: Plant) -> R
     Ok(())
 }
 
+/// The bundled model files `models/*.toml`, sorted.
+pub fn bundled_models() -> Vec<std::path::PathBuf> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../models");
+    let mut files: Vec<std::path::PathBuf> = std::fs::read_dir(&dir)
+        .expect("models/ exists")
+        .map(|e| e.expect("readable entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml") && p.file_name().is_some_and(|n| n != "Cargo.toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 7, "expected the thesis models in models/, found {files:?}");
+    files
+}
+
 /// `covered` (a test's hand-written list of bundled models) names exactly the
 /// bundled models, and those are exactly the files `models/*.toml`: a new
 /// model cannot be left out of a cross-check.
 pub fn assert_covers_bundled_models(covered: &[&str]) {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../models");
-    let mut files: Vec<String> = std::fs::read_dir(&dir)
-        .expect("models/ exists")
-        .map(|e| e.expect("readable entry").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml") && p.file_name().is_some_and(|n| n != "Cargo.toml"))
-        .map(|p| p.file_stem().expect("a file name").to_string_lossy().into_owned())
-        .collect();
-    files.sort();
+    let files: Vec<String> =
+        bundled_models().iter().map(|p| p.file_stem().expect("a file name").to_string_lossy().into_owned()).collect();
     let sorted = |names: &[&str]| {
         let mut v: Vec<String> = names.iter().map(|s| s.to_string()).collect();
         v.sort();
