@@ -13,9 +13,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution as _, Normal, StandardNormal, Uniform};
 
 use super::file::{Campaign, Dispersion, Distribution, Target};
-use crate::model::{
-    BodySpec, InitialKey, InitialSpec, InitialState, JointKind, JointSpec, LoadKind, LoadSpec, Model, ModelErrors, ParamRef, Parent,
-};
+use crate::model::{InitialState, Model};
 
 /// The seed of run `run` of a campaign seeded with `seed`.
 pub fn run_seed(seed: u64, run: u64) -> u64 {
@@ -110,7 +108,7 @@ pub fn dispersed_model(model: &Model, dispersions: &[Dispersion], draws: &[Draw]
     for (d, x) in dispersions.iter().zip(draws) {
         apply(&mut m, &d.target, *x);
     }
-    revalidate(&m).map_err(|errors| {
+    m.revalidated().map_err(|errors| {
         let set: Vec<String> =
             dispersions.iter().zip(draws).map(|(d, x)| format!("{} = {}", d.path, x.column_value())).collect();
         let why: Vec<String> = errors.iter().map(|e| e.message.clone()).collect();
@@ -120,7 +118,7 @@ pub fn dispersed_model(model: &Model, dispersions: &[Dispersion], draws: &[Draw]
 
 fn apply(m: &mut Model, target: &Target, x: Draw) {
     match (*target, x) {
-        (Target::Param(p), Draw::Scalar(x)) => set_param(m, p, x),
+        (Target::Param(p), Draw::Scalar(x)) => m.set_param(p, x),
         (Target::Initial { joint, in_q, at }, Draw::Scalar(x)) => {
             let state = initial_of(m, joint);
             if in_q { state.q[at] = x } else { state.v[at] = x }
@@ -146,103 +144,4 @@ fn initial_of(m: &mut Model, joint: usize) -> &mut InitialState {
     m.initial.sort_by_key(|s| s.joint);
     let i = m.initial.iter().position(|s| s.joint == joint).expect("just inserted");
     &mut m.initial[i]
-}
-
-/// Sets the model value a parameter path names.
-pub fn set_param(m: &mut Model, p: ParamRef, x: f64) {
-    match p {
-        ParamRef::Mass(b) => m.bodies[b].mass = x,
-        ParamRef::Com(b, k) => m.bodies[b].com[k] = x,
-        ParamRef::Inertia(b, r, c) => {
-            let i = &mut m.bodies[b].inertia;
-            match (r, c) {
-                (0, 0) => i.xx = x,
-                (1, 1) => i.yy = x,
-                (2, 2) => i.zz = x,
-                (0, 1) => i.xy = x,
-                (0, 2) => i.xz = x,
-                _ => i.yz = x,
-            }
-        }
-        ParamRef::ParentPoint(j, k) => m.joints[j].parent_point[k] = x,
-        ParamRef::ChildPoint(j, k) => m.joints[j].child_point[k] = x,
-        ParamRef::Stiffness(j) => m.joints[j].spring.iter_mut().for_each(|s| s.stiffness = x),
-        ParamRef::Damping(j) => m.joints[j].spring.iter_mut().for_each(|s| s.damping = x),
-        ParamRef::Rest(j) => m.joints[j].spring.iter_mut().for_each(|s| s.rest = x),
-        ParamRef::Gravity(k) => m.gravity[k] = x,
-        ParamRef::GravityMu => m.central_gravity.iter_mut().for_each(|c| c.mu = x),
-        ParamRef::J2Coefficient => m.central_gravity.iter_mut().flat_map(|c| &mut c.j2).for_each(|j| j.coefficient = x),
-        ParamRef::J2Radius => m.central_gravity.iter_mut().flat_map(|c| &mut c.j2).for_each(|j| j.radius = x),
-    }
-}
-
-/// Runs a (changed) model through the model's validation again: it is
-/// rebuilt with [`crate::model::ModelBuilder`], which applies every rule of a
-/// model file. A valid model comes back equal to itself.
-pub fn revalidate(m: &Model) -> Result<Model, ModelErrors> {
-    let body_name = |p: Parent| match p {
-        Parent::World => "world".to_string(),
-        Parent::Body(b) => m.bodies[b].name.clone(),
-    };
-    let mut b = Model::builder().name(&m.name).description(&m.description);
-    b = match m.central_gravity {
-        Some(c) => b.central_gravity(c),
-        None => b.gravity(m.gravity),
-    };
-    for body in &m.bodies {
-        let i = &body.inertia;
-        let mut spec = BodySpec::new(&body.name, body.mass).com(body.com);
-        spec = if i.principal {
-            spec.inertia_principal([i.xx, i.yy, i.zz])
-        } else {
-            spec.inertia_full(i.xx, i.yy, i.zz, i.xy, i.xz, i.yz)
-        };
-        if let Some(shape) = body.shape {
-            spec = spec.shape(shape);
-        }
-        b = b.body(spec);
-    }
-    for j in &m.joints {
-        let (parent, child) = (body_name(j.parent), m.bodies[j.child].name.clone());
-        let mut spec = match j.kind {
-            JointKind::Free => JointSpec::free(&j.name, parent, child),
-            JointKind::Spherical => JointSpec::spherical(&j.name, parent, child),
-            JointKind::Fixed => JointSpec::fixed(&j.name, parent, child),
-            JointKind::Revolute => JointSpec::revolute(&j.name, parent, child, j.axis),
-            JointKind::Prismatic => JointSpec::prismatic(&j.name, parent, child, j.axis),
-        };
-        spec = spec.parent_point(j.parent_point).child_point(j.child_point).orientation(j.orientation);
-        if j.kind.model().input_name().is_some() {
-            spec = spec.actuated(j.actuated);
-        }
-        if let Some(s) = j.spring {
-            spec = spec.spring(s.stiffness, s.damping, s.rest);
-        }
-        b = b.joint(spec);
-    }
-    for l in &m.loads {
-        let body = m.bodies[l.body].name.clone();
-        b = b.load(match l.kind {
-            LoadKind::Force { point, direction } => LoadSpec::force(&l.name, body, point, direction),
-            LoadKind::Torque => LoadSpec::torque(&l.name, body),
-        });
-    }
-    for path in &m.symbolic {
-        b = b.symbolic(path);
-    }
-    for s in &m.initial {
-        b = b.initial(initial_spec(m, s));
-    }
-    b.build()
-}
-
-/// The `[initial]` entry of a joint's state: every key its kind takes, read
-/// from the key's slot.
-fn initial_spec(m: &Model, s: &InitialState) -> InitialSpec {
-    let kind = m.joints[s.joint].kind;
-    InitialKey::for_kind(kind).iter().fold(InitialSpec::new(&m.joints[s.joint].name), |spec, &key| {
-        let Some((in_q, at)) = key.slot(kind) else { return spec };
-        let from = if in_q { &s.q } else { &s.v };
-        spec.set(key, &from[at..at + key.len()])
-    })
 }

@@ -33,7 +33,7 @@ mod table;
 
 use std::path::{Path, PathBuf};
 
-pub use disperse::{Draw, RunInput, dispersed_model, draw, prepare, revalidate, run_seed, set_param};
+pub use disperse::{Draw, RunInput, dispersed_model, draw, prepare, run_seed};
 pub use file::{
     Campaign, DEFAULT_OUTPUT_INTERVAL, DEFAULT_RK4_STEP, DEFAULT_TOL, Dispersion, Distribution, Target, load_campaign,
     target,

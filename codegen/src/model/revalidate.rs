@@ -15,9 +15,16 @@ impl Model {
     pub fn with_param_values(&self, values: &[(ParamRef, f64)]) -> Result<Model, Vec<ModelError>> {
         let mut changed = self.clone();
         for &(p, x) in values {
-            changed.set_param_value(p, x);
+            changed.set_param(p, x);
         }
-        validate(&changed.to_spec(), &None)
+        changed.revalidated()
+    }
+
+    /// This model run through every rule of a model file again (after its
+    /// fields were changed in place, e.g. by a campaign's dispersions). A
+    /// valid model comes back equal to itself.
+    pub fn revalidated(&self) -> Result<Model, Vec<ModelError>> {
+        validate(&self.to_spec(), &None)
     }
 
     /// Message and hint ("did you mean ...") for a parameter path that names nothing.
@@ -25,7 +32,9 @@ impl Model {
         super::validate::explain_bad_path(self, path)
     }
 
-    fn set_param_value(&mut self, p: ParamRef, x: f64) {
+    /// Sets the value a parameter path names, without validation (see
+    /// [`Model::revalidated`]).
+    pub fn set_param(&mut self, p: ParamRef, x: f64) {
         match p {
             ParamRef::Mass(b) => self.bodies[b].mass = x,
             ParamRef::Com(b, k) => self.bodies[b].com[k] = x,
@@ -74,7 +83,7 @@ impl Model {
     }
 
     fn joint_spec(&self, j: &Joint) -> JointSpec {
-        let has_axis = matches!(j.kind, JointKind::Revolute | JointKind::Prismatic);
+        let has_axis = j.kind.model().takes_axis();
         let parent = match j.parent {
             Parent::World => "world".to_string(),
             Parent::Body(b) => self.bodies[b].name.clone(),
@@ -89,7 +98,7 @@ impl Model {
             child_point: Field::given(j.child_point),
             axis: if has_axis { Field::given(j.axis) } else { Field::Absent },
             orientation: Field::given(j.orientation),
-            actuated: if has_axis { Field::given(j.actuated) } else { Field::Absent },
+            actuated: if j.kind.model().input_name().is_some() { Field::given(j.actuated) } else { Field::Absent },
             spring: j.spring.map_or(Field::Absent, Field::given),
         }
     }
@@ -109,23 +118,19 @@ impl Model {
         }
     }
 
+    /// The `[initial]` entry of a joint's state: every key its kind takes,
+    /// read from the key's slot.
     fn initial_spec(&self, s: &InitialState) -> InitialSpec {
-        use InitialKey::*;
-        let (q, v) = (&s.q, &s.v);
-        let keys: Vec<(InitialKey, Vec<f64>)> = match self.joints[s.joint].kind {
-            JointKind::Free => {
-                vec![(Position, q[..3].to_vec()), (Orientation, q[3..7].to_vec()), (Velocity, v[..3].to_vec()), (AngularVelocity, v[3..6].to_vec())]
-            }
-            JointKind::Spherical => vec![(Orientation, q.clone()), (AngularVelocity, v.clone())],
-            JointKind::Revolute => vec![(Angle, q.clone()), (Rate, v.clone())],
-            JointKind::Prismatic => vec![(Displacement, q.clone()), (Rate, v.clone())],
-            JointKind::Fixed => Vec::new(),
-        };
-        InitialSpec {
-            span: None,
-            joint: Field::given(self.joints[s.joint].name.clone()),
-            values: keys.into_iter().map(|(k, x)| (k, Field::given(x))).collect(),
-        }
+        let kind = self.joints[s.joint].kind;
+        let values = InitialKey::for_kind(kind)
+            .iter()
+            .filter_map(|&key| {
+                let (in_q, at) = key.slot(kind)?;
+                let from = if in_q { &s.q } else { &s.v };
+                Some((key, Field::given(from[at..at + key.len()].to_vec())))
+            })
+            .collect();
+        InitialSpec { span: None, joint: Field::given(self.joints[s.joint].name.clone()), values }
     }
 }
 

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use eomgen::campaign::{
-    Draw, RunOptions, Table, draw, load_campaign, prepare, revalidate, run_seed, run_with, shard_range,
+    Draw, RunOptions, Table, draw, load_campaign, prepare, run_seed, run_with, shard_range,
 };
 use eomgen_runtime::rotation::{cross, mat3_vec, quat_mul, quat_to_dcm};
 use eomgen_runtime::{Dynamics, DynamicsSystem};
@@ -264,7 +264,7 @@ fn revalidation_gives_back_every_bundled_model() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "toml") && !path.ends_with("Cargo.toml") {
             let model = eomgen::model::load_file(&path).unwrap();
-            let mut back = revalidate(&model).unwrap();
+            let mut back = model.revalidated().unwrap();
             // Initial quaternions are normalised again: equal to the last bit or two.
             for (b, m) in back.initial.iter_mut().zip(&model.initial) {
                 for (x, y) in b.q.iter_mut().zip(&m.q) {
