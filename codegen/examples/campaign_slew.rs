@@ -88,7 +88,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             Some(2.0 * e[3].abs().min(1.0).acos().to_degrees())
         })
         .collect();
-    let worst = errors.iter().copied().fold(0.0, f64::max);
+    let worst = eomgen_runtime::linalg::max_abs(errors.iter().copied());
     println!(
         "{} slews of {ANGLE_DEG}° ({} s each, Kp = {kp:.2} N m, Kd = {kd:.2} N m s) in {wall:.2} s wall time: {:.1} runs/s, {} failed",
         campaign.runs,

@@ -1099,10 +1099,7 @@ mod tests {
             }
         }
         let exact = [t_end.cos(), t_end.sin(), -t_end.sin(), t_end.cos()];
-        x.iter()
-            .zip(&exact)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max)
+        crate::linalg::max_abs(x.iter().zip(&exact).map(|(a, b)| a - b))
     }
 
     #[test]
@@ -1154,10 +1151,7 @@ mod tests {
         ark.interpolate(0.5 * h, &mut mid).unwrap();
         let tm = 0.5 * h;
         let exact = [tm.cos(), tm.sin(), -tm.sin(), tm.cos()];
-        mid.iter()
-            .zip(&exact)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max)
+        crate::linalg::max_abs(mid.iter().zip(&exact).map(|(a, b)| a - b))
     }
 
     #[test]

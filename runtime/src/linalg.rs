@@ -18,6 +18,20 @@ impl core::fmt::Display for NotPositiveDefinite {
     }
 }
 
+/// `max |x|` over `values` (0 for none), NaN if any value is NaN.
+/// `f64::max` drops a NaN operand, so `fold(0.0, f64::max)` over residuals or
+/// drifts would report a NaN as agreement; every such maximum in the runtime,
+/// its tests and the examples goes through here.
+pub fn max_abs(values: impl IntoIterator<Item = f64>) -> f64 {
+    values.into_iter().fold(0.0, |m: f64, x| {
+        if m.is_nan() || x.is_nan() {
+            f64::NAN
+        } else {
+            m.max(x.abs())
+        }
+    })
+}
+
 /// Solves `A x = b` in place for symmetric positive-definite `A` (`n × n`,
 /// row-major in `a`, only the lower triangle is read) by Cholesky
 /// factorisation `A = L Lᵀ` (Golub & Van Loan, Alg. 4.2.1). On return `a`
@@ -82,6 +96,16 @@ pub fn mat_vec<const N: usize>(m: &[[f64; N]; N], v: &[f64; N]) -> [f64; N] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn max_abs_is_the_largest_magnitude_and_keeps_nan() {
+        assert_eq!(max_abs([1.0, -3.0, 2.0]), 3.0);
+        assert_eq!(max_abs([]), 0.0);
+        // At any position, unlike `fold(0.0, f64::max)`, which gives 2 here.
+        assert!(max_abs([f64::NAN, 2.0]).is_nan());
+        assert!(max_abs([2.0, f64::NAN]).is_nan());
+        assert_eq!(max_abs([1.0, f64::NEG_INFINITY]), f64::INFINITY);
+    }
 
     #[test]
     fn solves_spd_system_and_rejects_indefinite() {

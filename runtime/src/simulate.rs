@@ -344,7 +344,7 @@ impl Drift {
             return Self::default();
         };
         let scale = if scale > 0.0 { scale } else { 1.0 };
-        let max_abs = values.clone().map(|y| (y - y0).abs()).fold(0.0, f64::max);
+        let max_abs = crate::linalg::max_abs(values.clone().map(|y| y - y0));
         let last = values.last().unwrap_or(y0);
         Self {
             initial: y0,
@@ -488,10 +488,11 @@ impl Trajectory {
         let e0 = self.energy.first().copied().unwrap_or(0.0).abs();
         let component = |c: usize| Drift::of(self.angular_momentum.iter().map(move |h| h[c]), h0);
         let nx = self.nx();
-        let max_quaternion_norm_error = (0..self.len())
-            .filter_map(|i| self.states.get(i * nx..(i + 1) * nx))
-            .map(|x| quaternion_norm_error(x, &self.quaternions))
-            .fold(0.0, f64::max);
+        let max_quaternion_norm_error = crate::linalg::max_abs(
+            (0..self.len())
+                .filter_map(|i| self.states.get(i * nx..(i + 1) * nx))
+                .map(|x| quaternion_norm_error(x, &self.quaternions)),
+        );
         Summary {
             samples: self.len(),
             t_final: self.times.last().copied().unwrap_or(f64::NAN),

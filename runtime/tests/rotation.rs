@@ -5,18 +5,17 @@
 mod common;
 
 use common::Rng;
+use eomgen_runtime::linalg::max_abs;
 use eomgen_runtime::rotation::*;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 fn mat_err(a: &Mat3, b: &Mat3) -> f64 {
-    (0..3)
-        .flat_map(|i| (0..3).map(move |j| (a[i][j] - b[i][j]).abs()))
-        .fold(0.0, f64::max)
+    max_abs((0..3).flat_map(|i| (0..3).map(move |j| a[i][j] - b[i][j])))
 }
 
 /// Distance between rotations, insensitive to the quaternion sign.
 fn quat_err(a: &Quat, b: &Quat) -> f64 {
-    let d = |s: f64| (0..4).map(|i| (a[i] - s * b[i]).abs()).fold(0.0, f64::max);
+    let d = |s: f64| max_abs((0..4).map(|i| a[i] - s * b[i]));
     d(1.0).min(d(-1.0))
 }
 

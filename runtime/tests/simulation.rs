@@ -4,6 +4,7 @@ mod common;
 
 use common::{Gyrostat, RigidBody};
 use eomgen_runtime::integrate::AdaptiveMethod;
+use eomgen_runtime::linalg::max_abs;
 use eomgen_runtime::simulate::{
     ColumnNames, InputMode, Integrator, SimulationErrorKind, SimulationOptions, Trajectory,
     simulate, simulate_with_progress,
@@ -112,17 +113,8 @@ fn rk4_converges_at_order_four_on_axisymmetric_nutation() {
         let traj = simulate(&mut body, &x0, no_input, &o).unwrap();
         assert_eq!(traj.stats.steps, (t_end / step).round() as u64);
         let x = traj.final_state();
-        rate_errors.push(
-            (0..3)
-                .map(|i| (x[4 + i] - analytic[i]).abs())
-                .fold(0.0, f64::max),
-        );
-        state_errors.push(
-            x.iter()
-                .zip(&reference)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max),
-        );
+        rate_errors.push(max_abs((0..3).map(|i| x[4 + i] - analytic[i])));
+        state_errors.push(max_abs(x.iter().zip(&reference).map(|(a, b)| a - b)));
     }
     println!("RK4 rate errors {rate_errors:?}, full-state errors {state_errors:?}");
     for e in [&rate_errors, &state_errors] {

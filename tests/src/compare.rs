@@ -75,14 +75,8 @@ pub fn relative_error(a: &[f64], b: &[f64]) -> f64 {
 /// residual for a `< tolerance` test (nalgebra's `amax` and `f64::max` folds
 /// drop NaN, so a NaN residual would pass).
 pub fn max_abs(x: &[f64]) -> f64 {
-    let mut m = 0.0_f64;
-    for &e in x {
-        if !e.is_finite() {
-            return f64::INFINITY;
-        }
-        m = m.max(e.abs());
-    }
-    m
+    let m = eomgen_runtime::linalg::max_abs(x.iter().copied());
+    if m.is_finite() { m } else { f64::INFINITY }
 }
 
 /// [`relative_error`] of two matrices of the same shape.

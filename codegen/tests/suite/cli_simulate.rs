@@ -132,7 +132,7 @@ fn short_run_writes_the_trajectory_and_prints_the_drifts() {
     assert!(energy_drift < 1e-8 && momentum_drift < 1e-8, "{summary}");
     // The printed drift is the one in the file.
     let e = csv.column("energy");
-    let file_drift = e.iter().map(|x| (x - e[0]).abs()).fold(0.0, f64::max) / e[0].abs();
+    let file_drift = eomgen_runtime::linalg::max_abs(e.iter().map(|x| x - e[0])) / e[0].abs();
     assert!((energy_drift - file_drift).abs() <= 0.01 * file_drift + 1e-300, "{energy_drift} vs {file_drift}");
     let quaternion_error = figure(&summary, "quaternion norm:", "| |q| - 1 |");
     assert!(quaternion_error <= 1e-14, "{summary}");

@@ -41,11 +41,11 @@ fn spin_up() -> Result<SpinUp, String> {
     let traj =
         simulate(&mut sys, &x0, |_t, _x, u| u[0] = TORQUE, &options).map_err(|e| e.to_string())?;
     let v = traj.v(traj.len() - 1);
-    let max_angular_momentum = traj
-        .angular_momentum
-        .iter()
-        .map(|h| h.iter().map(|c| c * c).sum::<f64>().sqrt())
-        .fold(0.0, f64::max);
+    let max_angular_momentum = eomgen_runtime::linalg::max_abs(
+        traj.angular_momentum
+            .iter()
+            .map(|h| h.iter().map(|c| c * c).sum::<f64>().sqrt()),
+    );
     Ok(SpinUp {
         bus_rate: v[BUS_WZ],
         wheel_rate: v[WHEEL_RATE],

@@ -16,6 +16,7 @@
 //! `ë + Kd ė + Kp e = 0` exactly. The bus reacts; momentum is conserved.
 
 use eomgen_models::satellite_three_link_arm::SatelliteThreeLinkArm;
+use eomgen_runtime::linalg::max_abs;
 use eomgen_runtime::simulate::{Integrator, SimulationOptions, simulate};
 use eomgen_runtime::{Dynamics, DynamicsSystem};
 use nalgebra::{SMatrix, SVector};
@@ -188,9 +189,7 @@ pub fn run(
     x0[QUAT + 3] = 1.0;
     x0[ARM_Q..ARM_Q + 3].copy_from_slice(&arm_start);
     let (qd0, _, _) = reference.at(0.0);
-    let initial_error = (0..3)
-        .map(|i| (qd0[i] - arm_start[i]).abs())
-        .fold(0.0, f64::max);
+    let initial_error = max_abs((0..3).map(|i| (qd0[i] - arm_start[i]).abs()));
 
     let options = SimulationOptions::new(duration, Integrator::adaptive(1e-11))
         .with_output_interval(0.02)
@@ -207,51 +206,33 @@ pub fn run(
     let error_at = |i: usize| {
         let (qd, _, _) = reference.at(traj.times[i]);
         let q = traj.q(i);
-        (0..3)
-            .map(|k| (qd[k] - q[ARM_Q + k]).abs())
-            .fold(0.0, f64::max)
+        max_abs((0..3).map(|k| qd[k] - q[ARM_Q + k]))
     };
     let after: Vec<usize> = (0..traj.len())
         .filter(|&i| traj.times[i] >= transient)
         .collect();
-    let tracking_error_after_transient = after.iter().map(|&i| error_at(i)).fold(0.0, f64::max);
+    let tracking_error_after_transient = max_abs(after.iter().map(|&i| error_at(i)));
     let q_bus0 = [x0[QUAT], x0[QUAT + 1], x0[QUAT + 2], x0[QUAT + 3]];
-    let bus_attitude_disturbance_deg = (0..traj.len())
-        .map(|i| {
-            let q = traj.q(i);
-            let qb = [q[QUAT], q[QUAT + 1], q[QUAT + 2], q[QUAT + 3]];
-            let rel = eomgen_runtime::rotation::quat_mul(
-                &eomgen_runtime::rotation::quat_conjugate(&q_bus0),
-                &qb,
-            );
-            quat_angle(&rel).to_degrees()
-        })
-        .fold(0.0, f64::max);
-    let bus_rate_max = (0..traj.len())
-        .map(|i| norm(&traj.v(i)[3..6]))
-        .fold(0.0, f64::max);
-    let peak_joint_torque = (0..traj.len())
-        .flat_map(|i| traj.input(i).to_vec())
-        .fold(0.0, |a: f64, t| a.max(t.abs()));
-    let angular_momentum_max = traj
-        .angular_momentum
-        .iter()
-        .map(|h| norm(h))
-        .fold(0.0, f64::max);
-    let linear_momentum_max = traj
-        .linear_momentum
-        .iter()
-        .map(|p| norm(p))
-        .fold(0.0, f64::max);
-    let arm_momentum_scale = (0..traj.len())
-        .map(|i| {
-            let q: [f64; NQ] = traj.q(i).try_into().unwrap_or([f64::NAN; NQ]);
-            let m = model.mass_matrix(&q);
-            let v = traj.v(i);
-            let row = |r: usize| (0..NA).map(|k| m[r][ARM_V + k] * v[ARM_V + k]).sum::<f64>();
-            norm(&[row(3), row(4), row(5)])
-        })
-        .fold(0.0, f64::max);
+    let bus_attitude_disturbance_deg = max_abs((0..traj.len()).map(|i| {
+        let q = traj.q(i);
+        let qb = [q[QUAT], q[QUAT + 1], q[QUAT + 2], q[QUAT + 3]];
+        let rel = eomgen_runtime::rotation::quat_mul(
+            &eomgen_runtime::rotation::quat_conjugate(&q_bus0),
+            &qb,
+        );
+        quat_angle(&rel).to_degrees()
+    }));
+    let bus_rate_max = max_abs((0..traj.len()).map(|i| norm(&traj.v(i)[3..6])));
+    let peak_joint_torque = max_abs((0..traj.len()).flat_map(|i| traj.input(i).to_vec()));
+    let angular_momentum_max = max_abs(traj.angular_momentum.iter().map(|h| norm(h)));
+    let linear_momentum_max = max_abs(traj.linear_momentum.iter().map(|p| norm(p)));
+    let arm_momentum_scale = max_abs((0..traj.len()).map(|i| {
+        let q: [f64; NQ] = traj.q(i).try_into().unwrap_or([f64::NAN; NQ]);
+        let m = model.mass_matrix(&q);
+        let v = traj.v(i);
+        let row = |r: usize| (0..NA).map(|k| m[r][ARM_V + k] * v[ARM_V + k]).sum::<f64>();
+        norm(&[row(3), row(4), row(5)])
+    }));
     Ok(ArmFigures {
         kp,
         kd,

@@ -8,6 +8,7 @@
 //! the CARE ([`crate::care`]) then drives the full nonlinear generated dynamics.
 
 use eomgen_models::planar_2dof_manipulator::Planar2dofManipulator;
+use eomgen_runtime::linalg::max_abs;
 use eomgen_runtime::simulate::{Integrator, SimulationOptions, simulate};
 use eomgen_runtime::{Dynamics, DynamicsSystem};
 use nalgebra::DMatrix;
@@ -66,11 +67,17 @@ pub fn run(
     let model = Model::new();
     let equilibrium_bias = crate::norm(&model.bias(&UPRIGHT, &[0.0; NV]));
     let (a, b) = linearize(&UPRIGHT, &[0.0; NV], &[0.0; NU]);
-    let open_loop_max_real = a
-        .complex_eigenvalues()
-        .iter()
-        .map(|e| e.re)
-        .fold(f64::NEG_INFINITY, f64::max);
+    let open_loop_max_real =
+        a.complex_eigenvalues()
+            .iter()
+            .map(|e| e.re)
+            .fold(f64::NEG_INFINITY, |m, x| {
+                if m.is_nan() || x.is_nan() {
+                    f64::NAN
+                } else {
+                    m.max(x)
+                }
+            });
     let q = DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(&q_weights));
     let r = DMatrix::identity(NU, NU) * r_weight;
     let care = solve_care(&a, &b, &q, &r).map_err(|e| e.to_string())?;
@@ -103,21 +110,20 @@ pub fn run(
 
     let error_at = |i: usize| {
         let x = traj.state(i);
-        (0..NQ)
-            .map(|k| (x[k] - UPRIGHT[k]).abs())
-            .chain(x[NQ..].iter().map(|w| w.abs()))
-            .fold(0.0, f64::max)
+        max_abs(
+            (0..NQ)
+                .map(|k| x[k] - UPRIGHT[k])
+                .chain(x[NQ..].iter().copied()),
+        )
     };
-    let error_after_check_time = (0..traj.len())
-        .filter(|&i| traj.times[i] >= check_time)
-        .map(error_at)
-        .fold(0.0, f64::max);
-    let peak_torque = (0..traj.len())
-        .flat_map(|i| traj.input(i).to_vec())
-        .fold(0.0, |m: f64, t| m.max(t.abs()));
-    let max_shoulder_excursion_deg = (0..traj.len())
-        .map(|i| (traj.q(i)[0] - UPRIGHT[0]).abs().to_degrees())
-        .fold(0.0, f64::max);
+    let error_after_check_time = max_abs(
+        (0..traj.len())
+            .filter(|&i| traj.times[i] >= check_time)
+            .map(error_at),
+    );
+    let peak_torque = max_abs((0..traj.len()).flat_map(|i| traj.input(i).to_vec()));
+    let max_shoulder_excursion_deg =
+        max_abs((0..traj.len()).map(|i| (traj.q(i)[0] - UPRIGHT[0]).abs().to_degrees()));
     Ok(LqrFigures {
         equilibrium_bias,
         a,

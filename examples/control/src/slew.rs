@@ -13,6 +13,7 @@
 //! Only internal torques act, so the inertial angular momentum is constant.
 
 use eomgen_models::satellite_three_wheels::SatelliteThreeWheels;
+use eomgen_runtime::linalg::max_abs;
 use eomgen_runtime::rotation::{AxisAngle, Quat, axis_angle_to_quat, quat_conjugate, quat_mul};
 use eomgen_runtime::simulate::{Integrator, SimulationOptions, simulate};
 use eomgen_runtime::{Dynamics, DynamicsSystem};
@@ -174,24 +175,17 @@ pub fn run(spec: &SlewSpec) -> Result<SlewFigures, String> {
         .find(|&i| error_of(i) > band)
         .map_or(0.0, |i| traj.times[i]);
     let last = traj.len() - 1;
-    let peak_wheel_speed = (0..traj.len())
-        .flat_map(|i| traj.v(i)[WHEELS..WHEELS + 3].to_vec())
-        .fold(0.0, |a: f64, w| a.max(w.abs()));
-    let peak_wheel_torque = (0..traj.len())
-        .flat_map(|i| traj.input(i)[..3].to_vec())
-        .fold(0.0, |a: f64, w| a.max(w.abs()));
+    let peak_wheel_speed =
+        max_abs((0..traj.len()).flat_map(|i| traj.v(i)[WHEELS..WHEELS + 3].to_vec()));
+    let peak_wheel_torque = max_abs((0..traj.len()).flat_map(|i| traj.input(i)[..3].to_vec()));
     let h0 = traj.angular_momentum[0];
     let h0_norm = norm(&h0);
-    let momentum_drift_rel = traj
-        .angular_momentum
-        .iter()
-        .map(|h| norm(&[h[0] - h0[0], h[1] - h0[1], h[2] - h0[2]]) / h0_norm)
-        .fold(0.0, f64::max);
-    let linear_momentum_max = traj
-        .linear_momentum
-        .iter()
-        .map(|p| norm(p))
-        .fold(0.0, f64::max);
+    let momentum_drift_rel = max_abs(
+        traj.angular_momentum
+            .iter()
+            .map(|h| norm(&[h[0] - h0[0], h[1] - h0[1], h[2] - h0[2]]) / h0_norm),
+    );
+    let linear_momentum_max = max_abs(traj.linear_momentum.iter().map(|p| norm(p)));
     Ok(SlewFigures {
         kp,
         kd,

@@ -20,7 +20,7 @@ use eomgen::model::{BodySpec, CentralGravity, InitialSpec, J2, JointSpec, Model,
 use eomgen_runtime::orbit::{Elements, attitude_relative_to_lvlh, elements_to_rv, period, rv_to_elements};
 use eomgen_runtime::rotation::quat_to_dcm;
 use eomgen_runtime::simulate::{Integrator, SimulationOptions, Trajectory, simulate};
-use eomgen_tests::compare::{assert_close, relative_error};
+use eomgen_tests::compare::{assert_close, max_abs, relative_error};
 use eomgen_tests::random::{random_floating_model, random_state, rng};
 use eomgen_tests::spatial::{Mat3, Vec3};
 use eomgen_tests::{dynamics, kinematics};
@@ -204,7 +204,7 @@ fn small_pitch_librations_have_the_theoretical_period() {
         pitch.push(e.pitch);
     }
     assert!(pitch.iter().all(|p| p.is_finite()), "finite pitch");
-    let amplitude = pitch.iter().fold(0.0_f64, |a, p| a.max(p.abs()));
+    let amplitude = max_abs(&pitch);
     assert!((amplitude - 0.01).abs() < 1e-4, "amplitude {amplitude}");
     let up = upward_crossings(&traj.times, &pitch);
     assert!(up.len() >= 3, "{up:?}");

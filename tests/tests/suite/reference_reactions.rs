@@ -116,11 +116,7 @@ fn reaction_along_the_joint_freedom_is_the_applied_joint_force() {
         let reactions = joint_reactions(&model, q.as_slice(), v.as_slice(), u.as_slice());
         let applied = joint_space_forces(&model, q.as_slice(), v.as_slice(), u.as_slice());
         let layout = layout(&model);
-        let scale = 1.0
-            + reactions
-                .iter()
-                .flatten()
-                .fold(0.0f64, |m, x| m.max(x.abs()));
+        let scale = 1.0 + max_abs(reactions.as_flattened());
         for (j, joint) in model.joints.iter().enumerate() {
             let r = reactions[j];
             let (force, torque) = (Vec3::new(r[0], r[1], r[2]), Vec3::new(r[3], r[4], r[5]));

@@ -11,7 +11,7 @@ use eomgen::interp::Interpreted;
 use eomgen_models::satellite_three_wheels::SatelliteThreeWheels;
 use eomgen_runtime::simulate::{Integrator, SimulationOptions, Trajectory, simulate};
 use eomgen_runtime::{DynamicsSystem, System};
-use eomgen_tests::compare::assert_close;
+use eomgen_tests::compare::{assert_close, max_abs};
 
 const DURATION: f64 = 1000.0;
 const TOL: f64 = 1e-12;
@@ -106,7 +106,7 @@ fn interpreted_and_compiled_trajectories_agree() {
     // duration, allowed 2e-4 absolute on rates of 0.04.)
     let names = interpreted.names.q.iter().chain(&interpreted.names.v);
     assert_eq!(names.clone().count(), x0.len());
-    let magnitude = |i: usize| (0..compiled.len()).map(|k| compiled.state(k)[i].abs()).fold(0.0, f64::max);
+    let magnitude = |i: usize| max_abs(&(0..compiled.len()).map(|k| compiled.state(k)[i]).collect::<Vec<_>>());
     for (i, name) in names.enumerate() {
         let a: Vec<f64> = (0..interpreted.len()).map(|k| interpreted.state(k)[i]).collect();
         let b: Vec<f64> = (0..compiled.len()).map(|k| compiled.state(k)[i]).collect();

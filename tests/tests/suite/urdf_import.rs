@@ -418,9 +418,9 @@ fn robot(path: &str) -> PathBuf {
 
 /// `max |a - b| / max |b|`, infinite on NaN or a length mismatch.
 fn relative(a: &[f64], b: &[f64]) -> f64 {
-    let scale = b.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
-    let diff = a.iter().zip(b).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
-    if a.len() != b.len() || diff.is_nan() || scale == 0.0 { f64::INFINITY } else { diff / scale }
+    let scale = max_abs(b);
+    let diff = max_abs(&a.iter().zip(b).map(|(x, y)| x - y).collect::<Vec<_>>());
+    if a.len() != b.len() || scale == 0.0 { f64::INFINITY } else { diff / scale }
 }
 
 /// The robot imported twice: lumped (the default) and with each link's own
