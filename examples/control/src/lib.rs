@@ -3,12 +3,14 @@
 //! - [`slew`]: quaternion-feedback PD attitude slew with three reaction wheels.
 //! - [`arm`]: computed-torque tracking of a three-link arm on a free-floating bus.
 //! - [`lqr`]: LQR of the planar two-link arm about its upright equilibrium.
+//! - [`ilqr`]: iLQR swing-up of the same arm, from hanging down to upright.
 //!
 //! Each example returns its figures as a struct; `examples/*.rs` print them
 //! and `tests/figures.rs` asserts on them. [`care`] is the Riccati solver.
 
 pub mod arm;
 pub mod care;
+pub mod ilqr;
 pub mod lqr;
 pub mod slew;
 

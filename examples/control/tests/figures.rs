@@ -211,3 +211,48 @@ fn lqr_recovers_from_a_five_degree_disturbance() {
     );
     assert!(f.final_error < 1e-6, "final error {}", f.final_error);
 }
+
+#[test]
+fn rk4_step_jacobians_from_the_generated_linearize_match_finite_differences() {
+    use eomgen_control_examples::ilqr::{Input, NU, NX, State, step, step_jacobians};
+    let model = Planar2dofManipulator::new();
+    let (x, u) = (State::new(0.3, -1.1, 0.7, -0.4), Input::new(2.0, -1.5));
+    let h = 0.02;
+    let (fx, fu) = step_jacobians(&model, &x, &u, h);
+    let eps = 1e-6;
+    for c in 0..NX + NU {
+        let (mut xp, mut xm, mut up, mut um) = (x, x, u, u);
+        if c < NX {
+            xp[c] += eps;
+            xm[c] -= eps;
+        } else {
+            up[c - NX] += eps;
+            um[c - NX] -= eps;
+        }
+        let column = (step(&model, &xp, &up, h) - step(&model, &xm, &um, h)) / (2.0 * eps);
+        for r in 0..NX {
+            let exact = if c < NX { fx[(r, c)] } else { fu[(r, c - NX)] };
+            // Central differences: error ~ eps^2 f''' and ~ 1e-16 / eps rounding.
+            assert!((exact - column[r]).abs() <= 1e-7 * (1.0 + exact.abs()), "d step_{r} / d {c}: {exact} vs {}", column[r]);
+        }
+    }
+}
+
+#[test]
+fn ilqr_swings_the_arm_up_with_decreasing_cost() {
+    use eomgen_control_examples::ilqr::{HANGING, Problem, State, UPRIGHT, run, track};
+    let p = Problem::default();
+    let f = run(&p).expect("iLQR runs");
+    assert!(f.costs.windows(2).all(|w| w[1] < w[0]), "cost must fall at every accepted iteration: {:?}", f.costs);
+    assert!(f.costs[f.costs.len() - 1] < 1e-4 * f.costs[0], "costs {:?}", f.costs);
+    assert!(f.final_error < 1e-3, "final state error {}", f.final_error);
+    assert!(f.peak_torque > 1.0 && f.peak_torque < 200.0, "peak torque {}", f.peak_torque);
+    // The policy (torques plus the last backward pass's feedback) also swings
+    // the arm up under a 10x finer integration and from a start 2° off: the
+    // solution is the arm's, not the coarse RK4 grid's or the exact start's.
+    for start in [HANGING, [HANGING[0] + 2f64.to_radians(), 0.0, 0.0, 0.0]] {
+        let end = track(&p, &f, &State::from(start), 10);
+        let miss = eomgen_runtime::linalg::max_abs((0..4).map(|i| end[i] - UPRIGHT[i]));
+        assert!(miss < 1e-3, "from {start:?} the tracked swing-up ends {miss} from upright");
+    }
+}
