@@ -1,22 +1,28 @@
 //! Partial derivatives of the dynamics on the tangent state (the chart of
 //! docs/model-format.md, "Linearization"; [`super::linearize`]).
 //!
-//! Inverse dynamics `ID(q, v, vdot) = M vdot + h` (RNEA) is differentiated
-//! in forward mode along the recursion: every node of its DAG once per
-//! tangent direction, so a derivative of a link's velocity, acceleration or
-//! force is only formed where it is not structurally zero (the subtree of the
-//! joint moved, then the path back to the root), O(n^2) in all (Carpentier &
-//! Mansard, RSS 2018, differentiate the same recursion by hand). Forward
-//! dynamics then follow from `ID(q, v, FD(q, v, u)) = Q(q, v, u)`:
-//! `d FD = M^-1 (dQ - dID)` at `vdot = FD`, solved with the `L^T D L`
-//! factors of the mass matrix that the direct forward dynamics already
-//! computes (shared nodes, so CSE computes them once).
+//! Inverse dynamics `ID(q, v, vdot) = Phi^T tau(q, nu, nu')` (RNEA in local
+//! coordinates, `nu = Phi v`, `nu' = Phi vdot + Phi' v`) is differentiated in
+//! closed form along the recursion ([`super::rnea_derivatives`], Carpentier &
+//! Mansard, RSS 2018), then carried to the contract coordinates by the chain
+//! rule through the joint models' coordinate maps (`Phi`, `Phi' v`, which
+//! only the free joint makes depend on `q`), whose small expressions are
+//! differentiated symbolically. The central gravity field's wrenches, the
+//! only applied forces of `ID` that depend on `q`, are differentiated in
+//! forward mode and carried inward like loads. Forward dynamics then follow
+//! from `ID(q, v, FD(q, v, u)) = Q(q, v, u)`: `d FD = M^-1 (dQ - dID)` at
+//! `vdot = FD`, solved with the `L^T D L` factors of the mass matrix that the
+//! direct forward dynamics already computes (shared nodes, so CSE computes
+//! them once); `dQ` (inputs, springs, dampers, loads) is forward mode.
 
 use rustc_hash::FxHashMap as HashMap;
 
 use super::linearize::{tangent_directions, tangent_rate_rows};
 use super::ltdl::Ltdl;
 use super::motion::Motion;
+use super::params::ParamTable;
+use super::rnea_derivatives::rnea_derivatives;
+use super::spatial::SV;
 use crate::joint::Phi;
 use crate::model::Model;
 use crate::symbolic::{Ctx, Expr, Sym};
@@ -57,8 +63,7 @@ pub fn derivatives(ctx: &mut Ctx, model: &Model, motion: &Motion, dynamics: &Dyn
     let dirs = tangent_directions(ctx, model);
     // Columns: one directional derivative of the whole vector per coordinate.
     let (v_dirs, u_dirs) = (seeds(ctx, nv, Sym::V), seeds(ctx, nu, Sym::U));
-    let did_dq = columns(ctx, dynamics.inverse, &dirs);
-    let did_dv = columns(ctx, dynamics.inverse, &v_dirs);
+    let (did_dq, did_dv) = inverse_dynamics_columns(ctx, model, motion, dynamics, &dirs);
     let dq_dq = columns(ctx, dynamics.forces, &dirs);
     let dq_dv = columns(ctx, dynamics.forces, &v_dirs);
     let dq_du = columns(ctx, dynamics.forces, &u_dirs);
@@ -96,6 +101,112 @@ pub fn derivatives(ctx: &mut Ctx, model: &Model, motion: &Motion, dynamics: &Dyn
         a,
         b,
     }
+}
+
+/// Columns of `d ID / d q~` (one per tangent direction of `dirs`) and of
+/// `d ID / d v`, by the closed-form RNEA derivatives and the chain rule
+/// through the coordinate maps (module docs):
+/// `d ID = Phi^T (d tau/d theta Phi dq~ + d tau/d nu dnu + M_nu dnu') + dPhi^T tau`.
+pub fn inverse_dynamics_columns(
+    ctx: &mut Ctx,
+    model: &Model,
+    motion: &Motion,
+    dynamics: &DynamicsExprs<'_>,
+    dirs: &[HashMap<Sym, Expr>],
+) -> (Vec<Vec<Expr>>, Vec<Vec<Expr>>) {
+    let nv = model.nv();
+    let vdot: Vec<Expr> = (0..nv).map(|i| ctx.sym(Sym::A(i as u32))).collect();
+    let nu_dot = motion.local_acceleration(ctx, &vdot);
+    let nu = local_velocities(ctx, motion, nv);
+    let params = ParamTable::new(ctx, model);
+    let f_grav = super::gravity::Field::new(ctx, model, &params).wrenches(ctx, model, &params, motion);
+    let rd = rnea_derivatives(ctx, motion, &nu_dot, f_grav.as_deref());
+    // Phi = d nu' / d vdot, block-diagonal by joint
+    let mut phi = vec![vec![ctx.zero(); nv]; nv];
+    for link in &motion.links {
+        for &r in &link.v_index {
+            for &c in &link.v_index {
+                phi[r][c] = ctx.diff(nu_dot[r], Sym::A(c as u32));
+            }
+        }
+    }
+    let tau_local = motion.local_force(ctx, dynamics.inverse);
+    let m = dynamics.m_local;
+    let mut cols_q = Vec::with_capacity(nv);
+    for (c, seeds) in dirs.iter().enumerate() {
+        let dnu = ctx.directional_all(&nu, seeds);
+        let dnu_dot = ctx.directional_all(&nu_dot, seeds);
+        let phi_c: Vec<Expr> = (0..nv).map(|r| phi[r][c]).collect();
+        let mut local = mat_vec(ctx, &rd.dtau_dtheta, &phi_c);
+        add_mat_vec(ctx, &mut local, &rd.dtau_dnu, &dnu);
+        add_mat_vec(ctx, &mut local, m, &dnu_dot);
+        if let Some(fg) = &f_grav {
+            // - sum J^T d f_ext: the central field's wrenches move with q
+            let dfg: Vec<SV> = fg.iter().map(|w| sv(&ctx.directional_all(w, seeds))).collect();
+            let dtau = super::forces::projected_loads(ctx, motion, &dfg, nv);
+            local = local.iter().zip(&dtau).map(|(a, b)| ctx.sub(*a, *b)).collect();
+        }
+        let mut col = motion.contract_force(ctx, &local);
+        // + (d Phi / d q~_c)^T tau
+        for link in &motion.links {
+            for &k in &link.v_index {
+                for &r in &link.v_index {
+                    let d = ctx.directional_all(&[phi[r][k]], seeds)[0];
+                    if !ctx.is_zero(d) {
+                        let t = ctx.mul(d, tau_local[r]);
+                        col[k] = ctx.add(col[k], t);
+                    }
+                }
+            }
+        }
+        cols_q.push(col);
+    }
+    let mut cols_v = Vec::with_capacity(nv);
+    for k in 0..nv {
+        let dnu = ctx.diff_all(&nu, Sym::V(k as u32));
+        let dnu_dot = ctx.diff_all(&nu_dot, Sym::V(k as u32));
+        let mut local = mat_vec(ctx, &rd.dtau_dnu, &dnu);
+        add_mat_vec(ctx, &mut local, m, &dnu_dot);
+        cols_v.push(motion.contract_force(ctx, &local));
+    }
+    (cols_q, cols_v)
+}
+
+/// `nu` of every joint, indexed like `v`.
+fn local_velocities(ctx: &Ctx, motion: &Motion, nv: usize) -> Vec<Expr> {
+    let mut out = vec![ctx.zero(); nv];
+    for link in &motion.links {
+        for (&k, e) in link.v_index.iter().zip(&link.nu) {
+            out[k] = *e;
+        }
+    }
+    out
+}
+
+/// `A x`, skipping structurally zero entries of `x`.
+fn mat_vec(ctx: &mut Ctx, a: &[Vec<Expr>], x: &[Expr]) -> Vec<Expr> {
+    let mut out = vec![ctx.zero(); a.len()];
+    add_mat_vec(ctx, &mut out, a, x);
+    out
+}
+
+/// `y += A x`, skipping structurally zero entries of `x`.
+fn add_mat_vec(ctx: &mut Ctx, y: &mut [Expr], a: &[Vec<Expr>], x: &[Expr]) {
+    let nz: Vec<usize> = (0..x.len()).filter(|&k| !ctx.is_zero(x[k])).collect();
+    if nz.is_empty() {
+        return;
+    }
+    for (r, out) in y.iter_mut().enumerate() {
+        let mut terms = vec![*out];
+        for &k in &nz {
+            terms.push(ctx.mul(a[r][k], x[k]));
+        }
+        *out = ctx.sum(&terms);
+    }
+}
+
+fn sv(x: &[Expr]) -> SV {
+    [x[0], x[1], x[2], x[3], x[4], x[5]]
 }
 
 /// One seed map per coordinate `sym(0..n)`.

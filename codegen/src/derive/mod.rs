@@ -28,6 +28,7 @@ pub mod motion;
 pub mod params;
 pub mod reactions;
 pub mod rnea;
+pub mod rnea_derivatives;
 pub mod spatial;
 
 use crate::model::{Model, Parameter};

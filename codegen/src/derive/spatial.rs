@@ -77,6 +77,17 @@ impl Ctx {
         join(n_p, et_f)
     }
 
+    /// `X^-1 m`: motion vector from child back to parent coordinates
+    /// (`[E^T w; E^T v + r x E^T w]`, the inverse of RBDA eq. 2.24).
+    pub fn x_motion_back(&mut self, x: &Xform, m: SV) -> SV {
+        let (w, v) = split(m);
+        let w_p = self.mat_t_vec(&x.e, w);
+        let v_p = self.mat_t_vec(&x.e, v);
+        let moment = self.cross(x.r, w_p);
+        let lin = self.v_add(v_p, moment);
+        join(w_p, lin)
+    }
+
     /// `v x m` (spatial cross product for motion vectors, RBDA eq. 2.31).
     pub fn cross_motion(&mut self, a: SV, m: SV) -> SV {
         let (w, v) = split(a);
@@ -126,6 +137,14 @@ impl Ctx {
     /// `A x`.
     pub fn sm_vec(&mut self, a: &SM, x: SV) -> SV {
         [0, 1, 2, 3, 4, 5].map(|i| self.sv_dot(a[i], x))
+    }
+
+    /// `A^T x`.
+    pub fn sm_t_vec(&mut self, a: &SM, x: SV) -> SV {
+        [0, 1, 2, 3, 4, 5].map(|c| {
+            let col = [0, 1, 2, 3, 4, 5].map(|r| a[r][c]);
+            self.sv_dot(col, x)
+        })
     }
 
     /// `X^T I X` for a spatial inertia in child coordinates (RBDA eq. 2.66).
