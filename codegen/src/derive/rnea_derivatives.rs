@@ -3,15 +3,18 @@
 //! reference implementation is Pinocchio's `computeRNEADerivatives`,
 //! `src/algorithm/rnea-derivatives.hxx`, whose names are used here).
 //!
-//! World-frame formulation: every spatial quantity of a link is expressed in
-//! the inertial frame (`o` prefix), so a joint's motion moves its subtree
-//! rigidly and the derivative of any subtree quantity is a spatial cross
-//! product with the joint's column `J = X_{0,i} S`. A forward pass forms per
-//! column the partial derivatives of the velocity and acceleration, a
-//! backward pass the composite inertia `oYcrb`, its variation `doYcrb` and
-//! the composite force; each entry of the derivative matrices is then one or
-//! two 6-vector dot products. In all `O(n)` spatial operations per link plus
-//! `O(n^2)` dot products.
+//! Pinocchio writes every quantity in the inertial frame; each of its
+//! equations is a spatial cross product, an inertia action or a dot product,
+//! all frame-covariant, so here each is written in the `F_JO` coordinates of
+//! [`super::motion`], where `S` is a unit column and the velocities,
+//! accelerations, composite inertias (CRBA) and forces (RNEA) are already in
+//! the DAG. A joint's motion moves its subtree rigidly, so the derivative of
+//! any subtree quantity is a cross product with the joint's column. A forward
+//! pass forms per column the partial derivatives of the velocity and
+//! acceleration; a backward pass the composite inertia `Ycrb`, its rate `C`
+//! and momentum `H` (`doYcrb x = C x + x x* H`) and per column the force
+//! derivatives, which are carried inward like CRBA's `F = Ycrb S`; each entry
+//! is then one or two 6-vector dot products.
 //!
 //! The derivatives are of the local-coordinate RNEA of [`super::rnea`],
 //! `tau(theta, nu, nu')`, with respect to `theta`, the displacement of each
@@ -21,7 +24,7 @@
 //! dependence on `q` is the caller's (`super::derivatives`).
 
 use super::motion::Motion;
-use super::spatial::{Rbi, SM, SV, Xform};
+use super::spatial::{Rbi, SV};
 use crate::symbolic::{Ctx, Expr};
 
 /// Partial derivatives of the local inverse dynamics, nv x nv, rows `tau_nu`.
@@ -32,37 +35,40 @@ pub struct RneaDerivatives {
     pub dtau_dnu: Vec<Vec<Expr>>,
 }
 
-/// Per column of a link's `S`: the forward-pass quantities (world frame).
+/// Per column of a link's `S`, forward pass (the link's coordinates).
 struct Columns {
-    /// `J = X_{0,i} S` (a column of the world-frame Jacobian).
-    j: Vec<SV>,
-    /// `dVdq = v_parent x J`.
+    /// `dVdq = v_parent x S`.
     dvdq: Vec<SV>,
-    /// `dAdq = a_gf_parent x J + v_parent x dVdq`.
+    /// `dAdq = a_parent x S + v_parent x dVdq` (`a` with gravity, `a_gf`).
     dadq: Vec<SV>,
-    /// `dAdv = v_i x J + dVdq`.
+    /// `dAdv = v_i x S + dVdq`.
     dadv: Vec<SV>,
 }
 
-/// Per column of a link's `S`: the backward-pass quantities (world frame).
+/// Per column of `S`, backward pass, in the coordinates of the link being
+/// processed (carried inward with `X^T`).
+#[derive(Clone, Copy)]
 struct Forces {
-    /// `dFda = Ycrb J`.
-    dfda: Vec<SV>,
-    /// `dYtJ = doYcrb^T J`.
-    dytj: Vec<SV>,
-    /// `dFdq = doYcrb dVdq + Ycrb dAdq + J x* F` (the last term once the row is formed).
-    dfdq: Vec<SV>,
-    /// `dFdv = doYcrb J + Ycrb dAdv`.
-    dfdv: Vec<SV>,
+    /// `dFda = Ycrb S` (CRBA's `F`).
+    dfda: SV,
+    /// `dYtJ = doYcrb^T S = C S - S x* H`.
+    dytj: SV,
+    /// `dFdq = doYcrb dVdq + Ycrb dAdq + S x* F` (the last term once the own rows are formed).
+    dfdq: SV,
+    /// `dFdv = doYcrb S + Ycrb dAdv`.
+    dfdv: SV,
 }
 
-/// The composite (subtree) quantities a link passes to its parent.
+/// What a subtree passes to its parent (link coordinates).
+#[derive(Clone, Copy)]
 struct Composite {
-    /// `oYcrb`: composite inertia about the inertial origin.
+    /// `Ycrb`: the composite inertia.
     y: Rbi,
-    /// `doYcrb`: its variation (see [`variation`]).
-    dy: SM,
-    /// `of`: the force the subtree needs, `sum (I a_gf + v x* I v - f_ext)`.
+    /// `C = sum (v x* I - I v x)`, the rate of the bodies' inertias ([`Ctx::rbi_rate`]).
+    c: Rbi,
+    /// `H = sum I v`, the momentum.
+    h: SV,
+    /// `F = sum (I a_gf + v x* I v - f_ext)`, RNEA's force.
     f: SV,
 }
 
@@ -74,163 +80,148 @@ pub fn rnea_derivatives(ctx: &mut Ctx, motion: &Motion, nu_dot: &[Expr], f_ext: 
     let subtree = subtrees(motion);
     let mut out =
         RneaDerivatives { dtau_dtheta: vec![vec![ctx.zero(); nv]; nv], dtau_dnu: vec![vec![ctx.zero(); nv]; nv] };
-    let mut forces: Vec<Option<Forces>> = (0..motion.links.len()).map(|_| None).collect();
+    // Per velocity index, its column's `Forces` in the current link's coordinates.
+    let mut carried: Vec<Option<Forces>> = vec![None; nv];
     for (i, link) in motion.links.iter().enumerate().rev() {
-        let c = &cols[i];
-        let Composite { y, dy, f } = &comp[i];
-        let dfda: Vec<SV> = c.j.iter().map(|j| ctx.rbi_mul(y, *j)).collect();
-        let dytj: Vec<SV> = c.j.iter().map(|j| ctx.sm_t_vec(dy, *j)).collect();
-        let mut dfdq = Vec::with_capacity(c.j.len());
-        let mut dfdv = Vec::with_capacity(c.j.len());
-        for k in 0..c.j.len() {
-            // dFdq = doYcrb dVdq + Ycrb dAdq                    (rnea-derivatives.hxx, backward step)
-            let a = ctx.sm_vec(dy, c.dvdq[k]);
-            let b = ctx.rbi_mul(y, c.dadq[k]);
-            dfdq.push(ctx.sv_add(a, b));
-            // dFdv = doYcrb J + Ycrb dAdv
-            let a = ctx.sm_vec(dy, c.j[k]);
-            let b = ctx.rbi_mul(y, c.dadv[k]);
-            dfdv.push(ctx.sv_add(a, b));
+        let own: Vec<Forces> = (0..link.s.len()).map(|k| column_forces(ctx, &comp[i], link.s[k], &cols[i], k)).collect();
+        fill_rows(ctx, motion, i, &subtree[i], &cols[i], &own, &carried, &mut out);
+        for (k, (f, &col)) in own.into_iter().zip(&link.v_index).enumerate() {
+            // dFdq += S x* F: the subtree's force turns with it
+            let turn = ctx.cross_force(link.s[k], comp[i].f);
+            carried[col] = Some(Forces { dfdq: ctx.sv_add(f.dfdq, turn), ..f });
         }
-        forces[i] = Some(Forces { dfda, dytj, dfdq, dfdv });
-        fill_rows(ctx, motion, i, &subtree[i], &cols, &forces, &mut out);
-        let own = forces[i].as_mut().expect("set above");
-        for (d, j) in own.dfdq.iter_mut().zip(&c.j) {
-            // dFdq += J x* F: the subtree's force turns with it
-            let turn = ctx.cross_force(*j, *f);
-            *d = ctx.sv_add(*d, turn);
+        let Some(p) = link.parent else { continue };
+        for &d in &subtree[i] {
+            for &col in &motion.links[d].v_index {
+                let f = carried[col].expect("set when its link was processed");
+                let [dfda, dytj, dfdq, dfdv] = [f.dfda, f.dytj, f.dfdq, f.dfdv].map(|x| ctx.jx_force_back(&link.x, x));
+                carried[col] = Some(Forces { dfda, dytj, dfdq, dfdv });
+            }
         }
-        if let Some(p) = link.parent {
-            // oYcrb_p += oYcrb_i, doYcrb_p += doYcrb_i, of_p += of_i
-            let (y, dy, f) = (comp[i].y, comp[i].dy, comp[i].f);
-            comp[p].y = ctx.rbi_add(&comp[p].y, &y);
-            comp[p].dy = ctx.sm_add(&comp[p].dy, &dy);
-            comp[p].f = ctx.sv_add(comp[p].f, f);
-        }
+        // Ycrb_p += X^T Ycrb X (CRBA); C_p, H_p likewise; F_p += X^T F (RNEA)
+        let Composite { y, c, h, f } = comp[i];
+        let y = ctx.jx_rbi_back(&link.x, &y);
+        comp[p].y = ctx.rbi_add(&comp[p].y, &y);
+        let c = ctx.jx_rbi_back(&link.x, &c);
+        comp[p].c = ctx.rbi_add(&comp[p].c, &c);
+        let h = ctx.jx_force_back(&link.x, h);
+        comp[p].h = ctx.sv_add(comp[p].h, h);
+        let f = ctx.jx_force_back(&link.x, f);
+        comp[p].f = ctx.sv_add(comp[p].f, f);
     }
     out
 }
 
+/// The backward-pass vectors of column `k` of a link with composite `comp`.
+fn column_forces(ctx: &mut Ctx, comp: &Composite, s: SV, cols: &Columns, k: usize) -> Forces {
+    let Composite { y, c, h, .. } = comp;
+    // dFda = Ycrb S                                         (rnea-derivatives.hxx, backward step)
+    let dfda = ctx.rbi_mul(y, s);
+    // dYtJ = doYcrb^T S = C S - S x* H
+    let cs = ctx.rbi_mul(c, s);
+    let sh = ctx.cross_force(s, *h);
+    let dytj = ctx.sv_sub(cs, sh);
+    // dFdv = doYcrb S + Ycrb dAdv
+    let ya = ctx.rbi_mul(y, cols.dadv[k]);
+    let dys = ctx.sv_add(cs, sh);
+    let dfdv = ctx.sv_add(dys, ya);
+    // dFdq = doYcrb dVdq + Ycrb dAdq
+    let cv = ctx.rbi_mul(c, cols.dvdq[k]);
+    let vh = ctx.cross_force(cols.dvdq[k], *h);
+    let ya = ctx.rbi_mul(y, cols.dadq[k]);
+    let dyv = ctx.sv_add(cv, vh);
+    let dfdq = ctx.sv_add(dyv, ya);
+    Forces { dfda, dytj, dfdq, dfdv }
+}
+
 /// Entries of link `i`'s rows for the columns of its subtree, and of its
-/// subtree's rows for `i`'s columns.
+/// subtree's rows for `i`'s columns (`carried`: the descendants' columns in
+/// `i`'s coordinates; `own`: `i`'s, before the turn term).
+#[allow(clippy::too_many_arguments)]
 fn fill_rows(
     ctx: &mut Ctx,
     motion: &Motion,
     i: usize,
     subtree: &[usize],
-    cols: &[Columns],
-    forces: &[Option<Forces>],
+    cols: &Columns,
+    own: &[Forces],
+    carried: &[Option<Forces>],
     out: &mut RneaDerivatives,
 ) {
     let link = &motion.links[i];
-    let c = &cols[i];
     for &d in subtree {
-        let fd = forces[d].as_ref().expect("a descendant is done before its ancestors");
         for (kd, &col) in motion.links[d].v_index.iter().enumerate() {
+            let fd = if d == i { own[kd] } else { carried[col].expect("a descendant is done before its ancestors") };
             for (k, &row) in link.v_index.iter().enumerate() {
-                // d tau_i / d q_d = J_i^T dFdq_d, d tau_i / d v_d = J_i^T dFdv_d
-                out.dtau_dtheta[row][col] = ctx.sv_dot(c.j[k], fd.dfdq[kd]);
-                out.dtau_dnu[row][col] = ctx.sv_dot(c.j[k], fd.dfdv[kd]);
+                // d tau_i / d q_d = S_i^T dFdq_d, d tau_i / d v_d = S_i^T dFdv_d
+                out.dtau_dtheta[row][col] = ctx.sv_dot(link.s[k], fd.dfdq);
+                out.dtau_dnu[row][col] = ctx.sv_dot(link.s[k], fd.dfdv);
             }
-        }
-        if d == i {
-            continue;
-        }
-        for (kd, &row) in motion.links[d].v_index.iter().enumerate() {
-            for (k, &col) in link.v_index.iter().enumerate() {
+            if d == i {
+                continue;
+            }
+            for (k, &c) in link.v_index.iter().enumerate() {
                 // d tau_d / d q_i = dFda_d^T dAdq_i + dYtJ_d^T dVdq_i
-                let a = ctx.sv_dot(fd.dfda[kd], c.dadq[k]);
-                let b = ctx.sv_dot(fd.dytj[kd], c.dvdq[k]);
-                out.dtau_dtheta[row][col] = ctx.add(a, b);
-                // d tau_d / d v_i = dFda_d^T dAdv_i + dYtJ_d^T J_i
-                let a = ctx.sv_dot(fd.dfda[kd], c.dadv[k]);
-                let b = ctx.sv_dot(fd.dytj[kd], c.j[k]);
-                out.dtau_dnu[row][col] = ctx.add(a, b);
+                let a = ctx.sv_dot(fd.dfda, cols.dadq[k]);
+                let b = ctx.sv_dot(fd.dytj, cols.dvdq[k]);
+                out.dtau_dtheta[col][c] = ctx.add(a, b);
+                // d tau_d / d v_i = dFda_d^T dAdv_i + dYtJ_d^T S_i
+                let a = ctx.sv_dot(fd.dfda, cols.dadv[k]);
+                let b = ctx.sv_dot(fd.dytj, link.s[k]);
+                out.dtau_dnu[col][c] = ctx.add(a, b);
             }
         }
     }
 }
 
-/// Forward pass: world-frame velocities, accelerations, columns and the
-/// per-body inertia, variation and force (`Composite` before accumulation).
+/// Forward pass: per link the columns' velocity and acceleration
+/// derivatives, and the body's inertia, rate, momentum and force (the
+/// `Composite` before accumulation). Written as [`super::rnea`] writes it,
+/// so that the shared nodes are the same.
 fn forward_pass(ctx: &mut Ctx, motion: &Motion, nu_dot: &[Expr], f_ext: Option<&[SV]>) -> (Vec<Columns>, Vec<Composite>) {
     let n = motion.links.len();
-    let mut ov: Vec<SV> = Vec::with_capacity(n);
-    let mut oa_gf: Vec<SV> = Vec::with_capacity(n);
+    let mut acc: Vec<SV> = Vec::with_capacity(n);
     let mut cols = Vec::with_capacity(n);
     let mut comp = Vec::with_capacity(n);
     for (i, link) in motion.links.iter().enumerate() {
+        // v_p, a_p in the link's coordinates: X_i v_p, X_i a_p
         let (v_p, a_p) = match link.parent {
-            Some(p) => (ov[p], oa_gf[p]),
-            None => (ctx.sv_zero(), motion.a0),
+            Some(p) => (ctx.jx_motion(&link.x, motion.links[p].vel), ctx.jx_motion(&link.x, acc[p])),
+            None => (ctx.sv_zero(), ctx.jx_motion(&link.x, motion.a0)),
         };
-        // X_{i,0}: inertial coordinates to F_JO (E = R_{I,JO}^T, r = origin)
-        let x0 = Xform { e: ctx.transpose(&link.rot), r: link.origin };
-        // J = X_{0,i} S
-        let j: Vec<SV> = link.s.iter().map(|s| ctx.x_motion_back(&x0, *s)).collect();
-        // v_i = v_p + J nu;  a_i = a_p + J nu' + v_i x J nu         (RBDA table 5.1, world frame)
-        let mut vj = ctx.sv_zero();
-        let mut v = v_p;
+        // a_i = X_i a_p + S_i nu'_i + v_i x v_J                 (RBDA table 5.1)
         let mut a = a_p;
-        for ((col, &k), nu) in j.iter().zip(&link.v_index).zip(&link.nu) {
-            let t = ctx.sv_scale(*nu, *col);
-            vj = ctx.sv_add(vj, t);
-            let t = ctx.sv_scale(nu_dot[k], *col);
-            a = ctx.sv_add(a, t);
+        for (col, &k) in link.s.iter().zip(&link.v_index) {
+            let term = ctx.sv_scale(nu_dot[k], *col);
+            a = ctx.sv_add(a, term);
         }
-        v = ctx.sv_add(v, vj);
-        let coriolis = ctx.cross_motion(v, vj);
-        a = ctx.sv_add(a, coriolis);
-        let mut dvdq = Vec::with_capacity(j.len());
-        let mut dadq = Vec::with_capacity(j.len());
-        let mut dadv = Vec::with_capacity(j.len());
-        for col in &j {
-            // dVdq = v_p x J; dAdq = a_gf_p x J + v_p x dVdq; dAdv = v_i x J + dVdq
-            let dv = ctx.cross_motion(v_p, *col);
-            let aj = ctx.cross_motion(a_p, *col);
+        let coriolis = ctx.cross_motion(link.vel, link.v_joint);
+        acc.push(ctx.sv_add(a, coriolis));
+        let mut c = Columns { dvdq: Vec::new(), dadq: Vec::new(), dadv: Vec::new() };
+        for s in &link.s {
+            // dVdq = v_p x S; dAdq = a_p x S + v_p x dVdq; dAdv = v_i x S + dVdq
+            let dv = ctx.cross_motion(v_p, *s);
+            let as_ = ctx.cross_motion(a_p, *s);
             let vdv = ctx.cross_motion(v_p, dv);
-            dadq.push(ctx.sv_add(aj, vdv));
-            let dj = ctx.cross_motion(v, *col);
-            dadv.push(ctx.sv_add(dj, dv));
-            dvdq.push(dv);
+            c.dadq.push(ctx.sv_add(as_, vdv));
+            let vs = ctx.cross_motion(link.vel, *s);
+            c.dadv.push(ctx.sv_add(vs, dv));
+            c.dvdq.push(dv);
         }
-        // oI = X_{i,0}^T I X_{i,0}; oh = oI v; of = oI a_gf + v x* oh - f_ext
-        let y = ctx.rbi_back(&x0, &link.inertia);
-        let h = ctx.rbi_mul(&y, v);
-        let ia = ctx.rbi_mul(&y, a);
-        let gyro = ctx.cross_force(v, h);
-        let mut f = ctx.sv_add(ia, gyro);
-        if let Some(fe) = f_ext {
-            let fe0 = ctx.x_force_back(&x0, fe[i]);
-            f = ctx.sv_sub(f, fe0);
-        }
-        let dy = variation(ctx, &y, v, h);
-        cols.push(Columns { j, dvdq, dadq, dadv });
-        comp.push(Composite { y, dy, f });
-        ov.push(v);
-        oa_gf.push(a);
+        cols.push(c);
+        // f_i = I_i a_i + v_i x* I_i v_i - f_ext_i
+        let ia = ctx.rbi_mul(&link.inertia, acc[i]);
+        let iv = ctx.rbi_mul(&link.inertia, link.vel);
+        let gyro = ctx.cross_force(link.vel, iv);
+        let f = ctx.sv_add(ia, gyro);
+        let f = match f_ext {
+            Some(fe) => ctx.sv_sub(f, fe[i]),
+            None => f,
+        };
+        let rate = ctx.rbi_rate(&link.inertia, link.vel);
+        comp.push(Composite { y: link.inertia, c: rate, h: iv, f });
     }
     (cols, comp)
-}
-
-/// `doY x = v x* (I x) - I (v x x) + x x* h` with `h = I v`: the rate of
-/// change of `I v` and of `I` carried by the velocity `v` (Pinocchio's
-/// `Inertia::variation` plus `addForceCrossMatrix(oh)`), by columns.
-fn variation(ctx: &mut Ctx, y: &Rbi, v: SV, h: SV) -> SM {
-    let (z, o) = (ctx.zero(), ctx.one());
-    let mut cols = [[z; 6]; 6];
-    for (k, col) in cols.iter_mut().enumerate() {
-        let mut e = [z; 6];
-        e[k] = o;
-        let ie = ctx.rbi_mul(y, e);
-        let a = ctx.cross_force(v, ie);
-        let ve = ctx.cross_motion(v, e);
-        let b = ctx.rbi_mul(y, ve);
-        let c = ctx.cross_force(e, h);
-        let ab = ctx.sv_sub(a, b);
-        *col = ctx.sv_add(ab, c);
-    }
-    [0, 1, 2, 3, 4, 5].map(|r| [0, 1, 2, 3, 4, 5].map(|c| cols[c][r]))
 }
 
 /// Per link, the links of its subtree (itself first), parents before children.

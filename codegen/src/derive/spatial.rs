@@ -77,17 +77,6 @@ impl Ctx {
         join(n_p, et_f)
     }
 
-    /// `X^-1 m`: motion vector from child back to parent coordinates
-    /// (`[E^T w; E^T v + r x E^T w]`, the inverse of RBDA eq. 2.24).
-    pub fn x_motion_back(&mut self, x: &Xform, m: SV) -> SV {
-        let (w, v) = split(m);
-        let w_p = self.mat_t_vec(&x.e, w);
-        let v_p = self.mat_t_vec(&x.e, v);
-        let moment = self.cross(x.r, w_p);
-        let lin = self.v_add(v_p, moment);
-        join(w_p, lin)
-    }
-
     /// `v x m` (spatial cross product for motion vectors, RBDA eq. 2.31).
     pub fn cross_motion(&mut self, a: SV, m: SV) -> SV {
         let (w, v) = split(a);
@@ -137,14 +126,6 @@ impl Ctx {
     /// `A x`.
     pub fn sm_vec(&mut self, a: &SM, x: SV) -> SV {
         [0, 1, 2, 3, 4, 5].map(|i| self.sv_dot(a[i], x))
-    }
-
-    /// `A^T x`.
-    pub fn sm_t_vec(&mut self, a: &SM, x: SV) -> SV {
-        [0, 1, 2, 3, 4, 5].map(|c| {
-            let col = [0, 1, 2, 3, 4, 5].map(|r| a[r][c]);
-            self.sv_dot(col, x)
-        })
     }
 
     /// `X^T I X` for a spatial inertia in child coordinates (RBDA eq. 2.66).
@@ -278,6 +259,35 @@ impl Ctx {
     pub fn jx_rbi_back(&mut self, x: &JointXform, b: &Rbi) -> Rbi {
         let inner = self.rbi_back(&x.joint, b);
         self.rbi_back(&x.tree, &inner)
+    }
+
+    /// `v x* I - I v x`: the rate of change of the inertia `b` of a body
+    /// moving with velocity `v = [w; u]` (RBDA §2.15), again of rigid-body
+    /// form: `m' = 0`, `h' = w x h + m u`,
+    /// `I' = [w]x I + ([w]x I)^T + 2 (h.u) 1 - u h^T - h u^T`.
+    pub fn rbi_rate(&mut self, b: &Rbi, v: SV) -> Rbi {
+        let (w, u) = split(v);
+        let wh = self.cross(w, b.h);
+        let mu = self.v_scale(b.m, u);
+        let h = self.v_add(wh, mu);
+        let wx = self.skew(w);
+        let wi = self.mat_mul(&wx, &b.i);
+        let hu = self.dot(b.h, u);
+        let hu2 = self.scale(2.0, hu);
+        let mut i = [[self.zero(); 3]; 3];
+        for row in 0..3 {
+            for col in row..3 {
+                let uh = self.mul(u[row], b.h[col]);
+                let hu_t = self.mul(b.h[row], u[col]);
+                let mut terms = vec![wi[row][col], wi[col][row], self.neg(uh), self.neg(hu_t)];
+                if row == col {
+                    terms.push(hu2);
+                }
+                i[row][col] = self.sum(&terms);
+                i[col][row] = i[row][col];
+            }
+        }
+        Rbi { m: self.zero(), h, i }
     }
 
     /// `a + b` of two inertias at the same origin, in the same axes.
