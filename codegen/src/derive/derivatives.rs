@@ -63,33 +63,41 @@ pub fn derivatives(ctx: &mut Ctx, model: &Model, motion: &Motion, dynamics: &Dyn
     let dirs = tangent_directions(ctx, model);
     // Columns: one directional derivative of the whole vector per coordinate.
     let (v_dirs, u_dirs) = (seeds(ctx, nv, Sym::V), seeds(ctx, nu, Sym::U));
-    let (did_dq, did_dv) = inverse_dynamics_columns(ctx, model, motion, dynamics, &dirs);
+    let id = inverse_dynamics_columns(ctx, model, motion, dynamics, &dirs);
+    let (did_dq, did_dv) = id.contract(ctx, motion);
     let dq_dq = columns(ctx, dynamics.forces, &dirs);
     let dq_dv = columns(ctx, dynamics.forces, &v_dirs);
     let dq_du = columns(ctx, dynamics.forces, &u_dirs);
 
-    // dFD = M^-1 (dQ - dID|_{vdot = FD})
+    // dFD = M^-1 (dQ - dID|_{vdot = FD}) with M^-1 = Phi^-1 M_nu^-1 Phi^-T:
+    // the right-hand side in local coordinates is Phi^-T (dQ - dPhi^T tau) - d tau.
     let at_forward: HashMap<Sym, Expr> = (0..nv).map(|i| (Sym::A(i as u32), dynamics.forward[i])).collect();
-    let flat: Vec<Expr> = did_dq.iter().chain(&did_dv).flatten().copied().collect();
-    let did_at_forward = ctx.subs_all(&flat, &at_forward);
-    let (did_dq_fd, did_dv_fd) = did_at_forward.split_at(nv * nv);
+    let flat: Vec<Expr> = id.q_local.iter().chain(&id.q_extra).chain(&id.v_local).flatten().copied().collect();
+    let at_fd: Vec<Vec<Expr>> = ctx.subs_all(&flat, &at_forward).chunks(nv).map(<[Expr]>::to_vec).collect();
+    let (q_local, rest) = at_fd.split_at(nv);
+    let (q_extra, v_local) = rest.split_at(nv);
     let factors = Ltdl::factor(ctx, dynamics.m_local, "");
-    let solve_columns = |ctx: &mut Ctx, dq: &[Vec<Expr>], did: Option<&[Expr]>| -> Vec<Vec<Expr>> {
+    let solve_columns = |ctx: &mut Ctx, dq: &[Vec<Expr>], id: Option<(&[Vec<Expr>], &[Vec<Expr>])>| -> Vec<Vec<Expr>> {
         let cols: Vec<Vec<Expr>> = dq
             .iter()
             .enumerate()
             .map(|(c, col)| {
-                let rhs: Vec<Expr> = match did {
-                    Some(d) => col.iter().zip(&d[c * nv..(c + 1) * nv]).map(|(a, b)| ctx.sub(*a, *b)).collect(),
-                    None => col.clone(),
+                let rhs = match id {
+                    Some((local, extra)) => {
+                        let b: Vec<Expr> = col.iter().zip(&extra[c]).map(|(a, e)| ctx.sub(*a, *e)).collect();
+                        let b = motion.local_force(ctx, &b);
+                        b.iter().zip(&local[c]).map(|(a, l)| ctx.sub(*a, *l)).collect()
+                    }
+                    None => motion.local_force(ctx, col),
                 };
-                solve_contract(ctx, motion, &factors, &rhs)
+                solve_local(ctx, motion, &factors, &rhs)
             })
             .collect();
         transpose(ctx, &cols, nv)
     };
-    let dvdot_dq = solve_columns(ctx, &dq_dq, Some(did_dq_fd));
-    let dvdot_dv = solve_columns(ctx, &dq_dv, Some(did_dv_fd));
+    let no_extra = vec![vec![ctx.zero(); nv]; nv];
+    let dvdot_dq = solve_columns(ctx, &dq_dq, Some((q_local, q_extra)));
+    let dvdot_dv = solve_columns(ctx, &dq_dv, Some((v_local, &no_extra)));
     let dvdot_du = solve_columns(ctx, &dq_du, None);
     let (a, b) = tangent_system(ctx, model, &dvdot_dq, &dvdot_dv, &dvdot_du);
     Derivatives {
@@ -103,17 +111,46 @@ pub fn derivatives(ctx: &mut Ctx, model: &Model, motion: &Motion, dynamics: &Dyn
     }
 }
 
-/// Columns of `d ID / d q~` (one per tangent direction of `dirs`) and of
-/// `d ID / d v`, by the closed-form RNEA derivatives and the chain rule
-/// through the coordinate maps (module docs):
-/// `d ID = Phi^T (d tau/d theta Phi dq~ + d tau/d nu dnu + M_nu dnu') + dPhi^T tau`.
+/// Columns of `d ID / d q~` and `d ID / d v` in two parts:
+/// `d ID = Phi^T d tau + dPhi^T tau`, `d tau` the derivative of the local
+/// generalized forces and `dPhi^T tau` the coordinate map's own (zero but
+/// at a free joint).
+pub struct IdColumns {
+    /// Per tangent direction, `d tau / d q~` (local, nv).
+    pub q_local: Vec<Vec<Expr>>,
+    /// Per tangent direction, `(d Phi / d q~)^T tau` (contract, nv).
+    pub q_extra: Vec<Vec<Expr>>,
+    /// Per velocity coordinate, `d tau / d v` (local, nv).
+    pub v_local: Vec<Vec<Expr>>,
+}
+
+impl IdColumns {
+    /// The contract columns `d ID / d q~`, `d ID / d v`.
+    pub fn contract(&self, ctx: &mut Ctx, motion: &Motion) -> (Vec<Vec<Expr>>, Vec<Vec<Expr>>) {
+        let q = self
+            .q_local
+            .iter()
+            .zip(&self.q_extra)
+            .map(|(l, e)| {
+                let c = motion.contract_force(ctx, l);
+                c.iter().zip(e).map(|(a, b)| ctx.add(*a, *b)).collect()
+            })
+            .collect();
+        let v = self.v_local.iter().map(|l| motion.contract_force(ctx, l)).collect();
+        (q, v)
+    }
+}
+
+/// [`IdColumns`] (one `q~` column per tangent direction of `dirs`) by the
+/// closed-form RNEA derivatives and the chain rule through the coordinate
+/// maps (module docs): `d tau = d tau/d theta Phi dq~ + d tau/d nu dnu + M_nu dnu'`.
 pub fn inverse_dynamics_columns(
     ctx: &mut Ctx,
     model: &Model,
     motion: &Motion,
     dynamics: &DynamicsExprs<'_>,
     dirs: &[HashMap<Sym, Expr>],
-) -> (Vec<Vec<Expr>>, Vec<Vec<Expr>>) {
+) -> IdColumns {
     let nv = model.nv();
     let vdot: Vec<Expr> = (0..nv).map(|i| ctx.sym(Sym::A(i as u32))).collect();
     let nu_dot = motion.local_acceleration(ctx, &vdot);
@@ -132,7 +169,7 @@ pub fn inverse_dynamics_columns(
     }
     let tau_local = motion.local_force(ctx, dynamics.inverse);
     let m = dynamics.m_local;
-    let mut cols_q = Vec::with_capacity(nv);
+    let (mut q_local, mut q_extra) = (Vec::with_capacity(nv), Vec::with_capacity(nv));
     for (c, seeds) in dirs.iter().enumerate() {
         let dnu = ctx.directional_all(&nu, seeds);
         let dnu_dot = ctx.directional_all(&nu_dot, seeds);
@@ -146,8 +183,9 @@ pub fn inverse_dynamics_columns(
             let dtau = super::forces::projected_loads(ctx, motion, &dfg, nv);
             local = local.iter().zip(&dtau).map(|(a, b)| ctx.sub(*a, *b)).collect();
         }
-        let mut col = motion.contract_force(ctx, &local);
-        // + (d Phi / d q~_c)^T tau
+        q_local.push(local);
+        let mut col = vec![ctx.zero(); nv];
+        // (d Phi / d q~_c)^T tau
         for link in &motion.links {
             for &k in &link.v_index {
                 for &r in &link.v_index {
@@ -159,17 +197,17 @@ pub fn inverse_dynamics_columns(
                 }
             }
         }
-        cols_q.push(col);
+        q_extra.push(col);
     }
-    let mut cols_v = Vec::with_capacity(nv);
+    let mut v_local = Vec::with_capacity(nv);
     for k in 0..nv {
         let dnu = ctx.diff_all(&nu, Sym::V(k as u32));
         let dnu_dot = ctx.diff_all(&nu_dot, Sym::V(k as u32));
         let mut local = mat_vec(ctx, &rd.dtau_dnu, &dnu);
         add_mat_vec(ctx, &mut local, m, &dnu_dot);
-        cols_v.push(motion.contract_force(ctx, &local));
+        v_local.push(local);
     }
-    (cols_q, cols_v)
+    IdColumns { q_local, q_extra, v_local }
 }
 
 /// `nu` of every joint, indexed like `v`.
@@ -224,10 +262,10 @@ fn transpose(ctx: &Ctx, cols: &[Vec<Expr>], rows: usize) -> Vec<Vec<Expr>> {
     (0..rows).map(|r| cols.iter().map(|c| c.get(r).copied().unwrap_or(ctx.zero())).collect()).collect()
 }
 
-/// `M^-1 b` for the contract `M = Phi^T M_nu Phi`: `Phi^-1 M_nu^-1 Phi^-T b`.
-fn solve_contract(ctx: &mut Ctx, motion: &Motion, factors: &Ltdl, b: &[Expr]) -> Vec<Expr> {
-    let local = motion.local_force(ctx, b);
-    let mut x = factors.solve(ctx, &local);
+/// `Phi^-1 M_nu^-1 b` for a local right-hand side `b` (`M^-1 = Phi^-1 M_nu^-1 Phi^-T`
+/// for the contract `M = Phi^T M_nu Phi`).
+fn solve_local(ctx: &mut Ctx, motion: &Motion, factors: &Ltdl, b: &[Expr]) -> Vec<Expr> {
+    let mut x = factors.solve(ctx, b);
     for link in &motion.links {
         // Phi^-1 = P^T on a free joint's linear rate (P is a rotation).
         if let Phi::RotateLinear(p) = &link.phi {

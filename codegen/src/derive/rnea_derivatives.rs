@@ -64,8 +64,11 @@ struct Forces {
 struct Composite {
     /// `Ycrb`: the composite inertia.
     y: Rbi,
-    /// `C = sum (v x* I - I v x)`, the rate of the bodies' inertias ([`Ctx::rbi_rate`]).
-    c: Rbi,
+    /// `R = sum (w x* I - I w x)` over the subtree's bodies, `w` their velocity
+    /// relative to this link: the rate of `Ycrb`'s coordinates ([`Ctx::rbi_rate`]);
+    /// zero for a rigid subtree. The bodies' own rates sum to
+    /// `C = sum (v x* I - I v x) = rate(Ycrb, v_i) + R`.
+    r: Rbi,
     /// `H = sum I v`, the momentum.
     h: SV,
     /// `F = sum (I a_gf + v x* I v - f_ext)`, RNEA's force.
@@ -83,7 +86,14 @@ pub fn rnea_derivatives(ctx: &mut Ctx, motion: &Motion, nu_dot: &[Expr], f_ext: 
     // Per velocity index, its column's `Forces` in the current link's coordinates.
     let mut carried: Vec<Option<Forces>> = vec![None; nv];
     for (i, link) in motion.links.iter().enumerate().rev() {
-        let own: Vec<Forces> = (0..link.s.len()).map(|k| column_forces(ctx, &comp[i], link.s[k], &cols[i], k)).collect();
+        let own: Vec<Forces> = if link.s.is_empty() {
+            Vec::new()
+        } else {
+            // C = v_i x* Ycrb - Ycrb v_i x + R
+            let rate = ctx.rbi_rate(&comp[i].y, link.vel);
+            let c = ctx.rbi_add(&rate, &comp[i].r);
+            (0..link.s.len()).map(|k| column_forces(ctx, &comp[i], &c, link.s[k], &cols[i], k)).collect()
+        };
         fill_rows(ctx, motion, i, &subtree[i], &cols[i], &own, &carried, &mut out);
         for (k, (f, &col)) in own.into_iter().zip(&link.v_index).enumerate() {
             // dFdq += S x* F: the subtree's force turns with it
@@ -98,12 +108,17 @@ pub fn rnea_derivatives(ctx: &mut Ctx, motion: &Motion, nu_dot: &[Expr], f_ext: 
                 carried[col] = Some(Forces { dfda, dytj, dfdq, dfdv });
             }
         }
-        // Ycrb_p += X^T Ycrb X (CRBA); C_p, H_p likewise; F_p += X^T F (RNEA)
-        let Composite { y, c, h, f } = comp[i];
+        // Ycrb_p += X^T Ycrb X (CRBA); R_p += X^T (R + rate(Ycrb, v_J)) X;
+        // H_p += X^T H; F_p += X^T F (RNEA)
+        let Composite { y, r, h, f } = comp[i];
+        let joint_rate = ctx.rbi_rate(&y, link.v_joint);
+        let r = ctx.rbi_add(&r, &joint_rate);
         let y = ctx.jx_rbi_back(&link.x, &y);
         comp[p].y = ctx.rbi_add(&comp[p].y, &y);
-        let c = ctx.jx_rbi_back(&link.x, &c);
-        comp[p].c = ctx.rbi_add(&comp[p].c, &c);
+        if !is_zero_rbi(ctx, &r) {
+            let r = ctx.jx_rbi_back(&link.x, &r);
+            comp[p].r = ctx.rbi_add(&comp[p].r, &r);
+        }
         let h = ctx.jx_force_back(&link.x, h);
         comp[p].h = ctx.sv_add(comp[p].h, h);
         let f = ctx.jx_force_back(&link.x, f);
@@ -112,9 +127,15 @@ pub fn rnea_derivatives(ctx: &mut Ctx, motion: &Motion, nu_dot: &[Expr], f_ext: 
     out
 }
 
-/// The backward-pass vectors of column `k` of a link with composite `comp`.
-fn column_forces(ctx: &mut Ctx, comp: &Composite, s: SV, cols: &Columns, k: usize) -> Forces {
-    let Composite { y, c, h, .. } = comp;
+/// Is every entry of `b` structurally zero?
+fn is_zero_rbi(ctx: &Ctx, b: &Rbi) -> bool {
+    std::iter::once(&b.m).chain(&b.h).chain(b.i.iter().flatten()).all(|e| ctx.is_zero(*e))
+}
+
+/// The backward-pass vectors of column `k` of a link with composite `comp`
+/// and bodies' rate `c`.
+fn column_forces(ctx: &mut Ctx, comp: &Composite, c: &Rbi, s: SV, cols: &Columns, k: usize) -> Forces {
+    let Composite { y, h, .. } = comp;
     // dFda = Ycrb S                                         (rnea-derivatives.hxx, backward step)
     let dfda = ctx.rbi_mul(y, s);
     // dYtJ = doYcrb^T S = C S - S x* H
@@ -218,8 +239,9 @@ fn forward_pass(ctx: &mut Ctx, motion: &Motion, nu_dot: &[Expr], f_ext: Option<&
             Some(fe) => ctx.sv_sub(f, fe[i]),
             None => f,
         };
-        let rate = ctx.rbi_rate(&link.inertia, link.vel);
-        comp.push(Composite { y: link.inertia, c: rate, h: iv, f });
+        let zero = ctx.zero();
+        let r = Rbi { m: zero, h: [zero; 3], i: [[zero; 3]; 3] };
+        comp.push(Composite { y: link.inertia, r, h: iv, f });
     }
     (cols, comp)
 }
