@@ -21,7 +21,7 @@ use super::linearize::{tangent_directions, tangent_rate_rows};
 use super::ltdl::Ltdl;
 use super::motion::Motion;
 use super::params::ParamTable;
-use super::rnea_derivatives::rnea_derivatives;
+use super::rnea_derivatives::{Rates, rnea_derivatives};
 use super::spatial::SV;
 use crate::joint::Phi;
 use crate::model::Model;
@@ -63,8 +63,15 @@ pub fn derivatives(ctx: &mut Ctx, model: &Model, motion: &Motion, dynamics: &Dyn
     let dirs = tangent_directions(ctx, model);
     // Columns: one directional derivative of the whole vector per coordinate.
     let (v_dirs, u_dirs) = (seeds(ctx, nv, Sym::V), seeds(ctx, nu, Sym::U));
-    let id = inverse_dynamics_columns(ctx, model, motion, dynamics, &dirs);
-    let (did_dq, did_dv) = id.contract(ctx, motion);
+    // The cheaper of the two ways to sum the bodies' inertia rates (`Rates`).
+    let candidates = [Rates::PerBody, Rates::Composite].map(|rates| {
+        let id = inverse_dynamics_columns(ctx, model, motion, dynamics, &dirs, rates);
+        let (dq, dv) = id.contract(ctx, motion);
+        let flat: Vec<Expr> = dq.iter().chain(&dv).flatten().copied().collect();
+        (crate::outputs::op_counts(ctx, &flat).total(), id, dq, dv)
+    });
+    let [a, b] = candidates;
+    let (_, id, did_dq, did_dv) = if b.0 < a.0 { b } else { a };
     let dq_dq = columns(ctx, dynamics.forces, &dirs);
     let dq_dv = columns(ctx, dynamics.forces, &v_dirs);
     let dq_du = columns(ctx, dynamics.forces, &u_dirs);
@@ -150,6 +157,7 @@ pub fn inverse_dynamics_columns(
     motion: &Motion,
     dynamics: &DynamicsExprs<'_>,
     dirs: &[HashMap<Sym, Expr>],
+    rates: Rates,
 ) -> IdColumns {
     let nv = model.nv();
     let vdot: Vec<Expr> = (0..nv).map(|i| ctx.sym(Sym::A(i as u32))).collect();
@@ -157,7 +165,7 @@ pub fn inverse_dynamics_columns(
     let nu = local_velocities(ctx, motion, nv);
     let params = ParamTable::new(ctx, model);
     let f_grav = super::gravity::Field::new(ctx, model, &params).wrenches(ctx, model, &params, motion);
-    let rd = rnea_derivatives(ctx, motion, &nu_dot, f_grav.as_deref());
+    let rd = rnea_derivatives(ctx, motion, &nu_dot, f_grav.as_deref(), rates);
     // Phi = d nu' / d vdot, block-diagonal by joint
     let mut phi = vec![vec![ctx.zero(); nv]; nv];
     for link in &motion.links {

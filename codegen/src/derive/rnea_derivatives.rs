@@ -64,10 +64,11 @@ struct Forces {
 struct Composite {
     /// `Ycrb`: the composite inertia.
     y: Rbi,
-    /// `R = sum (w x* I - I w x)` over the subtree's bodies, `w` their velocity
-    /// relative to this link: the rate of `Ycrb`'s coordinates ([`Ctx::rbi_rate`]);
-    /// zero for a rigid subtree. The bodies' own rates sum to
-    /// `C = sum (v x* I - I v x) = rate(Ycrb, v_i) + R`.
+    /// [`Rates::PerBody`]: `C = sum (v x* I - I v x)`, the bodies' inertia
+    /// rates ([`Ctx::rbi_rate`]). [`Rates::Composite`]: `R`, the same sum
+    /// with `w`, the bodies' velocity relative to this link, in place of `v`
+    /// (the rate of `Ycrb`'s coordinates, zero for a rigid subtree), and
+    /// `C = rate(Ycrb, v_i) + R`.
     r: Rbi,
     /// `H = sum I v`, the momentum.
     h: SV,
@@ -75,11 +76,28 @@ struct Composite {
     f: SV,
 }
 
+/// How the bodies' inertia rates `C` of a subtree are summed: two ways to
+/// the same value, whose costs differ with the model (numeric inertias make
+/// the per-body rates cheap, symbolic ones the composite).
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum Rates {
+    /// Each body's rate, carried inward like an inertia.
+    PerBody,
+    /// `rate(Ycrb, v_i)` plus the relative rate `R`, carried inward.
+    Composite,
+}
+
 /// `d tau / d theta` and `d tau / d nu` for local accelerations `nu_dot` and
 /// applied forces `f_ext` (per link, `F_JO` coordinates, or none).
-pub fn rnea_derivatives(ctx: &mut Ctx, motion: &Motion, nu_dot: &[Expr], f_ext: Option<&[SV]>) -> RneaDerivatives {
+pub fn rnea_derivatives(
+    ctx: &mut Ctx,
+    motion: &Motion,
+    nu_dot: &[Expr],
+    f_ext: Option<&[SV]>,
+    rates: Rates,
+) -> RneaDerivatives {
     let nv = nu_dot.len();
-    let (cols, mut comp) = forward_pass(ctx, motion, nu_dot, f_ext);
+    let (cols, mut comp) = forward_pass(ctx, motion, nu_dot, f_ext, rates);
     let subtree = subtrees(motion);
     let mut out =
         RneaDerivatives { dtau_dtheta: vec![vec![ctx.zero(); nv]; nv], dtau_dnu: vec![vec![ctx.zero(); nv]; nv] };
@@ -89,9 +107,14 @@ pub fn rnea_derivatives(ctx: &mut Ctx, motion: &Motion, nu_dot: &[Expr], f_ext: 
         let own: Vec<Forces> = if link.s.is_empty() {
             Vec::new()
         } else {
-            // C = v_i x* Ycrb - Ycrb v_i x + R
-            let rate = ctx.rbi_rate(&comp[i].y, link.vel);
-            let c = ctx.rbi_add(&rate, &comp[i].r);
+            let c = match rates {
+                Rates::PerBody => comp[i].r,
+                Rates::Composite => {
+                    // C = v_i x* Ycrb - Ycrb v_i x + R
+                    let rate = ctx.rbi_rate(&comp[i].y, link.vel);
+                    ctx.rbi_add(&rate, &comp[i].r)
+                }
+            };
             (0..link.s.len()).map(|k| column_forces(ctx, &comp[i], &c, link.s[k], &cols[i], k)).collect()
         };
         fill_rows(ctx, motion, i, &subtree[i], &cols[i], &own, &carried, &mut out);
@@ -110,9 +133,11 @@ pub fn rnea_derivatives(ctx: &mut Ctx, motion: &Motion, nu_dot: &[Expr], f_ext: 
         }
         // Ycrb_p += X^T Ycrb X (CRBA); R_p += X^T (R + rate(Ycrb, v_J)) X;
         // H_p += X^T H; F_p += X^T F (RNEA)
-        let Composite { y, r, h, f } = comp[i];
-        let joint_rate = ctx.rbi_rate(&y, link.v_joint);
-        let r = ctx.rbi_add(&r, &joint_rate);
+        let Composite { y, mut r, h, f } = comp[i];
+        if rates == Rates::Composite {
+            let joint_rate = ctx.rbi_rate(&y, link.v_joint);
+            r = ctx.rbi_add(&r, &joint_rate);
+        }
         let y = ctx.jx_rbi_back(&link.x, &y);
         comp[p].y = ctx.rbi_add(&comp[p].y, &y);
         if !is_zero_rbi(ctx, &r) {
@@ -199,7 +224,13 @@ fn fill_rows(
 /// derivatives, and the body's inertia, rate, momentum and force (the
 /// `Composite` before accumulation). Written as [`super::rnea`] writes it,
 /// so that the shared nodes are the same.
-fn forward_pass(ctx: &mut Ctx, motion: &Motion, nu_dot: &[Expr], f_ext: Option<&[SV]>) -> (Vec<Columns>, Vec<Composite>) {
+fn forward_pass(
+    ctx: &mut Ctx,
+    motion: &Motion,
+    nu_dot: &[Expr],
+    f_ext: Option<&[SV]>,
+    rates: Rates,
+) -> (Vec<Columns>, Vec<Composite>) {
     let n = motion.links.len();
     let mut acc: Vec<SV> = Vec::with_capacity(n);
     let mut cols = Vec::with_capacity(n);
@@ -239,8 +270,13 @@ fn forward_pass(ctx: &mut Ctx, motion: &Motion, nu_dot: &[Expr], f_ext: Option<&
             Some(fe) => ctx.sv_sub(f, fe[i]),
             None => f,
         };
-        let zero = ctx.zero();
-        let r = Rbi { m: zero, h: [zero; 3], i: [[zero; 3]; 3] };
+        let r = match rates {
+            Rates::PerBody => ctx.rbi_rate(&link.inertia, link.vel),
+            Rates::Composite => {
+                let zero = ctx.zero();
+                Rbi { m: zero, h: [zero; 3], i: [[zero; 3]; 3] }
+            }
+        };
         comp.push(Composite { y: link.inertia, r, h: iv, f });
     }
     (cols, comp)
@@ -262,8 +298,12 @@ fn subtrees(motion: &Motion) -> Vec<Vec<usize>> {
 
 #[cfg(test)]
 mod tests {
+    use super::Rates;
+    use crate::derive::derivatives::{DynamicsExprs, inverse_dynamics_columns};
     use crate::derive::linearize::tangent_directions;
-    use crate::derive::{DeriveOptions, derive_with};
+    use crate::derive::motion::{Frame, Motion};
+    use crate::derive::params::ParamTable;
+    use crate::derive::{crba, derive};
     use crate::model::Model;
     use crate::symbolic::{Ctx, Env, Expr, Sym, Tape};
 
@@ -298,17 +338,35 @@ mod tests {
         ((*state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
     }
 
-    /// Closed-form `d ID / d q~`, `d ID / d v` (through `derivatives`) agree with
-    /// forward mode over the unrolled RNEA on random states of every bundled model.
+    /// Closed-form `d ID / d q~`, `d ID / d v` (row-major) with `rates`, through
+    /// the chain rule of `derivatives`; the motion, `M_nu` and `ID` are those
+    /// `derive` made (the same nodes, rebuilt).
+    fn closed_form(ctx: &mut Ctx, model: &Model, inverse: &[Expr], rates: Rates) -> Vec<Expr> {
+        let params = ParamTable::new(ctx, model);
+        let motion = Motion::new(ctx, model, &params, Frame::Dynamics);
+        let m_local = crba::crba(ctx, &motion, model.nv());
+        let of = DynamicsExprs { inverse, forces: &[], forward: &[], m_local: &m_local };
+        let dirs = tangent_directions(ctx, model);
+        let (cq, cv) = inverse_dynamics_columns(ctx, model, &motion, &of, &dirs, rates).contract(ctx, &motion);
+        let mut out = Vec::new();
+        for cols in [&cq, &cv] {
+            out.extend((0..model.nv()).flat_map(|r| cols.iter().map(move |c| c[r])));
+        }
+        out
+    }
+
+    /// Closed-form `d ID / d q~`, `d ID / d v`, both ways of summing the
+    /// inertia rates, agree with forward mode over the unrolled RNEA on
+    /// random states of every bundled model.
     #[test]
     fn closed_form_matches_forward_mode_on_bundled_models() {
         for (name, model) in bundled() {
-            let mut d = derive_with(&model, &DeriveOptions { derivatives: true, ..Default::default() });
-            let der = d.derivatives.take().expect("asked for");
-            let mut closed: Vec<Expr> = der.did_dq.iter().flatten().copied().collect();
-            closed.extend(der.did_dv.iter().flatten());
+            let mut d = derive(&model);
             let inverse = d.inverse_dynamics.clone();
-            let forward = forward_mode(&mut d.ctx, &model, &inverse);
+            let mut closed = closed_form(&mut d.ctx, &model, &inverse, Rates::PerBody);
+            closed.extend(closed_form(&mut d.ctx, &model, &inverse, Rates::Composite));
+            let mut forward = forward_mode(&mut d.ctx, &model, &inverse);
+            forward.extend(forward.clone());
             let p: Vec<f64> = d.params.iter().map(|p| p.value).collect();
             let (tape_c, tape_f) = (Tape::new(&d.ctx, &closed), Tape::new(&d.ctx, &forward));
             let mut seed = 0x5eed_u64 ^ name.len() as u64;
