@@ -317,7 +317,10 @@ mod tests {
             .collect();
         files.sort();
         assert!(files.len() >= 7, "expected the bundled models in {}", dir.display());
-        files.iter().map(|f| (f.display().to_string(), crate::model::load_file(f).expect("bundled model loads"))).collect()
+        files
+            .iter()
+            .map(|f| (f.display().to_string(), crate::model::load_file(f).expect("bundled model loads")))
+            .collect()
     }
 
     /// Forward-mode `d ID / d q~` and `d ID / d v` of the unrolled RNEA, row-major.
