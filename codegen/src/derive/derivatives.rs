@@ -84,28 +84,24 @@ pub fn derivatives(ctx: &mut Ctx, model: &Model, motion: &Motion, dynamics: &Dyn
     let (q_local, rest) = at_fd.split_at(nv);
     let (q_extra, v_local) = rest.split_at(nv);
     let factors = Ltdl::factor(ctx, dynamics.m_local, "");
-    let solve_columns = |ctx: &mut Ctx, dq: &[Vec<Expr>], id: Option<(&[Vec<Expr>], &[Vec<Expr>])>| -> Vec<Vec<Expr>> {
+    // Columns of `dQ`, and per column `d tau` and `dPhi^T tau` (zero for `u`).
+    let solve_columns = |ctx: &mut Ctx, dq: &[Vec<Expr>], local: &[Vec<Expr>], extra: &[Vec<Expr>]| {
         let cols: Vec<Vec<Expr>> = dq
             .iter()
             .enumerate()
             .map(|(c, col)| {
-                let rhs = match id {
-                    Some((local, extra)) => {
-                        let b: Vec<Expr> = col.iter().zip(&extra[c]).map(|(a, e)| ctx.sub(*a, *e)).collect();
-                        let b = motion.local_force(ctx, &b);
-                        b.iter().zip(&local[c]).map(|(a, l)| ctx.sub(*a, *l)).collect()
-                    }
-                    None => motion.local_force(ctx, col),
-                };
+                let b: Vec<Expr> = col.iter().zip(&extra[c]).map(|(a, e)| ctx.sub(*a, *e)).collect();
+                let b = motion.local_force(ctx, &b);
+                let rhs: Vec<Expr> = b.iter().zip(&local[c]).map(|(a, l)| ctx.sub(*a, *l)).collect();
                 solve_local(ctx, motion, &factors, &rhs)
             })
             .collect();
         transpose(ctx, &cols, nv)
     };
-    let no_extra = vec![vec![ctx.zero(); nv]; nv];
-    let dvdot_dq = solve_columns(ctx, &dq_dq, Some((q_local, q_extra)));
-    let dvdot_dv = solve_columns(ctx, &dq_dv, Some((v_local, &no_extra)));
-    let dvdot_du = solve_columns(ctx, &dq_du, None);
+    let zeros = vec![vec![ctx.zero(); nv]; nv.max(nu)];
+    let dvdot_dq = solve_columns(ctx, &dq_dq, q_local, q_extra);
+    let dvdot_dv = solve_columns(ctx, &dq_dv, v_local, &zeros);
+    let dvdot_du = solve_columns(ctx, &dq_du, &zeros, &zeros);
     let (a, b) = tangent_system(ctx, model, &dvdot_dq, &dvdot_dv, &dvdot_du);
     Derivatives {
         did_dq: transpose(ctx, &did_dq, nv),
