@@ -4,10 +4,11 @@
 //! Inverse dynamics `ID(q, v, vdot) = Phi^T tau(q, nu, nu')` (RNEA in local
 //! coordinates, `nu = Phi v`, `nu' = Phi vdot + Phi' v`) is differentiated in
 //! closed form along the recursion ([`super::rnea_derivatives`], Carpentier &
-//! Mansard, RSS 2018), then carried to the contract coordinates by the chain
-//! rule through the joint models' coordinate maps (`Phi`, `Phi' v`, which
-//! only the free joint makes depend on `q`), whose small expressions are
-//! differentiated symbolically. The central gravity field's wrenches, the
+//! Mansard, RSS 2018; of its two ways to sum the bodies' inertia rates,
+//! [`Rates`], the one with fewer operations after CSE is kept), then carried
+//! to the contract coordinates by the chain rule through the joint models'
+//! coordinate maps (`Phi`, `Phi' v`, which only the free joint makes depend
+//! on `q`), whose small expressions are differentiated symbolically. The central gravity field's wrenches, the
 //! only applied forces of `ID` that depend on `q`, are differentiated in
 //! forward mode and carried inward like loads. Forward dynamics then follow
 //! from `ID(q, v, FD(q, v, u)) = Q(q, v, u)`: `d FD = M^-1 (dQ - dID)` at
@@ -162,15 +163,7 @@ pub fn inverse_dynamics_columns(
     let params = ParamTable::new(ctx, model);
     let f_grav = super::gravity::Field::new(ctx, model, &params).wrenches(ctx, model, &params, motion);
     let rd = rnea_derivatives(ctx, motion, &nu_dot, f_grav.as_deref(), rates);
-    // Phi = d nu' / d vdot, block-diagonal by joint
-    let mut phi = vec![vec![ctx.zero(); nv]; nv];
-    for link in &motion.links {
-        for &r in &link.v_index {
-            for &c in &link.v_index {
-                phi[r][c] = ctx.diff(nu_dot[r], Sym::A(c as u32));
-            }
-        }
-    }
+    let phi = coordinate_map(ctx, motion, &nu_dot);
     let tau_local = motion.local_force(ctx, dynamics.inverse);
     let m = dynamics.m_local;
     let (mut q_local, mut q_extra) = (Vec::with_capacity(nv), Vec::with_capacity(nv));
@@ -188,20 +181,7 @@ pub fn inverse_dynamics_columns(
             local = local.iter().zip(&dtau).map(|(a, b)| ctx.sub(*a, *b)).collect();
         }
         q_local.push(local);
-        let mut col = vec![ctx.zero(); nv];
-        // (d Phi / d q~_c)^T tau
-        for link in &motion.links {
-            for &k in &link.v_index {
-                for &r in &link.v_index {
-                    let d = ctx.directional_all(&[phi[r][k]], seeds)[0];
-                    if !ctx.is_zero(d) {
-                        let t = ctx.mul(d, tau_local[r]);
-                        col[k] = ctx.add(col[k], t);
-                    }
-                }
-            }
-        }
-        q_extra.push(col);
+        q_extra.push(map_rate_t(ctx, motion, &phi, &tau_local, seeds));
     }
     let mut v_local = Vec::with_capacity(nv);
     for k in 0..nv {
@@ -212,6 +192,42 @@ pub fn inverse_dynamics_columns(
         v_local.push(local);
     }
     IdColumns { q_local, q_extra, v_local }
+}
+
+/// `Phi = d nu' / d vdot` (nv x nv, block-diagonal by joint).
+fn coordinate_map(ctx: &mut Ctx, motion: &Motion, nu_dot: &[Expr]) -> Vec<Vec<Expr>> {
+    let mut phi = vec![vec![ctx.zero(); nu_dot.len()]; nu_dot.len()];
+    for link in &motion.links {
+        for &r in &link.v_index {
+            for &c in &link.v_index {
+                phi[r][c] = ctx.diff(nu_dot[r], Sym::A(c as u32));
+            }
+        }
+    }
+    phi
+}
+
+/// `(d Phi / d q~)^T tau` along the tangent direction `seeds` (zero but at a free joint).
+fn map_rate_t(
+    ctx: &mut Ctx,
+    motion: &Motion,
+    phi: &[Vec<Expr>],
+    tau: &[Expr],
+    seeds: &HashMap<Sym, Expr>,
+) -> Vec<Expr> {
+    let mut out = vec![ctx.zero(); tau.len()];
+    for link in &motion.links {
+        for &k in &link.v_index {
+            for &r in &link.v_index {
+                let d = ctx.directional_all(&[phi[r][k]], seeds)[0];
+                if !ctx.is_zero(d) {
+                    let t = ctx.mul(d, tau[r]);
+                    out[k] = ctx.add(out[k], t);
+                }
+            }
+        }
+    }
+    out
 }
 
 /// `nu` of every joint, indexed like `v`.

@@ -123,33 +123,49 @@ pub fn rnea_derivatives(
             let turn = ctx.cross_force(link.s[k], comp[i].f);
             carried[col] = Some(Forces { dfdq: ctx.sv_add(f.dfdq, turn), ..f });
         }
-        let Some(p) = link.parent else { continue };
-        for &d in &subtree[i] {
-            for &col in &motion.links[d].v_index {
-                let f = carried[col].expect("set when its link was processed");
-                let [dfda, dytj, dfdq, dfdv] = [f.dfda, f.dytj, f.dfdq, f.dfdv].map(|x| ctx.jx_force_back(&link.x, x));
-                carried[col] = Some(Forces { dfda, dytj, dfdq, dfdv });
-            }
+        if let Some(p) = link.parent {
+            carry_inward(ctx, motion, (i, p), &subtree[i], rates, &mut carried, &mut comp);
         }
-        // Ycrb_p += X^T Ycrb X (CRBA); R_p += X^T (R + rate(Ycrb, v_J)) X;
-        // H_p += X^T H; F_p += X^T F (RNEA)
-        let Composite { y, mut r, h, f } = comp[i];
-        if rates == Rates::Composite {
-            let joint_rate = ctx.rbi_rate(&y, link.v_joint);
-            r = ctx.rbi_add(&r, &joint_rate);
-        }
-        let y = ctx.jx_rbi_back(&link.x, &y);
-        comp[p].y = ctx.rbi_add(&comp[p].y, &y);
-        if !is_zero_rbi(ctx, &r) {
-            let r = ctx.jx_rbi_back(&link.x, &r);
-            comp[p].r = ctx.rbi_add(&comp[p].r, &r);
-        }
-        let h = ctx.jx_force_back(&link.x, h);
-        comp[p].h = ctx.sv_add(comp[p].h, h);
-        let f = ctx.jx_force_back(&link.x, f);
-        comp[p].f = ctx.sv_add(comp[p].f, f);
     }
     out
+}
+
+/// Carry link `i`'s subtree to its parent `p`: its columns' `Forces` and
+/// the `Composite` sums, through `X_i^T`.
+fn carry_inward(
+    ctx: &mut Ctx,
+    motion: &Motion,
+    (i, p): (usize, usize),
+    subtree: &[usize],
+    rates: Rates,
+    carried: &mut [Option<Forces>],
+    comp: &mut [Composite],
+) {
+    let link = &motion.links[i];
+    for &d in subtree {
+        for &col in &motion.links[d].v_index {
+            let f = carried[col].expect("set when its link was processed");
+            let [dfda, dytj, dfdq, dfdv] = [f.dfda, f.dytj, f.dfdq, f.dfdv].map(|x| ctx.jx_force_back(&link.x, x));
+            carried[col] = Some(Forces { dfda, dytj, dfdq, dfdv });
+        }
+    }
+    // Ycrb_p += X^T Ycrb X (CRBA); R_p += X^T (R + rate(Ycrb, v_J)) X;
+    // H_p += X^T H; F_p += X^T F (RNEA)
+    let Composite { y, mut r, h, f } = comp[i];
+    if rates == Rates::Composite {
+        let joint_rate = ctx.rbi_rate(&y, link.v_joint);
+        r = ctx.rbi_add(&r, &joint_rate);
+    }
+    let y = ctx.jx_rbi_back(&link.x, &y);
+    comp[p].y = ctx.rbi_add(&comp[p].y, &y);
+    if !is_zero_rbi(ctx, &r) {
+        let r = ctx.jx_rbi_back(&link.x, &r);
+        comp[p].r = ctx.rbi_add(&comp[p].r, &r);
+    }
+    let h = ctx.jx_force_back(&link.x, h);
+    comp[p].h = ctx.sv_add(comp[p].h, h);
+    let f = ctx.jx_force_back(&link.x, f);
+    comp[p].f = ctx.sv_add(comp[p].f, f);
 }
 
 /// Is every entry of `b` structurally zero?
