@@ -1,22 +1,29 @@
 //! Partial derivatives of the dynamics on the tangent state (the chart of
 //! docs/model-format.md, "Linearization"; [`super::linearize`]).
 //!
-//! Inverse dynamics `ID(q, v, vdot) = M vdot + h` (RNEA) is differentiated
-//! in forward mode along the recursion: every node of its DAG once per
-//! tangent direction, so a derivative of a link's velocity, acceleration or
-//! force is only formed where it is not structurally zero (the subtree of the
-//! joint moved, then the path back to the root), O(n^2) in all (Carpentier &
-//! Mansard, RSS 2018, differentiate the same recursion by hand). Forward
-//! dynamics then follow from `ID(q, v, FD(q, v, u)) = Q(q, v, u)`:
-//! `d FD = M^-1 (dQ - dID)` at `vdot = FD`, solved with the `L^T D L`
-//! factors of the mass matrix that the direct forward dynamics already
-//! computes (shared nodes, so CSE computes them once).
+//! Inverse dynamics `ID(q, v, vdot) = Phi^T tau(q, nu, nu')` (RNEA in local
+//! coordinates, `nu = Phi v`, `nu' = Phi vdot + Phi' v`) is differentiated in
+//! closed form along the recursion ([`super::rnea_derivatives`], Carpentier &
+//! Mansard, RSS 2018; of its two ways to sum the bodies' inertia rates,
+//! [`Rates`], the one with fewer operations after CSE is kept), then carried
+//! to the contract coordinates by the chain rule through the joint models'
+//! coordinate maps (`Phi`, `Phi' v`, which only the free joint makes depend
+//! on `q`), whose small expressions are differentiated symbolically. The central gravity field's wrenches, the
+//! only applied forces of `ID` that depend on `q`, are differentiated in
+//! forward mode and carried inward like loads. Forward dynamics then follow
+//! from `ID(q, v, FD(q, v, u)) = Q(q, v, u)`: `d FD = M^-1 (dQ - dID)` at
+//! `vdot = FD`, solved with the `L^T D L` factors of the mass matrix that the
+//! direct forward dynamics already computes (shared nodes, so CSE computes
+//! them once); `dQ` (inputs, springs, dampers, loads) is forward mode.
 
 use rustc_hash::FxHashMap as HashMap;
 
 use super::linearize::{tangent_directions, tangent_rate_rows};
 use super::ltdl::Ltdl;
 use super::motion::Motion;
+use super::params::ParamTable;
+use super::rnea_derivatives::{Rates, rnea_derivatives};
+use super::spatial::SV;
 use crate::joint::Phi;
 use crate::model::Model;
 use crate::symbolic::{Ctx, Expr, Sym};
@@ -57,35 +64,45 @@ pub fn derivatives(ctx: &mut Ctx, model: &Model, motion: &Motion, dynamics: &Dyn
     let dirs = tangent_directions(ctx, model);
     // Columns: one directional derivative of the whole vector per coordinate.
     let (v_dirs, u_dirs) = (seeds(ctx, nv, Sym::V), seeds(ctx, nu, Sym::U));
-    let did_dq = columns(ctx, dynamics.inverse, &dirs);
-    let did_dv = columns(ctx, dynamics.inverse, &v_dirs);
+    // The cheaper of the two ways to sum the bodies' inertia rates (`Rates`).
+    let candidates = [Rates::PerBody, Rates::Composite].map(|rates| {
+        let id = inverse_dynamics_columns(ctx, model, motion, dynamics, &dirs, rates);
+        let (dq, dv) = id.contract(ctx, motion);
+        let flat: Vec<Expr> = dq.iter().chain(&dv).flatten().copied().collect();
+        (crate::outputs::op_counts(ctx, &flat).total(), id, dq, dv)
+    });
+    let [a, b] = candidates;
+    let (_, id, did_dq, did_dv) = if b.0 < a.0 { b } else { a };
     let dq_dq = columns(ctx, dynamics.forces, &dirs);
     let dq_dv = columns(ctx, dynamics.forces, &v_dirs);
     let dq_du = columns(ctx, dynamics.forces, &u_dirs);
 
-    // dFD = M^-1 (dQ - dID|_{vdot = FD})
+    // dFD = M^-1 (dQ - dID|_{vdot = FD}) with M^-1 = Phi^-1 M_nu^-1 Phi^-T:
+    // the right-hand side in local coordinates is Phi^-T (dQ - dPhi^T tau) - d tau.
     let at_forward: HashMap<Sym, Expr> = (0..nv).map(|i| (Sym::A(i as u32), dynamics.forward[i])).collect();
-    let flat: Vec<Expr> = did_dq.iter().chain(&did_dv).flatten().copied().collect();
-    let did_at_forward = ctx.subs_all(&flat, &at_forward);
-    let (did_dq_fd, did_dv_fd) = did_at_forward.split_at(nv * nv);
+    let flat: Vec<Expr> = id.q_local.iter().chain(&id.q_extra).chain(&id.v_local).flatten().copied().collect();
+    let at_fd: Vec<Vec<Expr>> = ctx.subs_all(&flat, &at_forward).chunks(nv).map(<[Expr]>::to_vec).collect();
+    let (q_local, rest) = at_fd.split_at(nv);
+    let (q_extra, v_local) = rest.split_at(nv);
     let factors = Ltdl::factor(ctx, dynamics.m_local, "");
-    let solve_columns = |ctx: &mut Ctx, dq: &[Vec<Expr>], did: Option<&[Expr]>| -> Vec<Vec<Expr>> {
+    // Columns of `dQ`, and per column `d tau` and `dPhi^T tau` (zero for `u`).
+    let solve_columns = |ctx: &mut Ctx, dq: &[Vec<Expr>], local: &[Vec<Expr>], extra: &[Vec<Expr>]| {
         let cols: Vec<Vec<Expr>> = dq
             .iter()
             .enumerate()
             .map(|(c, col)| {
-                let rhs: Vec<Expr> = match did {
-                    Some(d) => col.iter().zip(&d[c * nv..(c + 1) * nv]).map(|(a, b)| ctx.sub(*a, *b)).collect(),
-                    None => col.clone(),
-                };
-                solve_contract(ctx, motion, &factors, &rhs)
+                let b: Vec<Expr> = col.iter().zip(&extra[c]).map(|(a, e)| ctx.sub(*a, *e)).collect();
+                let b = motion.local_force(ctx, &b);
+                let rhs: Vec<Expr> = b.iter().zip(&local[c]).map(|(a, l)| ctx.sub(*a, *l)).collect();
+                solve_local(ctx, motion, &factors, &rhs)
             })
             .collect();
         transpose(ctx, &cols, nv)
     };
-    let dvdot_dq = solve_columns(ctx, &dq_dq, Some(did_dq_fd));
-    let dvdot_dv = solve_columns(ctx, &dq_dv, Some(did_dv_fd));
-    let dvdot_du = solve_columns(ctx, &dq_du, None);
+    let zeros = vec![vec![ctx.zero(); nv]; nv.max(nu)];
+    let dvdot_dq = solve_columns(ctx, &dq_dq, q_local, q_extra);
+    let dvdot_dv = solve_columns(ctx, &dq_dv, v_local, &zeros);
+    let dvdot_du = solve_columns(ctx, &dq_du, &zeros, &zeros);
     let (a, b) = tangent_system(ctx, model, &dvdot_dq, &dvdot_dv, &dvdot_du);
     Derivatives {
         did_dq: transpose(ctx, &did_dq, nv),
@@ -96,6 +113,158 @@ pub fn derivatives(ctx: &mut Ctx, model: &Model, motion: &Motion, dynamics: &Dyn
         a,
         b,
     }
+}
+
+/// Columns of `d ID / d q~` and `d ID / d v` in two parts:
+/// `d ID = Phi^T d tau + dPhi^T tau`, `d tau` the derivative of the local
+/// generalized forces and `dPhi^T tau` the coordinate map's own (zero but
+/// at a free joint).
+pub struct IdColumns {
+    /// Per tangent direction, `d tau / d q~` (local, nv).
+    pub q_local: Vec<Vec<Expr>>,
+    /// Per tangent direction, `(d Phi / d q~)^T tau` (contract, nv).
+    pub q_extra: Vec<Vec<Expr>>,
+    /// Per velocity coordinate, `d tau / d v` (local, nv).
+    pub v_local: Vec<Vec<Expr>>,
+}
+
+impl IdColumns {
+    /// The contract columns `d ID / d q~`, `d ID / d v`.
+    pub fn contract(&self, ctx: &mut Ctx, motion: &Motion) -> (Vec<Vec<Expr>>, Vec<Vec<Expr>>) {
+        let q = self
+            .q_local
+            .iter()
+            .zip(&self.q_extra)
+            .map(|(l, e)| {
+                let c = motion.contract_force(ctx, l);
+                c.iter().zip(e).map(|(a, b)| ctx.add(*a, *b)).collect()
+            })
+            .collect();
+        let v = self.v_local.iter().map(|l| motion.contract_force(ctx, l)).collect();
+        (q, v)
+    }
+}
+
+/// [`IdColumns`] (one `q~` column per tangent direction of `dirs`) by the
+/// closed-form RNEA derivatives and the chain rule through the coordinate
+/// maps (module docs): `d tau = d tau/d theta Phi dq~ + d tau/d nu dnu + M_nu dnu'`.
+pub fn inverse_dynamics_columns(
+    ctx: &mut Ctx,
+    model: &Model,
+    motion: &Motion,
+    dynamics: &DynamicsExprs<'_>,
+    dirs: &[HashMap<Sym, Expr>],
+    rates: Rates,
+) -> IdColumns {
+    let nv = model.nv();
+    let vdot: Vec<Expr> = (0..nv).map(|i| ctx.sym(Sym::A(i as u32))).collect();
+    let nu_dot = motion.local_acceleration(ctx, &vdot);
+    let nu = local_velocities(ctx, motion, nv);
+    let params = ParamTable::new(ctx, model);
+    let f_grav = super::gravity::Field::new(ctx, model, &params).wrenches(ctx, model, &params, motion);
+    let rd = rnea_derivatives(ctx, motion, &nu_dot, f_grav.as_deref(), rates);
+    let phi = coordinate_map(ctx, motion, &nu_dot);
+    let tau_local = motion.local_force(ctx, dynamics.inverse);
+    let m = dynamics.m_local;
+    let (mut q_local, mut q_extra) = (Vec::with_capacity(nv), Vec::with_capacity(nv));
+    for (c, seeds) in dirs.iter().enumerate() {
+        let dnu = ctx.directional_all(&nu, seeds);
+        let dnu_dot = ctx.directional_all(&nu_dot, seeds);
+        let phi_c: Vec<Expr> = (0..nv).map(|r| phi[r][c]).collect();
+        let mut local = mat_vec(ctx, &rd.dtau_dtheta, &phi_c);
+        add_mat_vec(ctx, &mut local, &rd.dtau_dnu, &dnu);
+        add_mat_vec(ctx, &mut local, m, &dnu_dot);
+        if let Some(fg) = &f_grav {
+            // - sum J^T d f_ext: the central field's wrenches move with q
+            let dfg: Vec<SV> = fg.iter().map(|w| sv(&ctx.directional_all(w, seeds))).collect();
+            let dtau = super::forces::projected_loads(ctx, motion, &dfg, nv);
+            local = local.iter().zip(&dtau).map(|(a, b)| ctx.sub(*a, *b)).collect();
+        }
+        q_local.push(local);
+        q_extra.push(map_rate_t(ctx, motion, &phi, &tau_local, seeds));
+    }
+    let mut v_local = Vec::with_capacity(nv);
+    for k in 0..nv {
+        let dnu = ctx.diff_all(&nu, Sym::V(k as u32));
+        let dnu_dot = ctx.diff_all(&nu_dot, Sym::V(k as u32));
+        let mut local = mat_vec(ctx, &rd.dtau_dnu, &dnu);
+        add_mat_vec(ctx, &mut local, m, &dnu_dot);
+        v_local.push(local);
+    }
+    IdColumns { q_local, q_extra, v_local }
+}
+
+/// `Phi = d nu' / d vdot` (nv x nv, block-diagonal by joint).
+fn coordinate_map(ctx: &mut Ctx, motion: &Motion, nu_dot: &[Expr]) -> Vec<Vec<Expr>> {
+    let mut phi = vec![vec![ctx.zero(); nu_dot.len()]; nu_dot.len()];
+    for link in &motion.links {
+        for &r in &link.v_index {
+            for &c in &link.v_index {
+                phi[r][c] = ctx.diff(nu_dot[r], Sym::A(c as u32));
+            }
+        }
+    }
+    phi
+}
+
+/// `(d Phi / d q~)^T tau` along the tangent direction `seeds` (zero but at a free joint).
+fn map_rate_t(
+    ctx: &mut Ctx,
+    motion: &Motion,
+    phi: &[Vec<Expr>],
+    tau: &[Expr],
+    seeds: &HashMap<Sym, Expr>,
+) -> Vec<Expr> {
+    let mut out = vec![ctx.zero(); tau.len()];
+    for link in &motion.links {
+        for &k in &link.v_index {
+            for &r in &link.v_index {
+                let d = ctx.directional_all(&[phi[r][k]], seeds)[0];
+                if !ctx.is_zero(d) {
+                    let t = ctx.mul(d, tau[r]);
+                    out[k] = ctx.add(out[k], t);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// `nu` of every joint, indexed like `v`.
+fn local_velocities(ctx: &Ctx, motion: &Motion, nv: usize) -> Vec<Expr> {
+    let mut out = vec![ctx.zero(); nv];
+    for link in &motion.links {
+        for (&k, e) in link.v_index.iter().zip(&link.nu) {
+            out[k] = *e;
+        }
+    }
+    out
+}
+
+/// `A x`, skipping structurally zero entries of `x`.
+fn mat_vec(ctx: &mut Ctx, a: &[Vec<Expr>], x: &[Expr]) -> Vec<Expr> {
+    let mut out = vec![ctx.zero(); a.len()];
+    add_mat_vec(ctx, &mut out, a, x);
+    out
+}
+
+/// `y += A x`, skipping structurally zero entries of `x`.
+fn add_mat_vec(ctx: &mut Ctx, y: &mut [Expr], a: &[Vec<Expr>], x: &[Expr]) {
+    let nz: Vec<usize> = (0..x.len()).filter(|&k| !ctx.is_zero(x[k])).collect();
+    if nz.is_empty() {
+        return;
+    }
+    for (r, out) in y.iter_mut().enumerate() {
+        let mut terms = vec![*out];
+        for &k in &nz {
+            terms.push(ctx.mul(a[r][k], x[k]));
+        }
+        *out = ctx.sum(&terms);
+    }
+}
+
+fn sv(x: &[Expr]) -> SV {
+    [x[0], x[1], x[2], x[3], x[4], x[5]]
 }
 
 /// One seed map per coordinate `sym(0..n)`.
@@ -113,10 +282,10 @@ fn transpose(ctx: &Ctx, cols: &[Vec<Expr>], rows: usize) -> Vec<Vec<Expr>> {
     (0..rows).map(|r| cols.iter().map(|c| c.get(r).copied().unwrap_or(ctx.zero())).collect()).collect()
 }
 
-/// `M^-1 b` for the contract `M = Phi^T M_nu Phi`: `Phi^-1 M_nu^-1 Phi^-T b`.
-fn solve_contract(ctx: &mut Ctx, motion: &Motion, factors: &Ltdl, b: &[Expr]) -> Vec<Expr> {
-    let local = motion.local_force(ctx, b);
-    let mut x = factors.solve(ctx, &local);
+/// `Phi^-1 M_nu^-1 b` for a local right-hand side `b` (`M^-1 = Phi^-1 M_nu^-1 Phi^-T`
+/// for the contract `M = Phi^T M_nu Phi`).
+fn solve_local(ctx: &mut Ctx, motion: &Motion, factors: &Ltdl, b: &[Expr]) -> Vec<Expr> {
+    let mut x = factors.solve(ctx, b);
     for link in &motion.links {
         // Phi^-1 = P^T on a free joint's linear rate (P is a rotation).
         if let Phi::RotateLinear(p) = &link.phi {

@@ -261,6 +261,35 @@ impl Ctx {
         self.rbi_back(&x.tree, &inner)
     }
 
+    /// `v x* I - I v x`: the rate of change of the inertia `b` of a body
+    /// moving with velocity `v = [w; u]` (RBDA §2.15), again of rigid-body
+    /// form: `m' = 0`, `h' = w x h + m u`,
+    /// `I' = [w]x I + ([w]x I)^T + 2 (h.u) 1 - u h^T - h u^T`.
+    pub fn rbi_rate(&mut self, b: &Rbi, v: SV) -> Rbi {
+        let (w, u) = split(v);
+        let wh = self.cross(w, b.h);
+        let mu = self.v_scale(b.m, u);
+        let h = self.v_add(wh, mu);
+        let wx = self.skew(w);
+        let wi = self.mat_mul(&wx, &b.i);
+        let hu = self.dot(b.h, u);
+        let hu2 = self.scale(2.0, hu);
+        let mut i = [[self.zero(); 3]; 3];
+        for row in 0..3 {
+            for col in row..3 {
+                let uh = self.mul(u[row], b.h[col]);
+                let hu_t = self.mul(b.h[row], u[col]);
+                let mut terms = vec![wi[row][col], wi[col][row], self.neg(uh), self.neg(hu_t)];
+                if row == col {
+                    terms.push(hu2);
+                }
+                i[row][col] = self.sum(&terms);
+                i[col][row] = i[row][col];
+            }
+        }
+        Rbi { m: self.zero(), h, i }
+    }
+
     /// `a + b` of two inertias at the same origin, in the same axes.
     pub fn rbi_add(&mut self, a: &Rbi, b: &Rbi) -> Rbi {
         let i = [0, 1, 2].map(|r| [0, 1, 2].map(|c| self.add(a.i[r][c], b.i[r][c])));
