@@ -7,12 +7,13 @@
 //! A [`Selection`] names the functions a generated module holds (default:
 //! all of them); selecting a function also selects the ones it calls.
 
-use std::cell::OnceCell;
-use std::collections::BTreeSet;
+use std::cell::{OnceCell, RefCell};
+use std::collections::{BTreeMap, BTreeSet};
+use std::rc::Rc;
 
 use crate::derive::{Derived, Route};
 use crate::model::Model;
-use crate::symbolic::{Ctx, Expr, OpCounts, Program, Sym};
+use crate::symbolic::{CseOptions, Ctx, Expr, OpCounts, Program, Sym};
 
 /// A state array a generated function takes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -342,16 +343,55 @@ pub struct OutputFn {
     pub in_trait: bool,
 }
 
+/// The CSE program of one function's expressions and its operations.
+#[derive(Debug)]
+pub struct Compiled {
+    /// The straight-line program of [`Outputs::exprs`].
+    pub program: Program,
+    /// Its operations ([`Program::op_counts`]).
+    pub ops: OpCounts,
+}
+
 /// The output functions of one derived model.
 pub struct Outputs<'d> {
     derived: &'d Derived,
     route: OnceCell<Route>,
+    /// Options of every CSE run here (the names of temporaries depend on
+    /// them, which nodes get a name and the op counts do not).
+    cse: CseOptions,
+    /// CSE of each function computed so far: the route choice and the
+    /// emitter share one run per function.
+    compiled: RefCell<BTreeMap<Function, Rc<Compiled>>>,
 }
 
 impl<'d> Outputs<'d> {
     /// The table of `derived`'s functions (the route is computed on first use).
     pub fn new(derived: &'d Derived) -> Outputs<'d> {
-        Outputs { derived, route: OnceCell::new() }
+        Outputs::with_cse(derived, CseOptions::default())
+    }
+
+    /// The table, with CSE programs made with `cse` ([`Outputs::compiled`]).
+    pub fn with_cse(derived: &'d Derived, cse: CseOptions) -> Outputs<'d> {
+        Outputs { derived, route: OnceCell::new(), cse, compiled: RefCell::new(BTreeMap::new()) }
+    }
+
+    /// The CSE program of `f`'s expressions ([`Outputs::exprs`]) and its
+    /// operations, computed on first use and then shared.
+    pub fn compiled(&self, f: Function) -> Rc<Compiled> {
+        if let Some(c) = self.compiled.borrow().get(&f) {
+            return Rc::clone(c);
+        }
+        let ctx = &self.derived.ctx;
+        let program = Program::with_options(ctx, &self.exprs(f), &self.cse);
+        let ops = program.op_counts(ctx);
+        let c = Rc::new(Compiled { program, ops });
+        self.compiled.borrow_mut().insert(f, Rc::clone(&c));
+        c
+    }
+
+    /// Forget the CSE program of `f` (its memory), once its last user is done.
+    pub fn release(&self, f: Function) {
+        self.compiled.borrow_mut().remove(&f);
     }
 
     /// The derived model the table reads.
@@ -363,7 +403,7 @@ impl<'d> Outputs<'d> {
     /// operations after CSE ([`cheaper_route`]), computed once.
     pub fn route(&self) -> Route {
         *self.route.get_or_init(|| {
-            let ops = |f: Function| op_counts(&self.derived.ctx, &self.exprs(f));
+            let ops = |f: Function| self.compiled(f).ops;
             cheaper_route(ops(Function::ForwardDynamicsDirect), ops(Function::ForwardDynamicsRecursive))
         })
     }

@@ -18,7 +18,7 @@ use super::printer::{Printer, ident};
 use crate::derive::Derived;
 use crate::emit::{EmitError, EmitOptions};
 use crate::ident::Namer;
-use crate::outputs::{Arg, OutputFn, Shape};
+use crate::outputs::{Arg, Compiled, OutputFn, Shape};
 use crate::symbolic::{Chunk, CseOptions, Expr, Node, Program, Sym};
 
 /// Everything one model's functions share.
@@ -95,6 +95,12 @@ impl ModuleCx<'_> {
         quote!(#marker!(#k);)
     }
 
+    /// Options of the CSE runs of this module's functions: temporaries avoid
+    /// the reserved names and the coordinates.
+    pub(super) fn cse_options(&self) -> CseOptions {
+        CseOptions { reserved: self.reserved(), ..CseOptions::default() }
+    }
+
     fn idents(&self, a: Arg) -> &[String] {
         match a {
             Arg::Q => &self.q_idents,
@@ -105,7 +111,7 @@ impl ModuleCx<'_> {
     }
 
     /// Names temporaries must not take: the reserved ones and the coordinates.
-    fn reserved(&self) -> Vec<String> {
+    pub(super) fn reserved(&self) -> Vec<String> {
         let mut reserved: Vec<String> = RESERVED.iter().map(|s| s.to_string()).collect();
         for a in [Arg::Q, Arg::V, Arg::U, Arg::A] {
             reserved.extend(self.idents(a).iter().cloned());
@@ -134,16 +140,23 @@ impl ModuleCx<'_> {
         Ok(leaves)
     }
 
-    /// The function `f` computing `exprs`, `pub` when `public`.
-    pub(super) fn function(&self, f: &OutputFn, exprs: &[Expr], public: bool) -> Result<Emitted, EmitError> {
-        let fx = FnCx::new(self, f, exprs)?;
+    /// The function `f` computing `exprs` by `compiled` (the CSE of `exprs`
+    /// with [`ModuleCx::cse_options`]), `pub` when `public`.
+    pub(super) fn function(
+        &self,
+        f: &OutputFn,
+        exprs: &[Expr],
+        compiled: &Compiled,
+        public: bool,
+    ) -> Result<Emitted, EmitError> {
+        let fx = FnCx::new(self, f, exprs, &compiled.program)?;
         let chunks = fx.chunks();
         let tail = if chunks.is_empty() { fx.tail_temp() } else { None };
         let (arg_tokens, mut body, helpers) =
             if chunks.is_empty() { fx.straight_body(tail)? } else { fx.chunked_body(&chunks)? };
         let (ret_ty, result) = fx.result(tail)?;
         body.extend(result);
-        let ops = fx.program.op_counts(&self.d.ctx);
+        let ops = compiled.ops;
         let name = ident(f.name);
         let doc = doc_lines(f.doc);
         let ops_doc = ops_doc(&ops);
@@ -217,13 +230,18 @@ struct FnCx<'a> {
     exprs: &'a [Expr],
     /// Symbols the function reads.
     used: BTreeSet<Sym>,
-    program: Program,
+    program: &'a Program,
     temp_names: HashMap<Expr, String>,
     leaves: HashMap<Sym, Code<'a>>,
 }
 
 impl<'a> FnCx<'a> {
-    fn new(cx: &'a ModuleCx<'a>, f: &'a OutputFn, exprs: &'a [Expr]) -> Result<FnCx<'a>, EmitError> {
+    fn new(
+        cx: &'a ModuleCx<'a>,
+        f: &'a OutputFn,
+        exprs: &'a [Expr],
+        program: &'a Program,
+    ) -> Result<FnCx<'a>, EmitError> {
         let ctx = &cx.d.ctx;
         let used: BTreeSet<Sym> = ctx
             .reachable(exprs)
@@ -235,8 +253,6 @@ impl<'a> FnCx<'a> {
             .collect();
         let leaves = cx.leaves(f, &used)?;
         let reserved = cx.reserved();
-        let program =
-            Program::with_options(ctx, exprs, &CseOptions { reserved: reserved.clone(), ..CseOptions::default() });
         // Final temporary names: snake_case, unique against the coordinates.
         let mut namer = Namer::new();
         for r in &reserved {
@@ -249,7 +265,7 @@ impl<'a> FnCx<'a> {
     fn printer(&self) -> Printer<'_> {
         Printer {
             ctx: &self.cx.d.ctx,
-            program: &self.program,
+            program: self.program,
             temp_names: &self.temp_names,
             leaves: &self.leaves,
             function: self.f.name,

@@ -79,10 +79,10 @@ fn allowed_lints() -> TokenStream {
 
 /// The module text and per-function statistics.
 pub fn emit_with_stats(d: &Derived, opts: &EmitOptions) -> Result<(String, Vec<FunctionStats>), EmitError> {
-    let outputs = Outputs::new(d);
+    let cx = function::ModuleCx::new(d, opts);
+    let outputs = Outputs::with_cse(d, cx.cse_options());
     let functions = outputs.closure(&opts.functions);
     let with_trait = completes_trait(&functions);
-    let cx = function::ModuleCx::new(d, opts);
     let with_derivatives = completes_derivatives_trait(&functions);
     let methods = module::methods(&cx, &outputs, &functions, (with_trait, with_derivatives))?;
     let params = module::params_item(&cx)?;

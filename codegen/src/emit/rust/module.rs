@@ -46,7 +46,8 @@ pub(super) fn methods(
         let in_trait_block = (f.in_trait && with_trait) || in_derivatives_block;
         let (tokens, helpers) = match &f.body {
             Body::Exprs(exprs) => {
-                let e = cx.function(&f, exprs, !in_trait_block)?;
+                let e = cx.function(&f, exprs, &outputs.compiled(function), !in_trait_block)?;
+                outputs.release(function);
                 m.stats.push(e.stats);
                 (e.tokens, e.helpers)
             }
