@@ -56,11 +56,16 @@ pub(super) enum Code<'a> {
     Paren(Box<Code<'a>>),
     Binary(Box<Code<'a>>, Op, Box<Code<'a>>),
     /// `receiver.method(args)`.
-    Method(Box<Code<'a>>, &'static str, Vec<Code<'a>>),
+    Method(Box<Code<'a>>, &'a str, Vec<Code<'a>>),
     /// `path(args)`.
     Call(&'static str, Vec<Code<'a>>),
     /// `base[index]`.
     Index(Box<Code<'a>>, Cow<'a, str>),
+    /// `&x`.
+    Ref(Box<Code<'a>>),
+    /// `[a, b, c]` of names (never one of `prettyplease`'s "simple" arrays
+    /// of integer literals).
+    Array(Vec<Code<'a>>),
 }
 
 /// One element of a flat run: an operand or an operator (`-` is unary at
@@ -161,6 +166,21 @@ impl<'c> Code<'c> {
                 base.lay_out(p);
                 p.word("[");
                 p.word(i);
+                p.word("]");
+            }
+            Code::Ref(x) => {
+                p.word("&");
+                x.lay_out(p);
+            }
+            Code::Array(elems) if elems.is_empty() => p.word("[]"),
+            Code::Array(elems) => {
+                // `prettyplease`'s `expr_array` of elements that are not simple.
+                p.word("[");
+                p.cbox(INDENT);
+                p.zerobreak();
+                elements(p, elems);
+                p.shift(-INDENT);
+                p.end();
                 p.word("]");
             }
         }
@@ -268,6 +288,34 @@ impl<'c> Code<'c> {
                 out.push_str(i);
                 out.push(']');
             }
+            Code::Ref(x) => {
+                out.push('&');
+                x.write_line(out, neg);
+            }
+            Code::Array(elems) => {
+                out.push('[');
+                for (k, e) in elems.iter().enumerate() {
+                    if k > 0 {
+                        out.push_str(", ");
+                    }
+                    e.write_line(out, neg);
+                }
+                out.push(']');
+            }
+        }
+    }
+}
+
+/// Comma-separated elements, the last with a trailing comma when its line
+/// breaks (`prettyplease`'s `trailing_comma` loop).
+fn elements<'a>(p: &mut Layout<'a>, elems: &'a [Code<'_>]) {
+    for (k, e) in elems.iter().enumerate() {
+        e.lay_out(p);
+        if k + 1 == elems.len() {
+            p.trailing_comma();
+        } else {
+            p.word(",");
+            p.space();
         }
     }
 }
@@ -305,8 +353,12 @@ fn call_args<'a>(p: &mut Layout<'a>, args: &'a [Code<'_>]) {
 pub(super) enum Stmt<'a> {
     /// `let name = value;`
     Let(&'a str, Code<'a>),
+    /// `let [a, _, c] = value;`: names (or `_`) bound to an array's entries.
+    LetArray(Vec<&'a str>, Code<'a>),
     /// `place = value;`
     Assign(Code<'a>, Code<'a>),
+    /// `value` ending the block (no `;`).
+    Tail(Code<'a>),
 }
 
 impl Stmt<'_> {
@@ -317,6 +369,27 @@ impl Stmt<'_> {
                 p.ibox(0);
                 p.word("let ");
                 p.word(name);
+                p.word(" = ");
+                p.neverbreak();
+                value.lay_out(p);
+                p.end();
+                p.word(";");
+            }
+            Stmt::LetArray(names, value) => {
+                // `prettyplease`'s `pat_slice` has no box of its own.
+                p.ibox(0);
+                p.word("let ");
+                p.word("[");
+                for (k, name) in names.iter().enumerate() {
+                    p.word(name);
+                    if k + 1 == names.len() {
+                        p.trailing_comma();
+                    } else {
+                        p.word(",");
+                        p.space();
+                    }
+                }
+                p.word("]");
                 p.word(" = ");
                 p.neverbreak();
                 value.lay_out(p);
@@ -334,6 +407,11 @@ impl Stmt<'_> {
                 p.word(";");
                 p.end();
             }
+            Stmt::Tail(value) => {
+                p.ibox(0);
+                value.lay_out(p);
+                p.end();
+            }
         }
         p.hardbreak();
     }
@@ -347,10 +425,20 @@ impl Stmt<'_> {
                 out.push_str(" = ");
                 value.write_line(out, "-");
             }
+            Stmt::LetArray(names, value) => {
+                out.push_str("let [");
+                out.push_str(&names.join(", "));
+                out.push_str("] = ");
+                value.write_line(out, "-");
+            }
             Stmt::Assign(place, value) => {
                 place.write_line(out, "-");
                 out.push_str(" = ");
                 value.write_line(out, "-");
+            }
+            Stmt::Tail(value) => {
+                value.write_line(out, "-");
+                return;
             }
         }
         out.push(';');
@@ -492,6 +580,45 @@ mod tests {
             wrapped += usize::from(ours.lines().count() > 3);
         }
         assert!(wrapped > 50, "only {wrapped} cases wrap lines");
+    }
+
+    /// Array patterns, calls with an array argument and array tails, short
+    /// and long enough to wrap, as `prettyplease` prints them.
+    #[test]
+    fn arrays_lay_out_as_prettyplease_prints_them() {
+        let mut g = Gen(11);
+        let mut wrapped = 0;
+        for case in 0..120 {
+            let len = 1 + g.below(if case % 3 == 0 { 4 } else { 40 }) as usize;
+            let names: Vec<&str> = (0..len).map(|_| if g.below(6) == 0 { "_" } else { g.pick() }).collect();
+            let elems = |names: &[&'static str]| {
+                Code::Array(names.iter().map(|n| Code::Word(Cow::Borrowed(*n))).collect())
+            };
+            let named: Vec<&'static str> = names.iter().map(|n| if *n == "_" { "q0" } else { *n }).collect();
+            let mut args = vec![Code::Word(Cow::Borrowed("q")), Code::Word(Cow::Borrowed("v"))];
+            args.truncate(g.below(3) as usize);
+            if g.below(4) > 0 {
+                args.push(Code::Ref(Box::new(elems(&named[..1 + g.below(len as u64) as usize]))));
+            }
+            let call = Code::Method(Box::new(Code::Word(Cow::Borrowed("self"))), "fn_with_a_long_name_part12", args);
+            let mut call_text = String::new();
+            call.write_flat(&mut call_text);
+            let stmts = vec![
+                Stmt::LetArray(names.clone(), Code::Word(Cow::Borrowed("*inputs"))),
+                Stmt::LetArray(named.clone(), call),
+                Stmt::Tail(elems(&named)),
+            ];
+            let source = format!(
+                "let [{}] = *inputs; let [{}] = {call_text}; [{}]",
+                names.join(", "),
+                named.join(", "),
+                named.join(", ")
+            );
+            let ours = write_stmts(&stmts, 8, String::new());
+            assert_eq!(ours, prettyplease_body(&source), "case {case}: {source}");
+            wrapped += usize::from(ours.lines().count() > 3);
+        }
+        assert!(wrapped > 30, "only {wrapped} cases wrap lines");
     }
 
     #[test]

@@ -185,9 +185,9 @@ impl ModuleCx<'_> {
         args: &[Arg],
         arg_used: &BTreeSet<Sym>,
         destructured: &BTreeSet<Sym>,
-    ) -> (Vec<TokenStream>, TokenStream) {
+    ) -> (Vec<TokenStream>, Vec<Stmt<'_>>) {
         let m = &self.d.model;
-        let mut body = TokenStream::new();
+        let mut body = Vec::new();
         let mut arg_tokens = Vec::new();
         for &a in args {
             let n = a.len(m);
@@ -198,27 +198,22 @@ impl ModuleCx<'_> {
             let len = Literal::usize_unsuffixed(n);
             arg_tokens.push(quote!(#arg: &[f64; #len]));
             if read {
-                body.extend(self.destructure(a, &arg, destructured));
+                body.push(self.destructure(a, destructured));
             }
         }
         if destructured.iter().any(|s| matches!(s, Sym::P(_))) {
-            body.extend(quote!(let p = &self.params;));
+            body.push(Stmt::Let("p", Code::Word(Cow::Borrowed("&self.params"))));
         }
         (arg_tokens, body)
     }
 
     /// `let [q0, _, q2] = *q;`: the entries of `a` in `destructured` by name.
-    fn destructure(&self, a: Arg, arg: &Ident, destructured: &BTreeSet<Sym>) -> TokenStream {
+    fn destructure(&self, a: Arg, destructured: &BTreeSet<Sym>) -> Stmt<'_> {
         let idents = self.idents(a);
-        let pats = (0..a.len(&self.d.model)).map(|i| {
-            if destructured.contains(&a.sym(i)) {
-                let id = ident(&idents[i]);
-                quote!(#id)
-            } else {
-                quote!(_)
-            }
-        });
-        quote!(let [#(#pats),*] = *#arg;)
+        let pats = (0..a.len(&self.d.model))
+            .map(|i| if destructured.contains(&a.sym(i)) { idents[i].as_str() } else { "_" })
+            .collect();
+        Stmt::LetArray(pats, Code::Word(Cow::Owned(format!("*{}", a.name()))))
     }
 }
 
@@ -283,10 +278,6 @@ impl<'a> FnCx<'a> {
         &self.temp_names[&self.program.temps[i].expr]
     }
 
-    fn ident_of(&self, i: usize) -> Ident {
-        ident(self.name_of(i))
-    }
-
     /// Symbols printed directly by `roots` (not through a temporary).
     fn direct_leaves(&self, mut roots: Vec<Expr>) -> BTreeSet<Sym> {
         let ctx = &self.cx.d.ctx;
@@ -333,30 +324,48 @@ impl<'a> FnCx<'a> {
         let n = self.program.temps.len();
         let used_here: BTreeSet<Sym> =
             self.temp_leaves(0..n).into_iter().chain(self.direct_leaves(self.exprs.to_vec())).collect();
-        let (args, mut body) = self.cx.prologue(self.f.args, &used_here, &used_here);
-        let lets: Vec<Stmt> = (0..n).filter(|&i| Some(i) != tail).map(|i| self.let_statement(i)).collect::<Result<_, _>>()?;
-        body.extend(self.cx.defer(&lets));
-        Ok((args, body, TokenStream::new()))
+        let (args, mut stmts) = self.cx.prologue(self.f.args, &used_here, &used_here);
+        for i in (0..n).filter(|&i| Some(i) != tail) {
+            stmts.push(self.let_statement(i)?);
+        }
+        Ok((args, self.cx.defer(&stmts), TokenStream::new()))
     }
 
     /// Arguments, body and helper parts of a function split into `chunks`.
     /// The entry passes whole arrays on and destructures only what its outputs read.
     fn chunked_body(&self, chunks: &[Chunk]) -> Result<(Vec<TokenStream>, TokenStream, TokenStream), EmitError> {
         let needed_later = self.needed_later(chunks);
-        let mut calls = TokenStream::new();
         let mut helpers = TokenStream::new();
+        let mut parts = Vec::new();
         for (k, chunk) in chunks.iter().enumerate() {
             let exports: Vec<usize> = chunk.temps.clone().filter(|j| needed_later.contains(j)).collect();
             if exports.is_empty() {
                 continue;
             }
-            let (helper, call) = self.part(k, chunk, &exports)?;
+            let (helper, args) = self.part(k, chunk, &exports)?;
             helpers.extend(helper);
-            calls.extend(call);
+            parts.push((format!("{}_part{}", self.f.name, k + 1), args, chunk, exports));
         }
-        let (args, mut body) = self.cx.prologue(self.f.args, &self.used, &self.direct_leaves(self.exprs.to_vec()));
-        body.extend(calls);
-        Ok((args, body, helpers))
+        let (args, mut stmts) = self.cx.prologue(self.f.args, &self.used, &self.direct_leaves(self.exprs.to_vec()));
+        for (part, part_args, chunk, exports) in &parts {
+            stmts.push(self.call(part, part_args, &chunk.inputs, exports));
+        }
+        Ok((args, self.cx.defer(&stmts), helpers))
+    }
+
+    /// `let [exports] = self.part(args, &[inputs]);`.
+    fn call<'s>(&'s self, part: &'s str, args: &[Arg], inputs: &[usize], exports: &[usize]) -> Stmt<'s> {
+        let mut call_args: Vec<Code> = args.iter().map(|a| Code::Word(Cow::Borrowed(a.name()))).collect();
+        if !inputs.is_empty() {
+            call_args.push(Code::Ref(Box::new(self.names_array(inputs))));
+        }
+        let call = Code::Method(Box::new(Code::Word(Cow::Borrowed("self"))), part, call_args);
+        Stmt::LetArray(exports.iter().map(|&j| self.name_of(j)).collect(), call)
+    }
+
+    /// `[a, b, c]` of the names of temporaries `temps`.
+    fn names_array(&self, temps: &[usize]) -> Code<'_> {
+        Code::Array(temps.iter().map(|&j| Code::Word(Cow::Borrowed(self.name_of(j)))).collect())
     }
 
     /// Temporaries read after their chunk: by a later chunk or an output.
@@ -376,42 +385,33 @@ impl<'a> FnCx<'a> {
     }
 
     /// Helper part `k` (computing `chunk`, returning `exports`) and the
-    /// statement of the entry function that calls it.
-    fn part(&self, k: usize, chunk: &Chunk, exports: &[usize]) -> Result<(TokenStream, TokenStream), EmitError> {
+    /// arrays the entry function passes it.
+    fn part(&self, k: usize, chunk: &Chunk, exports: &[usize]) -> Result<(TokenStream, Vec<Arg>), EmitError> {
         let leaves = self.temp_leaves(chunk.temps.clone());
         let args: Vec<Arg> =
             self.f.args.iter().copied().filter(|a| leaves.iter().any(|s| Arg::of(*s) == Some(*a))).collect();
-        let (mut sig, mut body) = self.cx.prologue(&args, &leaves, &leaves);
+        let (mut sig, mut stmts) = self.cx.prologue(&args, &leaves, &leaves);
         let part = ident(&format!("{}_part{}", self.f.name, k + 1));
-        let input_names: Vec<Ident> = chunk.inputs.iter().map(|&j| self.ident_of(j)).collect();
-        let export_names: Vec<Ident> = exports.iter().map(|&j| self.ident_of(j)).collect();
-        if !input_names.is_empty() {
-            let n = Literal::usize_unsuffixed(input_names.len());
+        if !chunk.inputs.is_empty() {
+            let n = Literal::usize_unsuffixed(chunk.inputs.len());
             sig.push(quote!(inputs: &[f64; #n]));
-            body.extend(quote!(let [#(#input_names),*] = *inputs;));
+            let names = chunk.inputs.iter().map(|&j| self.name_of(j)).collect();
+            stmts.push(Stmt::LetArray(names, Code::Word(Cow::Borrowed("*inputs"))));
         }
-        let lets: Vec<Stmt> = chunk.temps.clone().map(|i| self.let_statement(i)).collect::<Result<_, _>>()?;
-        body.extend(self.cx.defer(&lets));
-        let ne = Literal::usize_unsuffixed(export_names.len());
+        for i in chunk.temps.clone() {
+            stmts.push(self.let_statement(i)?);
+        }
+        stmts.push(Stmt::Tail(self.names_array(exports)));
+        let body = self.cx.defer(&stmts);
+        let ne = Literal::usize_unsuffixed(exports.len());
         let doc = doc_line(&format!("Part {} of `{}`: temporaries it computes that later parts use.", k + 1, self.f.name));
         let helper = quote! {
             #doc
             fn #part(&self, #(#sig),*) -> [f64; #ne] {
                 #body
-                [#(#export_names),*]
             }
         };
-        let mut call_args: Vec<TokenStream> = args
-            .iter()
-            .map(|a| {
-                let n = ident(a.name());
-                quote!(#n)
-            })
-            .collect();
-        if !input_names.is_empty() {
-            call_args.push(quote!(&[#(#input_names),*]));
-        }
-        Ok((helper, quote!(let [#(#export_names),*] = self.#part(#(#call_args),*);)))
+        Ok((helper, args))
     }
 
     /// The return type and the tail of the body that produces the result.
