@@ -4,9 +4,11 @@
 
 use std::borrow::Cow;
 use std::cell::RefCell;
-use std::collections::{BTreeSet, HashMap};
+use std::collections::BTreeSet;
 use std::ops::Range;
 use std::str::FromStr;
+
+use rustc_hash::FxHashMap as HashMap;
 
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::quote;
@@ -122,7 +124,7 @@ impl ModuleCx<'_> {
     /// Tokens of every symbol in `used`: coordinates by name, parameters
     /// through `p`; a symbol of an array the function does not take is an error.
     fn leaves(&self, f: &OutputFn, used: &BTreeSet<Sym>) -> Result<HashMap<Sym, Code<'_>>, EmitError> {
-        let mut leaves = HashMap::new();
+        let mut leaves = HashMap::default();
         for &s in used {
             let tokens = match (s, Arg::of(s)) {
                 (Sym::P(i), _) => self.param_names.get(i as usize).map(|p| Code::Param(p)),

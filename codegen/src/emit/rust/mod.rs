@@ -103,7 +103,9 @@ pub fn emit_with_stats(d: &Derived, opts: &EmitOptions) -> Result<(String, Vec<F
         #derivatives
     };
     let parsed: syn::File = syn::parse2(file).map_err(|e| EmitError::Syntax(e.to_string()))?;
-    let body = module::space_items(&fill_texts(&prettyplease::unparse(&parsed), &cx.texts.borrow())?);
+    // Items are spaced before the statements go in: no statement line ends
+    // an item or starts one, and the skeleton is a small part of the text.
+    let body = fill_texts(&module::space_items(&prettyplease::unparse(&parsed)), &cx.texts.borrow())?;
     Ok((format!("{}{body}", header::header(d, opts, &methods.stats, with_trait)), methods.stats))
 }
 

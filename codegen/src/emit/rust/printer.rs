@@ -2,11 +2,11 @@
 //! position, and the [`Infix`] descriptions printed term by term.
 
 use std::borrow::Cow;
-use std::collections::HashMap;
 use std::str::FromStr;
 
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::code::{Code, Tok, parse};
 use crate::emit::EmitError;
