@@ -662,6 +662,27 @@ mod tests {
         assert_eq!(Function::from_name("forward"), None);
     }
 
+    /// The route choice and the emitter share one CSE run per function: the
+    /// cached program counts what a fresh CSE of the expressions counts, the
+    /// second request is the same run, and `release` forgets it.
+    #[test]
+    fn compiled_programs_are_shared_and_count_what_cse_counts() {
+        let src = include_str!("../../models/satellite_three_link_arm.toml");
+        let derived = crate::derive::derive(&crate::model::parse_str(src, "arm.toml").expect("model"));
+        let outputs = Outputs::new(&derived);
+        let route = outputs.route();
+        for f in [Function::ForwardDynamicsDirect, Function::ForwardDynamicsRecursive, Function::MassMatrix] {
+            let first = outputs.compiled(f);
+            assert_eq!(first.ops, op_counts(&derived.ctx, &outputs.exprs(f)), "{}", f.name());
+            assert!(first.ops.total() > 0, "{}", f.name());
+            assert!(Rc::ptr_eq(&first, &outputs.compiled(f)), "{} computed twice", f.name());
+            outputs.release(f);
+            assert!(!Rc::ptr_eq(&first, &outputs.compiled(f)), "{} not released", f.name());
+        }
+        let ops = |f: Function| op_counts(&derived.ctx, &outputs.exprs(f));
+        assert_eq!(route, cheaper_route(ops(Function::ForwardDynamicsDirect), ops(Function::ForwardDynamicsRecursive)));
+    }
+
     #[test]
     fn the_trait_needs_all_nine_methods() {
         let all: BTreeSet<Function> = Function::ALL.into_iter().collect();
