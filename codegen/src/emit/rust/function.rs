@@ -113,7 +113,7 @@ impl ModuleCx<'_> {
     }
 
     /// Names temporaries must not take: the reserved ones and the coordinates.
-    pub(super) fn reserved(&self) -> Vec<String> {
+    fn reserved(&self) -> Vec<String> {
         let mut reserved: Vec<String> = RESERVED.iter().map(|s| s.to_string()).collect();
         for a in [Arg::Q, Arg::V, Arg::U, Arg::A] {
             reserved.extend(self.idents(a).iter().cloned());

@@ -6,10 +6,14 @@
 //! fixed array. The items around them are built with `quote`, parsed by
 //! `syn` (so a bug in the emitter is an [`EmitError`], not a compile error
 //! in the user's crate) and formatted by `prettyplease`. The statements of
-//! the straight-line programs (the `let`s and the output assignments, nearly
-//! all of the text) are built as a small syntax tree (`code`) and laid out
-//! by the same line-breaking algorithm with the same boxes (`layout`), then
-//! put in place of a marker statement: the same bytes, without parsing them.
+//! the function bodies (destructuring of the arguments, the `let`s, the
+//! calls of split parts and their export arrays, the output assignments:
+//! nearly all of the text) are built as a small syntax tree (`code`) and
+//! laid out by the same line-breaking algorithm with the same boxes
+//! (`layout`), then put in place of a marker statement: the same bytes,
+//! without parsing them. The CSE program of each function is computed once
+//! ([`Outputs::compiled`](crate::outputs::Outputs::compiled)), shared with
+//! the choice of the forward-dynamics route.
 //! Output is deterministic: the same model gives the same bytes.
 //!
 //! The functions are those of [`crate::outputs`], restricted to
