@@ -6,10 +6,14 @@
 //! fixed array. The items around them are built with `quote`, parsed by
 //! `syn` (so a bug in the emitter is an [`EmitError`], not a compile error
 //! in the user's crate) and formatted by `prettyplease`. The statements of
-//! the straight-line programs (the `let`s and the output assignments, nearly
-//! all of the text) are built as a small syntax tree (`code`) and laid out
-//! by the same line-breaking algorithm with the same boxes (`layout`), then
-//! put in place of a marker statement: the same bytes, without parsing them.
+//! the function bodies (destructuring of the arguments, the `let`s, the
+//! calls of split parts and their export arrays, the output assignments:
+//! nearly all of the text) are built as a small syntax tree (`code`) and
+//! laid out by the same line-breaking algorithm with the same boxes
+//! (`layout`), then put in place of a marker statement: the same bytes,
+//! without parsing them. The CSE program of each function is computed once
+//! ([`Outputs::compiled`](crate::outputs::Outputs::compiled)), shared with
+//! the choice of the forward-dynamics route.
 //! Output is deterministic: the same model gives the same bytes.
 //!
 //! The functions are those of [`crate::outputs`], restricted to
@@ -79,10 +83,10 @@ fn allowed_lints() -> TokenStream {
 
 /// The module text and per-function statistics.
 pub fn emit_with_stats(d: &Derived, opts: &EmitOptions) -> Result<(String, Vec<FunctionStats>), EmitError> {
-    let outputs = Outputs::new(d);
+    let cx = function::ModuleCx::new(d, opts);
+    let outputs = Outputs::with_cse(d, cx.cse_options());
     let functions = outputs.closure(&opts.functions);
     let with_trait = completes_trait(&functions);
-    let cx = function::ModuleCx::new(d, opts);
     let with_derivatives = completes_derivatives_trait(&functions);
     let methods = module::methods(&cx, &outputs, &functions, (with_trait, with_derivatives))?;
     let params = module::params_item(&cx)?;
@@ -103,7 +107,9 @@ pub fn emit_with_stats(d: &Derived, opts: &EmitOptions) -> Result<(String, Vec<F
         #derivatives
     };
     let parsed: syn::File = syn::parse2(file).map_err(|e| EmitError::Syntax(e.to_string()))?;
-    let body = module::space_items(&fill_texts(&prettyplease::unparse(&parsed), &cx.texts.borrow())?);
+    // Items are spaced before the statements go in: no statement line ends
+    // an item or starts one, and the skeleton is a small part of the text.
+    let body = fill_texts(&module::space_items(&prettyplease::unparse(&parsed)), &cx.texts.borrow())?;
     Ok((format!("{}{body}", header::header(d, opts, &methods.stats, with_trait)), methods.stats))
 }
 
