@@ -24,11 +24,22 @@ fn main() {
         f.costs[0],
         f.costs[f.costs.len() - 1]
     );
-    println!("  final state error {:.2e} (rad, rad/s), peak torque {:.1} N m", f.final_error, f.peak_torque);
+    println!(
+        "  final state error {:.2e} (rad, rad/s), peak torque {:.1} N m",
+        f.final_error, f.peak_torque
+    );
     println!("  t (s)   shoulder (deg)   elbow (deg)   torques (N m)");
     for k in (0..=p.steps).step_by(p.steps / 10) {
         let x = f.states[k];
-        let u = f.inputs.get(k).map_or(String::from("-"), |u| format!("{:7.2} {:7.2}", u[0], u[1]));
-        println!("  {:5.2}   {:14.1}   {:11.1}   {u}", k as f64 * p.dt, x[0].to_degrees(), x[1].to_degrees());
+        let u = f
+            .inputs
+            .get(k)
+            .map_or(String::from("-"), |u| format!("{:7.2} {:7.2}", u[0], u[1]));
+        println!(
+            "  {:5.2}   {:14.1}   {:11.1}   {u}",
+            k as f64 * p.dt,
+            x[0].to_degrees(),
+            x[1].to_degrees()
+        );
     }
 }

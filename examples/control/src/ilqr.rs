@@ -31,6 +31,8 @@ type Mxx = SMatrix<f64, NX, NX>;
 type Mxu = SMatrix<f64, NX, NU>;
 type Muu = SMatrix<f64, NU, NU>;
 type Mux = SMatrix<f64, NU, NX>;
+/// Feedforward `k` and feedback `K` of one step.
+type Gains = (Input, Mux);
 
 /// Hanging down: gravity is `−y` and the links lie along x at zero angle.
 pub const HANGING: [f64; NX] = [-core::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0];
@@ -95,7 +97,10 @@ pub fn step_jacobians(model: &Model, x: &State, u: &Input, h: f64) -> (Mxx, Mxu)
     let mut stage_x = *x;
     let (mut jx, mut ju) = (Mxx::zeros(), Mxu::zeros());
     let (mut sum_x, mut sum_u) = (Mxx::zeros(), Mxu::zeros());
-    for (i, (c, w)) in [(0.0, 1.0), (0.5, 2.0), (0.5, 2.0), (1.0, 1.0)].into_iter().enumerate() {
+    for (i, (c, w)) in [(0.0, 1.0), (0.5, 2.0), (0.5, 2.0), (1.0, 1.0)]
+        .into_iter()
+        .enumerate()
+    {
         if i > 0 {
             stage_x = x + rhs(model, &stage_x, u) * (c * h);
         }
@@ -132,18 +137,35 @@ pub struct IlqrFigures {
 /// The total cost of a rollout.
 fn cost(p: &Problem, xs: &[State], us: &[Input]) -> f64 {
     let target = State::from(UPRIGHT);
-    let weighted = |w: &[f64; NX], x: &State| (0..NX).map(|i| w[i] * (x[i] - target[i]).powi(2)).sum::<f64>();
-    let running: f64 = xs.iter().zip(us).map(|(x, u)| weighted(&p.q_weights, x) + p.r_weight * u.norm_squared()).sum();
+    let weighted = |w: &[f64; NX], x: &State| {
+        (0..NX)
+            .map(|i| w[i] * (x[i] - target[i]).powi(2))
+            .sum::<f64>()
+    };
+    let running: f64 = xs
+        .iter()
+        .zip(us)
+        .map(|(x, u)| weighted(&p.q_weights, x) + p.r_weight * u.norm_squared())
+        .sum();
     0.5 * (running + weighted(&p.final_weights, &xs[xs.len() - 1]))
 }
 
 /// Feedforward `k` and feedback `K` of every step, and the expected cost
 /// reduction `[Σ kᵀ Q_u, Σ ½ kᵀ Q_uu k]`; `None` if `Q_uu` is not positive
 /// definite at regularisation `mu` (Tassa et al. 2012, eq. 5-6, 10-11).
-fn backward_pass(p: &Problem, model: &Model, xs: &[State], us: &[Input], mu: f64) -> Option<(Vec<(Input, Mux)>, [f64; 2])> {
+fn backward_pass(
+    p: &Problem,
+    model: &Model,
+    xs: &[State],
+    us: &[Input],
+    mu: f64,
+) -> Option<(Vec<Gains>, [f64; 2])> {
     let target = State::from(UPRIGHT);
     let qf = Mxx::from_diagonal(&State::from(p.final_weights));
-    let (lxx, luu) = (Mxx::from_diagonal(&State::from(p.q_weights)), Muu::identity() * p.r_weight);
+    let (lxx, luu) = (
+        Mxx::from_diagonal(&State::from(p.q_weights)),
+        Muu::identity() * p.r_weight,
+    );
     let mut vx = qf * (xs[p.steps] - target);
     let mut vxx = qf;
     let mut gains = vec![(Input::zeros(), Mux::zeros()); p.steps];
@@ -171,7 +193,14 @@ fn backward_pass(p: &Problem, model: &Model, xs: &[State], us: &[Input], mu: f64
 }
 
 /// Rollout of `u_k = ū_k + α k_k + K_k (x_k − x̄_k)` from `x̄_0`.
-fn forward_pass(p: &Problem, model: &Model, xs: &[State], us: &[Input], gains: &[(Input, Mux)], alpha: f64) -> (Vec<State>, Vec<Input>) {
+fn forward_pass(
+    p: &Problem,
+    model: &Model,
+    xs: &[State],
+    us: &[Input],
+    gains: &[Gains],
+    alpha: f64,
+) -> (Vec<State>, Vec<Input>) {
     let mut new_xs = vec![xs[0]];
     let mut new_us = Vec::with_capacity(p.steps);
     for k in 0..p.steps {
@@ -204,19 +233,25 @@ pub fn run(p: &Problem) -> Result<IlqrFigures, String> {
         let Some((gains, expected)) = backward_pass(p, &model, &xs, &us, mu) else {
             mu = (mu * 10.0).max(1e-6);
             if mu > 1e10 {
-                return Err(format!("Q_uu not positive definite at regularisation {mu:e}"));
+                return Err(format!(
+                    "Q_uu not positive definite at regularisation {mu:e}"
+                ));
             }
             continue;
         };
         let current = costs[costs.len() - 1];
-        let accepted = [1.0, 0.5, 0.25, 0.125, 0.0625, 0.03125].into_iter().find_map(|alpha| {
-            let (new_xs, new_us) = forward_pass(p, &model, &xs, &us, &gains, alpha);
-            let new_cost = cost(p, &new_xs, &new_us);
-            let predicted = -(alpha * expected[0] + alpha * alpha * expected[1]);
-            // Armijo-type acceptance (Tassa et al. 2012, §II-D).
-            (new_cost.is_finite() && current - new_cost > 1e-4 * predicted.max(0.0) && new_cost < current)
-                .then_some((new_xs, new_us, new_cost))
-        });
+        let accepted = [1.0, 0.5, 0.25, 0.125, 0.0625, 0.03125]
+            .into_iter()
+            .find_map(|alpha| {
+                let (new_xs, new_us) = forward_pass(p, &model, &xs, &us, &gains, alpha);
+                let new_cost = cost(p, &new_xs, &new_us);
+                let predicted = -(alpha * expected[0] + alpha * alpha * expected[1]);
+                // Armijo-type acceptance (Tassa et al. 2012, §II-D).
+                (new_cost.is_finite()
+                    && current - new_cost > 1e-4 * predicted.max(0.0)
+                    && new_cost < current)
+                    .then_some((new_xs, new_us, new_cost))
+            });
         let Some((new_xs, new_us, new_cost)) = accepted else {
             mu = (mu * 10.0).max(1e-6);
             if mu > 1e10 {
@@ -240,7 +275,15 @@ pub fn run(p: &Problem) -> Result<IlqrFigures, String> {
         .into_iter()
         .map(|(_, k)| k)
         .collect();
-    Ok(IlqrFigures { states: xs, inputs: us, feedback, costs, iterations, final_error, peak_torque })
+    Ok(IlqrFigures {
+        states: xs,
+        inputs: us,
+        feedback,
+        costs,
+        iterations,
+        final_error,
+        peak_torque,
+    })
 }
 
 /// The final state when the policy `u = u_k + K_k (x − x_k)` of `f` drives

@@ -233,7 +233,11 @@ fn rk4_step_jacobians_from_the_generated_linearize_match_finite_differences() {
         for r in 0..NX {
             let exact = if c < NX { fx[(r, c)] } else { fu[(r, c - NX)] };
             // Central differences: error ~ eps^2 f''' and ~ 1e-16 / eps rounding.
-            assert!((exact - column[r]).abs() <= 1e-7 * (1.0 + exact.abs()), "d step_{r} / d {c}: {exact} vs {}", column[r]);
+            assert!(
+                (exact - column[r]).abs() <= 1e-7 * (1.0 + exact.abs()),
+                "d step_{r} / d {c}: {exact} vs {}",
+                column[r]
+            );
         }
     }
 }
@@ -243,16 +247,31 @@ fn ilqr_swings_the_arm_up_with_decreasing_cost() {
     use eomgen_control_examples::ilqr::{HANGING, Problem, State, UPRIGHT, run, track};
     let p = Problem::default();
     let f = run(&p).expect("iLQR runs");
-    assert!(f.costs.windows(2).all(|w| w[1] < w[0]), "cost must fall at every accepted iteration: {:?}", f.costs);
-    assert!(f.costs[f.costs.len() - 1] < 1e-4 * f.costs[0], "costs {:?}", f.costs);
+    assert!(
+        f.costs.windows(2).all(|w| w[1] < w[0]),
+        "cost must fall at every accepted iteration: {:?}",
+        f.costs
+    );
+    assert!(
+        f.costs[f.costs.len() - 1] < 1e-4 * f.costs[0],
+        "costs {:?}",
+        f.costs
+    );
     assert!(f.final_error < 1e-3, "final state error {}", f.final_error);
-    assert!(f.peak_torque > 1.0 && f.peak_torque < 200.0, "peak torque {}", f.peak_torque);
+    assert!(
+        f.peak_torque > 1.0 && f.peak_torque < 200.0,
+        "peak torque {}",
+        f.peak_torque
+    );
     // The policy (torques plus the last backward pass's feedback) also swings
     // the arm up under a 10x finer integration and from a start 2° off: the
     // solution is the arm's, not the coarse RK4 grid's or the exact start's.
     for start in [HANGING, [HANGING[0] + 2f64.to_radians(), 0.0, 0.0, 0.0]] {
         let end = track(&p, &f, &State::from(start), 10);
         let miss = eomgen_runtime::linalg::max_abs((0..4).map(|i| end[i] - UPRIGHT[i]));
-        assert!(miss < 1e-3, "from {start:?} the tracked swing-up ends {miss} from upright");
+        assert!(
+            miss < 1e-3,
+            "from {start:?} the tracked swing-up ends {miss} from upright"
+        );
     }
 }
