@@ -7,9 +7,13 @@
 //!
 //! Normal forms kept by the constructors:
 //! - `Add` has >= 2 terms, flattened, equal terms collected (`2x + 3x = 5x`),
-//!   at most one numeric term (first), other terms sorted by id;
+//!   at most one numeric term (first), other terms sorted by id; a numeric
+//!   multiple of a small sum is distributed when its terms merge with others
+//!   (`a + b - (a + b) = 0`, `2 (a + b) - 2 a = 2 b`);
 //! - `Mul` has >= 2 factors, flattened, equal bases collected into integer
 //!   powers (`x * x^-1 = 1`), at most one numeric coefficient (first, != 1);
+//!   a product marked [`Ctx::whole`] stays one factor of the products built
+//!   from it, so CSE computes it once (`l = h d^-1`, then `l x` is one `mul`);
 //! - subtraction is `a + (-1) b`, negation `(-1) x`, division `a b^-1`;
 //! - `Pow` has an integer exponent other than 0 and 1 and a non-numeric base.
 
@@ -19,6 +23,12 @@ use rustc_hash::FxHashMap as HashMap;
 
 /// Largest nested sum that [`Ctx::sum`] flattens into its parent.
 pub const FLATTEN_MAX: usize = 8;
+
+/// `a + b`, snapped to an exact 0 when the two nearly cancel (relative 1e-15).
+fn merge(a: f64, b: f64) -> f64 {
+    let s = a + b;
+    if s.abs() <= 1e-15 * a.abs().max(b.abs()) { 0.0 } else { s }
+}
 
 /// A handle to a node of a [`Ctx`].
 #[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
@@ -75,6 +85,8 @@ pub struct Ctx {
     /// Readable names for intermediates (`omega_bus_x`), first name wins;
     /// the emitters use them for the `let`s of shared nodes.
     names: HashMap<Expr, String>,
+    /// Products that later products keep as one factor ([`Ctx::whole`]).
+    whole: rustc_hash::FxHashSet<Expr>,
 }
 
 impl Ctx {
@@ -119,6 +131,24 @@ impl Ctx {
             self.names.entry(e).or_insert_with(|| name.into());
         }
         e
+    }
+
+    /// Mark a product to be kept as one factor of the products built from it
+    /// afterwards (not flattened into them), so that its value is shared:
+    /// `whole(a b)` times `c` is `(a b) c`, one `mul` once `a b` is computed.
+    /// Use it for factors that do not cancel with their co-factors (a
+    /// whole factor's bases are not collected with the others). Returns `e`.
+    pub fn whole(&mut self, e: Expr) -> Expr {
+        if matches!(self.node(e), Node::Mul(_)) {
+            self.whole.insert(e);
+        }
+        e
+    }
+
+    /// The product `a b`, marked [`Ctx::whole`].
+    pub fn mul_whole(&mut self, a: Expr, b: Expr) -> Expr {
+        let p = self.mul(a, b);
+        self.whole(p)
     }
 
     /// The readable name given to `e`, if any.
@@ -195,9 +225,12 @@ impl Ctx {
     /// of more than `FLATTEN_MAX` (8) terms stays one term: recursions pass
     /// sums through unchanged (a rotation's unit entry), and flattening them
     /// level after level would copy O(n) terms per level, O(n^2) in all.
+    /// A numeric multiple `c (a + b + ..)` of a small sum is distributed when
+    /// that merges or cancels its terms with the others ([`Ctx::distributes`]).
     pub fn sum(&mut self, terms: &[Expr]) -> Expr {
         let mut constant = 0.0;
         let mut collected: BTreeMap<Expr, f64> = BTreeMap::new();
+        let mut scaled: Vec<(f64, Expr)> = Vec::new();
         let mut stack: Vec<Expr> = terms.iter().rev().copied().collect();
         while let Some(t) = stack.pop() {
             match self.node(t) {
@@ -205,8 +238,27 @@ impl Ctx {
                 Node::Add(inner) if inner.len() <= FLATTEN_MAX => stack.extend(inner.iter().rev().copied()),
                 _ => {
                     let (c, rest) = self.split_coefficient(t);
-                    *collected.entry(rest).or_insert(0.0) += c;
+                    match self.node(rest) {
+                        Node::Add(inner) if inner.len() <= FLATTEN_MAX => scaled.push((c, rest)),
+                        _ => *collected.entry(rest).or_insert(0.0) += c,
+                    }
                 }
+            }
+        }
+        for (c, s) in scaled {
+            let inner: Vec<(f64, Expr)> = self.children(s).to_vec().into_iter().map(|t| self.split_coefficient(t)).collect();
+            if self.distributes(c, &inner, &collected, constant) {
+                for (ci, rest) in inner {
+                    match self.as_num(rest) {
+                        Some(x) => constant = merge(constant, c * ci * x),
+                        None => {
+                            let a = collected.entry(rest).or_insert(0.0);
+                            *a = merge(*a, c * ci);
+                        }
+                    }
+                }
+            } else {
+                *collected.entry(s).or_insert(0.0) += c;
             }
         }
         let mut out = Vec::with_capacity(collected.len() + 1);
@@ -224,6 +276,25 @@ impl Ctx {
             1 => out[0],
             _ => self.intern(Node::Add(out.into_boxed_slice())),
         }
+    }
+
+    /// Is distributing `c (sum of inner)` into a sum of `collected` terms
+    /// (plus `constant`) no more additions than keeping the sum whole, which
+    /// may be shared? `m` of its terms merge with others, `z` of them cancel:
+    /// distributed, `len - m - z` terms remain instead of one. A coefficient
+    /// that nearly cancels (relative 1e-15) is snapped to an exact 0.
+    fn distributes(&self, c: f64, inner: &[(f64, Expr)], collected: &BTreeMap<Expr, f64>, constant: f64) -> bool {
+        let (mut m, mut z) = (0, 0);
+        for (ci, rest) in inner {
+            let existing = if self.as_num(*rest).is_some() { (constant != 0.0).then_some(constant) } else { collected.get(rest).copied() };
+            if let Some(a) = existing {
+                m += 1;
+                if merge(a, c * ci * self.as_num(*rest).unwrap_or(1.0)) == 0.0 {
+                    z += 1;
+                }
+            }
+        }
+        m >= 1 && m + z + 1 >= inner.len()
     }
 
     /// `c * rest` with `c` numeric: the coefficient of a term.
@@ -266,7 +337,7 @@ impl Ctx {
         while let Some((f, e)) = stack.pop() {
             match self.node(f) {
                 Node::Num(bits) => coeff *= f64::from_bits(*bits).powi(e),
-                Node::Mul(inner) => stack.extend(inner.iter().rev().map(|&g| (g, e))),
+                Node::Mul(inner) if !self.whole.contains(&f) => stack.extend(inner.iter().rev().map(|&g| (g, e))),
                 Node::Pow(base, k) => *powers.entry(*base).or_insert(0) += k * e,
                 _ => *powers.entry(f).or_insert(0) += e,
             }
