@@ -171,8 +171,7 @@ impl Ctx {
         let et = self.transpose(&x.e);
         let a1 = self.congruence(&et, &a);
         let c1 = self.congruence(&et, &c);
-        let be = self.mat_mul(&b, &x.e);
-        let b1 = self.mat_mul(&et, &be);
+        let b1 = self.rotate_back(&x.e, &b);
         let rx = self.skew(x.r);
         let t = self.mat_mul(&rx, &self.transpose(&b1));
         let rc = self.mat_mul(&rx, &c1);
@@ -201,8 +200,12 @@ impl Ctx {
     }
 
     /// `M^T S M` for symmetric `S`: upper triangle computed, lower shared.
+    /// A plane rotation ([`PlaneRotation`]) takes the cheap path.
     pub fn congruence(&mut self, m_t: &M3, s: &M3) -> M3 {
         let m = self.transpose(m_t);
+        if let Some(p) = self.plane_rotation(&m) {
+            return self.plane_rotate(&p, s, true);
+        }
         let sm = self.mat_mul(s, &m);
         let mut out = [[self.zero(); 3]; 3];
         for r in 0..3 {
@@ -212,6 +215,72 @@ impl Ctx {
                 out[c][r] = out[r][c];
             }
         }
+        out
+    }
+
+    /// `E^T B E` for any 3x3 `B` (the cheap path for a plane rotation `E`).
+    pub fn rotate_back(&mut self, e: &M3, b: &M3) -> M3 {
+        if let Some(p) = self.plane_rotation(e) {
+            return self.plane_rotate(&p, b, false);
+        }
+        let be = self.mat_mul(b, e);
+        let et = self.transpose(e);
+        self.mat_mul(&et, &be)
+    }
+
+    /// `E` as a rotation in the plane `(i, j)` about frame axis `k`, if it is one:
+    /// `E_kk = 1`, `E_ii = E_jj = c`, `E_ij = -E_ji = s`, the rest 0
+    /// (a revolute joint about a frame axis, Rodrigues' formula with a unit axis).
+    fn plane_rotation(&mut self, e: &M3) -> Option<PlaneRotation> {
+        let (one, zero) = (self.one(), self.zero());
+        let k = (0..3).find(|&k| e[k][k] == one && (0..3).all(|m| m == k || (e[k][m] == zero && e[m][k] == zero)))?;
+        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        let (c, s) = (e[i][i], e[i][j]);
+        if e[j][j] != c || self.neg(s) != e[j][i] || self.is_zero(s) {
+            return None;
+        }
+        let cs = self.mul_whole(c, s);
+        let ss = self.mul_whole(s, s);
+        let s2 = self.scale(2.0, cs);
+        let t2 = self.scale(2.0, ss);
+        Some(PlaneRotation { i, j, k, c, s, cs, ss, s2: self.whole(s2), t2: self.whole(t2) })
+    }
+
+    /// `P^T B P` with `P` the plane rotation: row and column `k` rotate as
+    /// vectors; the `(i, j)` block `[[p, q], [r, t]]` is its antisymmetric part
+    /// (invariant) plus its symmetric part, which needs only `cs` and `s^2`
+    /// (`c^2 + s^2 = 1`): with `e = p - t`, `f = q + r`, `k = e s^2 + f cs`,
+    /// `l = e cs - f s^2`: `p' = p - k`, `t' = t + k`, `q' = q + l`, `r' = r + l`.
+    fn plane_rotate(&mut self, p: &PlaneRotation, b: &M3, symmetric: bool) -> M3 {
+        let (i, j, k) = (p.i, p.j, p.k);
+        // The entries stay whole terms: sums shared by several outputs.
+        let b = &b.map(|row| row.map(|x| self.whole(x)));
+        let mut out = *b;
+        let rot = |ctx: &mut Ctx, x: Expr, y: Expr| {
+            // P^T [x; y] = [c x - s y; s x + c y]
+            let (cx, sy, sx, cy) = (ctx.mul(p.c, x), ctx.mul(p.s, y), ctx.mul(p.s, x), ctx.mul(p.c, y));
+            (ctx.sub(cx, sy), ctx.add(sx, cy))
+        };
+        (out[i][k], out[j][k]) = rot(self, b[i][k], b[j][k]);
+        (out[k][i], out[k][j]) = if symmetric { (out[i][k], out[j][k]) } else { rot(self, b[k][i], b[k][j]) };
+        let e = self.sub(b[i][i], b[j][j]);
+        // symmetric: f = 2 q, so f cs = q (2 cs) and f s^2 = q (2 s^2)
+        let (fcs, fss) = if symmetric {
+            (self.mul(b[i][j], p.s2), self.mul(b[i][j], p.t2))
+        } else {
+            let f = self.add(b[i][j], b[j][i]);
+            (self.mul(f, p.cs), self.mul(f, p.ss))
+        };
+        let ess = self.mul(e, p.ss);
+        let kk = self.add(ess, fcs);
+        let kk = self.whole(kk);
+        let ecs = self.mul(e, p.cs);
+        let l = self.sub(ecs, fss);
+        let l = self.whole(l);
+        out[i][i] = self.sub(b[i][i], kk);
+        out[j][j] = self.add(b[j][j], kk);
+        out[i][j] = self.add(b[i][j], l);
+        out[j][i] = if symmetric { out[i][j] } else { self.add(b[j][i], l) };
         out
     }
 
@@ -305,6 +374,21 @@ pub struct JointXform {
     pub tree: Xform,
     /// `X_J(q)`: the joint's motion from `F_JI` to `F_JO`.
     pub joint: Xform,
+}
+
+/// A rotation in the plane `(i, j)` about frame axis `k` by the angle with
+/// cosine `c` and sine `s` (see [`Ctx::congruence`]), with the products
+/// `cs`, `s^2`, `2 cs`, `2 s^2` shared by every block it rotates.
+struct PlaneRotation {
+    i: usize,
+    j: usize,
+    k: usize,
+    c: Expr,
+    s: Expr,
+    cs: Expr,
+    ss: Expr,
+    s2: Expr,
+    t2: Expr,
 }
 
 /// A rigid-body spatial inertia at a frame's origin: mass, first moment

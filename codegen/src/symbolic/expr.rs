@@ -6,10 +6,11 @@
 //! smaller ids than their parents, so arena order is a topological order.
 //!
 //! Normal forms kept by the constructors:
-//! - `Add` has >= 2 terms, flattened, equal terms collected (`2x + 3x = 5x`),
-//!   at most one numeric term (first), other terms sorted by id; a numeric
-//!   multiple of a small sum is distributed when its terms merge with others
-//!   (`a + b - (a + b) = 0`, `2 (a + b) - 2 a = 2 b`);
+//! - `Add` has >= 2 terms, equal terms collected (`2x + 3x = 5x`), at most
+//!   one numeric term (first), other terms sorted by id; a nested small sum,
+//!   or a numeric multiple of one, is flattened only when its terms merge
+//!   with others (`a + b - (a + b) = 0`, `2 (a + b) - 2 a = 2 b`), else it
+//!   stays one term (a sum shared by several sums is added up once);
 //! - `Mul` has >= 2 factors, flattened, equal bases collected into integer
 //!   powers (`x * x^-1 = 1`), at most one numeric coefficient (first, != 1);
 //!   a product marked [`Ctx::whole`] stays one factor of the products built
@@ -21,7 +22,7 @@ use std::collections::BTreeMap;
 
 use rustc_hash::FxHashMap as HashMap;
 
-/// Largest nested sum that [`Ctx::sum`] flattens into its parent.
+/// Largest nested sum that [`Ctx::sum`] may flatten into its parent.
 pub const FLATTEN_MAX: usize = 8;
 
 /// `a + b`, snapped to an exact 0 when the two nearly cancel (relative 1e-15).
@@ -133,13 +134,14 @@ impl Ctx {
         e
     }
 
-    /// Mark a product to be kept as one factor of the products built from it
-    /// afterwards (not flattened into them), so that its value is shared:
-    /// `whole(a b)` times `c` is `(a b) c`, one `mul` once `a b` is computed.
-    /// Use it for factors that do not cancel with their co-factors (a
-    /// whole factor's bases are not collected with the others). Returns `e`.
+    /// Mark a product (or power, or sum) to be kept as one factor of the
+    /// products (one term of the sums) built from it afterwards, not
+    /// flattened into them, so that its value is computed once: `whole(a b)`
+    /// times `c` is `(a b) c`, one `mul` once `a b` is computed. Use it for
+    /// factors that do not cancel with their co-factors (a whole node's
+    /// bases or terms are not collected with the others). Returns `e`.
     pub fn whole(&mut self, e: Expr) -> Expr {
-        if matches!(self.node(e), Node::Mul(_)) {
+        if matches!(self.node(e), Node::Mul(_) | Node::Pow(..) | Node::Add(_)) {
             self.whole.insert(e);
         }
         e
@@ -221,44 +223,53 @@ impl Ctx {
         self.mul(m1, a)
     }
 
-    /// n-ary sum with flattening and collection of equal terms. A nested sum
-    /// of more than `FLATTEN_MAX` (8) terms stays one term: recursions pass
-    /// sums through unchanged (a rotation's unit entry), and flattening them
-    /// level after level would copy O(n) terms per level, O(n^2) in all.
-    /// A numeric multiple `c (a + b + ..)` of a small sum is distributed when
-    /// that merges or cancels its terms with the others ([`Ctx::distributes`]).
+    /// n-ary sum with collection of equal terms. A nested sum (of at most
+    /// `FLATTEN_MAX` terms, and not marked [`Ctx::whole`]), or a numeric
+    /// multiple of one, is flattened into it only when that merges or cancels
+    /// its terms with the others ([`Ctx::distributes`]): otherwise it stays
+    /// one term, so a sum shared by several sums is added up once. Recursions
+    /// pass sums through unchanged (a rotation's unit entry), and flattening
+    /// them level after level would also copy O(n) terms per level.
     pub fn sum(&mut self, terms: &[Expr]) -> Expr {
         let mut constant = 0.0;
         let mut collected: BTreeMap<Expr, f64> = BTreeMap::new();
-        let mut scaled: Vec<(f64, Expr)> = Vec::new();
-        let mut stack: Vec<Expr> = terms.iter().rev().copied().collect();
-        while let Some(t) = stack.pop() {
+        let mut nested: BTreeMap<Expr, f64> = BTreeMap::new();
+        for &t in terms {
             match self.node(t) {
                 Node::Num(bits) => constant += f64::from_bits(*bits),
-                Node::Add(inner) if inner.len() <= FLATTEN_MAX => stack.extend(inner.iter().rev().copied()),
                 _ => {
                     let (c, rest) = self.split_coefficient(t);
                     match self.node(rest) {
-                        Node::Add(inner) if inner.len() <= FLATTEN_MAX => scaled.push((c, rest)),
+                        Node::Add(inner) if inner.len() <= FLATTEN_MAX && !self.whole.contains(&rest) => *nested.entry(rest).or_insert(0.0) += c,
                         _ => *collected.entry(rest).or_insert(0.0) += c,
                     }
                 }
             }
         }
-        for (c, s) in scaled {
-            let inner: Vec<(f64, Expr)> = self.children(s).to_vec().into_iter().map(|t| self.split_coefficient(t)).collect();
-            if self.distributes(c, &inner, &collected, constant) {
-                for (ci, rest) in inner {
-                    match self.as_num(rest) {
-                        Some(x) => constant = merge(constant, c * ci * x),
-                        None => {
-                            let a = collected.entry(rest).or_insert(0.0);
-                            *a = merge(*a, c * ci);
-                        }
+        let inners: Vec<(f64, Expr, Vec<(f64, Expr)>)> = nested
+            .into_iter()
+            .map(|(s, c)| (c, s, self.children(s).to_vec().into_iter().map(|t| self.split_coefficient(t)).collect()))
+            .collect();
+        let mut elsewhere: BTreeMap<Expr, usize> = BTreeMap::new();
+        for (_, _, inner) in &inners {
+            for (_, rest) in inner {
+                *elsewhere.entry(*rest).or_insert(0) += 1;
+            }
+        }
+        let flatten: Vec<bool> = inners.iter().map(|(c, _, inner)| self.distributes(*c, inner, &collected, &elsewhere, constant)).collect();
+        for ((c, s, inner), flat) in inners.into_iter().zip(flatten) {
+            if !flat {
+                *collected.entry(s).or_insert(0.0) += c;
+                continue;
+            }
+            for (ci, rest) in inner {
+                match self.as_num(rest) {
+                    Some(x) => constant = merge(constant, c * ci * x),
+                    None => {
+                        let a = collected.entry(rest).or_insert(0.0);
+                        *a = merge(*a, c * ci);
                     }
                 }
-            } else {
-                *collected.entry(s).or_insert(0.0) += c;
             }
         }
         let mut out = Vec::with_capacity(collected.len() + 1);
@@ -278,20 +289,24 @@ impl Ctx {
         }
     }
 
-    /// Is distributing `c (sum of inner)` into a sum of `collected` terms
-    /// (plus `constant`) no more additions than keeping the sum whole, which
-    /// may be shared? `m` of its terms merge with others, `z` of them cancel:
-    /// distributed, `len - m - z` terms remain instead of one. A coefficient
-    /// that nearly cancels (relative 1e-15) is snapped to an exact 0.
-    fn distributes(&self, c: f64, inner: &[(f64, Expr)], collected: &BTreeMap<Expr, f64>, constant: f64) -> bool {
+    /// Is flattening `c (sum of inner)` into a sum of `collected` terms (plus
+    /// `constant`) no more additions than keeping the nested sum one term,
+    /// which may be shared? `m` of its terms merge with others (plain terms,
+    /// or, per `elsewhere`, the terms of other nested sums), `z` of them
+    /// cancel: flattened, `len - m - z` terms remain instead of one. A
+    /// coefficient that nearly cancels (relative 1e-15) is snapped to 0.
+    fn distributes(&self, c: f64, inner: &[(f64, Expr)], collected: &BTreeMap<Expr, f64>, elsewhere: &BTreeMap<Expr, usize>, constant: f64) -> bool {
         let (mut m, mut z) = (0, 0);
         for (ci, rest) in inner {
-            let existing = if self.as_num(*rest).is_some() { (constant != 0.0).then_some(constant) } else { collected.get(rest).copied() };
+            let num = self.as_num(*rest);
+            let existing = if num.is_some() { (constant != 0.0).then_some(constant) } else { collected.get(rest).copied() };
             if let Some(a) = existing {
                 m += 1;
-                if merge(a, c * ci * self.as_num(*rest).unwrap_or(1.0)) == 0.0 {
+                if merge(a, c * ci * num.unwrap_or(1.0)) == 0.0 {
                     z += 1;
                 }
+            } else if num.is_none() && elsewhere.get(rest).copied().unwrap_or(0) > 1 {
+                m += 1;
             }
         }
         m >= 1 && m + z + 1 >= inner.len()
@@ -338,7 +353,7 @@ impl Ctx {
             match self.node(f) {
                 Node::Num(bits) => coeff *= f64::from_bits(*bits).powi(e),
                 Node::Mul(inner) if !self.whole.contains(&f) => stack.extend(inner.iter().rev().map(|&g| (g, e))),
-                Node::Pow(base, k) => *powers.entry(*base).or_insert(0) += k * e,
+                Node::Pow(base, k) if !self.whole.contains(&f) => *powers.entry(*base).or_insert(0) += k * e,
                 _ => *powers.entry(f).or_insert(0) += e,
             }
         }
