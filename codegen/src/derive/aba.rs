@@ -6,7 +6,7 @@
 use super::ltdl::Ltdl;
 use super::motion::Motion;
 use super::spatial::{SM, SV};
-use crate::symbolic::{Ctx, Expr};
+use crate::symbolic::{Ctx, Expr, Node};
 
 /// One joint's projection in the inward pass: `U = I^A S`, `D^-1`, `u`.
 struct Projection {
@@ -116,10 +116,20 @@ fn articulated(
         }
         let du = d.solve(ctx, u_resid);
         for (col, x) in u_cols.iter().zip(&du) {
-            let term = ctx.sv_scale(*x, *col);
+            let term = scale_shared(ctx, *x, *col);
             pa = ctx.sv_add(pa, term);
         }
     }
     let ic = ctx.sm_vec(&ia, c);
     (ia, ctx.sv_add(pa, ic))
+}
+
+/// `x col`, with `x` kept whole (one mul per entry) except in the entries
+/// where the flat product cancels (`D (D^-1 u) = u` in the joint's own row).
+fn scale_shared(ctx: &mut Ctx, x: Expr, col: SV) -> SV {
+    let flat = ctx.sv_scale(x, col);
+    let cancels = flat.map(|p| !matches!(ctx.node(p), Node::Mul(f) if f.len() > 2));
+    let x = ctx.whole(x);
+    let shared = ctx.sv_scale(x, col);
+    [0, 1, 2, 3, 4, 5].map(|i| if cancels[i] { flat[i] } else { shared[i] })
 }

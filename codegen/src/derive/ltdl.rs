@@ -26,7 +26,9 @@ impl Ltdl {
                 if ctx.is_zero(h[k][i]) {
                     continue;
                 }
+                // l_ki = h_ki / d_k, kept whole: each update below is one mul
                 let a = ctx.mul(h[k][i], inv_d[k]);
+                let a = ctx.whole(a);
                 let a = ctx.name(a, format!("{tag}l_{k}_{i}"));
                 for j in 0..=i {
                     if !ctx.is_zero(h[k][j]) {
@@ -55,6 +57,10 @@ impl Ltdl {
             }
         }
         let mut x: Vec<Expr> = (0..n).map(|i| ctx.mul(z[i], self.inv_d[i])).collect();
+        if n > 1 {
+            // y = D^-1 z kept whole: the back substitution multiplies it by L
+            x.iter_mut().for_each(|xi| *xi = ctx.whole(*xi));
+        }
         for i in 0..n {
             for j in 0..i {
                 if !ctx.is_zero(l[i][j]) {
