@@ -959,7 +959,7 @@ mod display_tests {
         }
         let text = c.display(x);
         assert!(text.len() < 4000, "{}", text.len());
-        assert!(text.contains("\nwhere\n  s_q0 = sin(q[0])\n  w0 = q[0]*s_q0\n"), "{text}");
+        assert!(text.contains("\nwhere\n  s_q0 = sin(q[0])\n  w0 = q[0] + q[0]*s_q0\n"), "{text}");
         // A small expression stays inline.
         let q = c.sym(Sym::Q(1));
         let s = c.sin(q);
