@@ -25,6 +25,9 @@ use rustc_hash::FxHashMap as HashMap;
 /// Largest nested sum that [`Ctx::sum`] may flatten into its parent.
 pub const FLATTEN_MAX: usize = 8;
 
+/// Terms of a sum as `(coefficient, rest)`.
+type Terms = Vec<(f64, Expr)>;
+
 /// `a + b`, snapped to an exact 0 when the two nearly cancel (relative 1e-15).
 fn merge(a: f64, b: f64) -> f64 {
     let s = a + b;
@@ -240,38 +243,15 @@ impl Ctx {
                 _ => {
                     let (c, rest) = self.split_coefficient(t);
                     match self.node(rest) {
-                        Node::Add(inner) if inner.len() <= FLATTEN_MAX && !self.whole.contains(&rest) => *nested.entry(rest).or_insert(0.0) += c,
+                        Node::Add(inner) if inner.len() <= FLATTEN_MAX && !self.whole.contains(&rest) => {
+                            *nested.entry(rest).or_insert(0.0) += c
+                        }
                         _ => *collected.entry(rest).or_insert(0.0) += c,
                     }
                 }
             }
         }
-        let inners: Vec<(f64, Expr, Vec<(f64, Expr)>)> = nested
-            .into_iter()
-            .map(|(s, c)| (c, s, self.children(s).to_vec().into_iter().map(|t| self.split_coefficient(t)).collect()))
-            .collect();
-        let mut elsewhere: BTreeMap<Expr, usize> = BTreeMap::new();
-        for (_, _, inner) in &inners {
-            for (_, rest) in inner {
-                *elsewhere.entry(*rest).or_insert(0) += 1;
-            }
-        }
-        let flatten: Vec<bool> = inners.iter().map(|(c, _, inner)| self.distributes(*c, inner, &collected, &elsewhere, constant)).collect();
-        for ((c, s, inner), flat) in inners.into_iter().zip(flatten) {
-            if !flat {
-                *collected.entry(s).or_insert(0.0) += c;
-                continue;
-            }
-            for (ci, rest) in inner {
-                match self.as_num(rest) {
-                    Some(x) => constant = merge(constant, c * ci * x),
-                    None => {
-                        let a = collected.entry(rest).or_insert(0.0);
-                        *a = merge(*a, c * ci);
-                    }
-                }
-            }
-        }
+        self.flatten_nested(nested, &mut collected, &mut constant);
         let mut out = Vec::with_capacity(collected.len() + 1);
         if constant != 0.0 {
             out.push(self.num(constant));
@@ -289,13 +269,51 @@ impl Ctx {
         }
     }
 
+    /// Add the nested sums `nested` (node -> coefficient) to `collected`:
+    /// flattened where [`Ctx::distributes`] says so, else as one term each.
+    fn flatten_nested(&mut self, nested: BTreeMap<Expr, f64>, collected: &mut BTreeMap<Expr, f64>, constant: &mut f64) {
+        let inners: Vec<(f64, Expr, Terms)> = nested
+            .into_iter()
+            .map(|(s, c)| (c, s, self.children(s).to_vec().into_iter().map(|t| self.split_coefficient(t)).collect()))
+            .collect();
+        let mut elsewhere: BTreeMap<Expr, usize> = BTreeMap::new();
+        for (_, _, inner) in &inners {
+            for (_, rest) in inner {
+                *elsewhere.entry(*rest).or_insert(0) += 1;
+            }
+        }
+        let flatten: Vec<bool> = inners.iter().map(|(c, _, inner)| self.distributes(*c, inner, collected, &elsewhere, *constant)).collect();
+        for ((c, s, inner), flat) in inners.into_iter().zip(flatten) {
+            if !flat {
+                *collected.entry(s).or_insert(0.0) += c;
+                continue;
+            }
+            for (ci, rest) in inner {
+                match self.as_num(rest) {
+                    Some(x) => *constant = merge(*constant, c * ci * x),
+                    None => {
+                        let a = collected.entry(rest).or_insert(0.0);
+                        *a = merge(*a, c * ci);
+                    }
+                }
+            }
+        }
+    }
+
     /// Is flattening `c (sum of inner)` into a sum of `collected` terms (plus
     /// `constant`) no more additions than keeping the nested sum one term,
     /// which may be shared? `m` of its terms merge with others (plain terms,
     /// or, per `elsewhere`, the terms of other nested sums), `z` of them
     /// cancel: flattened, `len - m - z` terms remain instead of one. A
     /// coefficient that nearly cancels (relative 1e-15) is snapped to 0.
-    fn distributes(&self, c: f64, inner: &[(f64, Expr)], collected: &BTreeMap<Expr, f64>, elsewhere: &BTreeMap<Expr, usize>, constant: f64) -> bool {
+    fn distributes(
+        &self,
+        c: f64,
+        inner: &[(f64, Expr)],
+        collected: &BTreeMap<Expr, f64>,
+        elsewhere: &BTreeMap<Expr, usize>,
+        constant: f64,
+    ) -> bool {
         let (mut m, mut z) = (0, 0);
         for (ci, rest) in inner {
             let num = self.as_num(*rest);

@@ -109,3 +109,39 @@ fn rotation_matrices_are_orthonormal() {
         assert!((c.eval(rk[i], &env) - k[i]).abs() < 1e-14);
     }
 }
+
+#[test]
+fn nested_sums_flatten_only_where_terms_merge() {
+    let mut c = Ctx::new();
+    let [a, b, d] = [0, 1, 2].map(|i| c.sym(Sym::Q(i)));
+    let s = c.add(a, b);
+    // X - X of a built sum is 0; 2 (a + b) - 2 a = 2 b
+    assert_eq!(c.sub(s, s), c.zero());
+    let two_s = c.scale(2.0, s);
+    let two_a = c.scale(2.0, a);
+    let two_b = c.scale(2.0, b);
+    assert_eq!(c.sub(two_s, two_a), two_b);
+    // no merge: the shared sum stays one term, added up once
+    let t = c.add(s, d);
+    assert!(c.children(t).contains(&s));
+    // a coefficient that nearly cancels is an exact 0
+    let third = c.scale(0.1 + 0.2, s);
+    let back = c.scale(-0.3, a);
+    let r = c.add(third, back);
+    let rb = c.scale(0.1 + 0.2, b);
+    assert_eq!(r, rb);
+}
+
+#[test]
+fn whole_products_stay_one_factor() {
+    let mut c = Ctx::new();
+    let [a, b, d] = [0, 1, 2].map(|i| c.sym(Sym::Q(i)));
+    let w = c.mul_whole(a, b);
+    let p = c.mul(w, d);
+    assert_eq!(c.children(p).len(), 2);
+    assert!(c.children(p).contains(&w));
+    let flat = c.mul(a, b);
+    let q = c.mul(flat, d);
+    assert_eq!(flat, w);
+    assert_eq!(c.children(q).len(), 2, "the mark is on the node: later products keep it whole too");
+}
