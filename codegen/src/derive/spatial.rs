@@ -200,7 +200,7 @@ impl Ctx {
     }
 
     /// `M^T S M` for symmetric `S`: upper triangle computed, lower shared.
-    /// A plane rotation ([`PlaneRotation`]) takes the cheap path.
+    /// A plane rotation (`PlaneRotation`) takes the cheap path.
     pub fn congruence(&mut self, m_t: &M3, s: &M3) -> M3 {
         let m = self.transpose(m_t);
         if let Some(p) = self.plane_rotation(&m) {

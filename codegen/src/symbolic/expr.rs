@@ -229,7 +229,7 @@ impl Ctx {
     /// n-ary sum with collection of equal terms. A nested sum (of at most
     /// `FLATTEN_MAX` terms, and not marked [`Ctx::whole`]), or a numeric
     /// multiple of one, is flattened into it only when that merges or cancels
-    /// its terms with the others ([`Ctx::distributes`]): otherwise it stays
+    /// its terms with the others (`Ctx::distributes`): otherwise it stays
     /// one term, so a sum shared by several sums is added up once. Recursions
     /// pass sums through unchanged (a rotation's unit entry), and flattening
     /// them level after level would also copy O(n) terms per level.
