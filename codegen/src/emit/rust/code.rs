@@ -276,11 +276,11 @@ impl<'c> Code<'c> {
                 recv.write_line(out, neg);
                 out.push('.');
                 out.push_str(method);
-                write_args(out, args, neg);
+                write_list(out, ('(', ')'), args, neg);
             }
             Code::Call(path, args) => {
                 out.push_str(path);
-                write_args(out, args, neg);
+                write_list(out, ('(', ')'), args, neg);
             }
             Code::Index(base, i) => {
                 base.write_line(out, neg);
@@ -292,16 +292,7 @@ impl<'c> Code<'c> {
                 out.push('&');
                 x.write_line(out, neg);
             }
-            Code::Array(elems) => {
-                out.push('[');
-                for (k, e) in elems.iter().enumerate() {
-                    if k > 0 {
-                        out.push_str(", ");
-                    }
-                    e.write_line(out, neg);
-                }
-                out.push(']');
-            }
+            Code::Array(elems) => write_list(out, ('[', ']'), elems, neg),
         }
     }
 }
@@ -320,15 +311,16 @@ fn elements<'a>(p: &mut Layout<'a>, elems: &'a [Code<'_>]) {
     }
 }
 
-fn write_args(out: &mut String, args: &[Code<'_>], neg: &str) {
-    out.push('(');
-    for (k, a) in args.iter().enumerate() {
+/// `open a, b, c close` on one line (call arguments, array elements).
+fn write_list(out: &mut String, (open, close): (char, char), items: &[Code<'_>], neg: &str) {
+    out.push(open);
+    for (k, a) in items.iter().enumerate() {
         if k > 0 {
             out.push_str(", ");
         }
         a.write_line(out, neg);
     }
-    out.push(')');
+    out.push(close);
 }
 
 /// `prettyplease`'s `call_args` (none of ours is block-like).
