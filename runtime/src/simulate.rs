@@ -670,6 +670,20 @@ enum Stepper {
     Adaptive(Adaptive),
 }
 
+impl Stepper {
+    /// The integrator `options` ask for, for a state of `nx` values.
+    fn new(options: &SimulationOptions, nx: usize) -> Result<Self, IntegrationError> {
+        Ok(match options.integrator {
+            Integrator::Rk4 { step } => Stepper::Rk4(Rk4::new(nx), step),
+            Integrator::Adaptive { method, rtol, atol } => {
+                let mut o = options.adaptive_options(rtol, atol);
+                o.dense_output = options.interpolate_output && options.output_interval.is_some();
+                Stepper::Adaptive(Adaptive::new(method, nx, o)?)
+            }
+        })
+    }
+}
+
 /// [`simulate_with_progress`] without a progress callback.
 pub fn simulate<S, C>(
     sys: &mut S,
@@ -690,7 +704,7 @@ where
 pub fn simulate_with_progress<S, C>(
     sys: &mut S,
     x0: &[f64],
-    mut controller: C,
+    controller: C,
     options: &SimulationOptions,
     progress: &mut dyn FnMut(&Progress) -> bool,
 ) -> Result<Trajectory, SimulationError>
@@ -698,208 +712,253 @@ where
     S: System + ?Sized,
     C: FnMut(f64, &[f64], &mut [f64]),
 {
-    let (nq, nv, nu, nx) = (sys.nq(), sys.nv(), sys.nu(), sys.nx());
-    let quaternions = sys.quaternions().to_vec();
-    let mut traj = Trajectory {
-        name: sys.name().to_owned(),
-        nq,
-        nv,
-        nu,
-        quaternions: quaternions.clone(),
-        names: ColumnNames::from_system(&*sys),
-        ..Trajectory::default()
-    };
-    let fail = |kind, traj: Trajectory| SimulationError {
-        kind,
-        partial: Box::new(traj),
-    };
-    if let Err(why) = options.validate(&*sys, x0) {
-        return Err(fail(SimulationErrorKind::InvalidInput(why), traj));
+    let mut run = Run::start(sys, x0, controller, options)?;
+    while run.t < run.t_end {
+        if let Err(kind) = run.step(progress) {
+            return Err(run.fail(kind));
+        }
     }
+    run.traj.stats = run.stats;
+    Ok(run.traj)
+}
 
-    let mut stepper = match options.integrator {
-        Integrator::Rk4 { step } => Stepper::Rk4(Rk4::new(nx), step),
-        Integrator::Adaptive { method, rtol, atol } => match Adaptive::new(method, nx, {
-            let mut o = options.adaptive_options(rtol, atol);
-            o.dense_output = options.interpolate_output && options.output_interval.is_some();
-            o
-        }) {
-            Ok(a) => Stepper::Adaptive(a),
+/// The state of one simulation between steps.
+struct Run<'a, S: ?Sized, C> {
+    sys: &'a mut S,
+    controller: C,
+    options: &'a SimulationOptions,
+    stepper: Stepper,
+    traj: Trajectory,
+    stats: SimulationStats,
+    quaternions: Vec<usize>,
+    /// State, interpolated output state, held input, input of a recorded sample.
+    x: Vec<f64>,
+    x_out: Vec<f64>,
+    u: Vec<f64>,
+    u_record: Vec<f64>,
+    t: f64,
+    t0: f64,
+    t_end: f64,
+    /// Index of the next output and of the next input sample on their grids.
+    output_index: u64,
+    sample_index: u64,
+    /// Grid points closer than this to each other or to `t_end` are one instant.
+    merge: f64,
+    continuous: bool,
+    interpolating: bool,
+    sample_period: Option<f64>,
+}
+
+impl<'a, S, C> Run<'a, S, C>
+where
+    S: System + ?Sized,
+    C: FnMut(f64, &[f64], &mut [f64]),
+{
+    /// Checks the input, records the initial sample and checks that the
+    /// derivative is finite there.
+    fn start(
+        sys: &'a mut S,
+        x0: &[f64],
+        controller: C,
+        options: &'a SimulationOptions,
+    ) -> Result<Self, SimulationError> {
+        let traj = Trajectory {
+            name: sys.name().to_owned(),
+            nq: sys.nq(),
+            nv: sys.nv(),
+            nu: sys.nu(),
+            quaternions: sys.quaternions().to_vec(),
+            names: ColumnNames::from_system(&*sys),
+            ..Trajectory::default()
+        };
+        let fail = |kind, traj| SimulationError { kind, partial: Box::new(traj) };
+        if let Err(why) = options.validate(&*sys, x0) {
+            return Err(fail(SimulationErrorKind::InvalidInput(why), traj));
+        }
+        let stepper = match Stepper::new(options, sys.nx()) {
+            Ok(stepper) => stepper,
             Err(e) => return Err(fail(SimulationErrorKind::Integration(e), traj)),
-        },
-    };
-    let (t0, t_end) = (options.t_start, options.t_end);
-    let continuous = options.input_mode == InputMode::Continuous;
-    let interpolating = options.interpolate_output
-        && options.output_interval.is_some()
-        && matches!(stepper, Stepper::Adaptive(_));
-    let sample_period = match options.input_mode {
-        InputMode::SampleAndHold { period } => Some(period),
-        InputMode::Continuous => None,
-    };
-
-    let mut x = x0.to_vec();
-    let mut x_out = vec![0.0; nx];
-    let mut u = vec![0.0; nu];
-    let mut u_record = vec![0.0; nu];
-    if options.renormalize_quaternions {
-        normalize_quaternions(&mut x, &quaternions);
-    }
-    if !continuous {
-        controller(t0, &x, &mut u);
-    }
-
-    let mut record = |traj: &mut Trajectory,
-                      sys: &mut S,
-                      controller: &mut C,
-                      t: f64,
-                      x: &[f64],
-                      u_held: &[f64]| {
-        if continuous {
-            controller(t, x, &mut u_record);
-        } else {
-            u_record.copy_from_slice(u_held);
-        }
-        traj.times.push(t);
-        traj.states.extend_from_slice(x);
-        traj.inputs.extend_from_slice(&u_record);
-        let (ke, pe) = (sys.kinetic_energy(x), sys.potential_energy(x));
-        traj.kinetic_energy.push(ke);
-        traj.potential_energy.push(pe);
-        traj.energy.push(ke + pe);
-        traj.linear_momentum.push(sys.linear_momentum(x));
-        traj.angular_momentum.push(sys.angular_momentum(x));
-    };
-    record(&mut traj, sys, &mut controller, t0, &x, &u);
-    // A derivative that is not finite at the start would only show as a
-    // collapsed first step; say what it is.
-    {
-        let mut dx = vec![0.0; nx];
-        let mut rhs = ClosedLoop { sys: &mut *sys, controller: &mut controller, u: &mut u, continuous };
-        rhs.rhs(t0, &x, &mut dx);
-        if dx.iter().any(|d| !d.is_finite()) {
-            return Err(fail(SimulationErrorKind::Integration(IntegrationError::NonFinite { t: t0 }), traj));
-        }
-    }
-
-    let mut t = t0;
-    let (mut output_index, mut sample_index) = (1u64, 1u64);
-    // Grid points closer than `merge` to each other or to t_end (rounding:
-    // 3·0.1 ≠ 0.3) count as the same instant, so no sliver steps arise.
-    let merge = 1e-12 * (t_end - t0).max(t_end.abs()).max(t0.abs());
-    let grid = |start: f64, dt: Option<f64>, k: u64| {
-        let g = dt.map_or(f64::INFINITY, |dt| start + k as f64 * dt);
-        if (t_end - g).abs() <= merge { t_end } else { g }
-    };
-    let mut stats = SimulationStats::default();
-    while t < t_end {
-        let next_output = grid(t0, options.output_interval, output_index);
-        let next_sample = grid(t0, sample_period, sample_index);
-        let boundary = if interpolating {
-            t_end.min(next_sample)
-        } else {
-            t_end.min(next_output).min(next_sample)
         };
-        let mut rhs = ClosedLoop {
-            sys: &mut *sys,
-            controller: &mut controller,
-            u: &mut u,
-            continuous,
+        let (t0, t_end) = (options.t_start, options.t_end);
+        let mut run = Run {
+            quaternions: traj.quaternions.clone(),
+            x: x0.to_vec(),
+            x_out: vec![0.0; sys.nx()],
+            u: vec![0.0; sys.nu()],
+            u_record: vec![0.0; sys.nu()],
+            interpolating: options.interpolate_output
+                && options.output_interval.is_some()
+                && matches!(stepper, Stepper::Adaptive(_)),
+            sample_period: match options.input_mode {
+                InputMode::SampleAndHold { period } => Some(period),
+                InputMode::Continuous => None,
+            },
+            continuous: options.input_mode == InputMode::Continuous,
+            // Rounding (3·0.1 ≠ 0.3) must not make sliver steps.
+            merge: 1e-12 * (t_end - t0).max(t_end.abs()).max(t0.abs()),
+            sys,
+            controller,
+            options,
+            stepper,
+            traj,
+            stats: SimulationStats::default(),
+            t: t0,
+            t0,
+            t_end,
+            output_index: 1,
+            sample_index: 1,
         };
-        let result = match &mut stepper {
-            Stepper::Rk4(rk4, step) => {
-                // Shorten the step to land on the boundary; avoid a sliver step after it.
-                let h = if t + *step * (1.0 + 1e-9) >= boundary {
-                    boundary - t
-                } else {
-                    *step
-                };
-                rk4.step(&mut rhs, t, h, &mut x).map(|()| {
-                    stats.evaluations = rk4.evaluations;
-                    (if t + h >= boundary { boundary } else { t + h }, h, false)
-                })
-            }
-            Stepper::Adaptive(ark) => ark.step(&mut rhs, t, &mut x, boundary).map(|s| {
-                stats.evaluations = ark.stats.evaluations;
-                stats.rejected_steps = ark.stats.rejected;
-                if s.h >= boundary - t {
-                    (boundary, s.h, false)
-                } else {
-                    (t + s.h, s.h, true)
-                }
-            }),
-        };
-        let last_h = match result {
-            Ok((t_new, h, natural)) => {
-                if natural && h < options.min_step {
-                    traj.stats = stats;
-                    let kind = SimulationErrorKind::StepTooSmall { t, h, min_step: options.min_step };
-                    return Err(fail(kind, traj));
-                }
-                t = t_new;
-                h
-            }
-            Err(e) => {
-                traj.stats = stats;
-                return Err(fail(SimulationErrorKind::Integration(e), traj));
-            }
-        };
-        stats.steps += 1;
         if options.renormalize_quaternions {
-            let correction = normalize_quaternions(&mut x, &quaternions);
-            stats.max_quaternion_correction = stats.max_quaternion_correction.max(correction);
+            normalize_quaternions(&mut run.x, &run.quaternions);
         }
-        if interpolating && let Stepper::Adaptive(ark) = &stepper {
-            // Output times strictly inside the step, from its continuous extension.
-            loop {
-                let t_out = grid(t0, options.output_interval, output_index);
-                if t_out >= t - merge {
-                    break;
-                }
-                if let Err(e) = ark.interpolate(t_out, &mut x_out) {
-                    traj.stats = stats;
-                    return Err(fail(SimulationErrorKind::Integration(e), traj));
-                }
-                if options.renormalize_quaternions {
-                    normalize_quaternions(&mut x_out, &quaternions);
-                }
-                record(&mut traj, sys, &mut controller, t_out, &x_out, &u);
-                output_index += 1;
-            }
+        if !run.continuous {
+            (run.controller)(t0, &run.x, &mut run.u);
         }
-        let next_output = grid(t0, options.output_interval, output_index);
-        if t >= next_sample - merge {
-            sample_index += 1;
-            controller(t, &x, &mut u);
-            if let Stepper::Adaptive(ark) = &mut stepper {
+        run.record(t0, false);
+        // A derivative that is not finite at the start would only show as a
+        // collapsed first step; say what it is.
+        let mut dx = vec![0.0; run.x.len()];
+        let (sys, controller, u) = (&mut *run.sys, &mut run.controller, &mut run.u);
+        ClosedLoop { sys, controller, u, continuous: run.continuous }.rhs(t0, &run.x, &mut dx);
+        if dx.iter().any(|d| !d.is_finite()) {
+            return Err(run.fail(SimulationErrorKind::Integration(IntegrationError::NonFinite { t: t0 })));
+        }
+        Ok(run)
+    }
+
+    /// The `k`-th point of a grid of period `dt` from `t0` (infinity without one).
+    fn grid(&self, dt: Option<f64>, k: u64) -> f64 {
+        let g = dt.map_or(f64::INFINITY, |dt| self.t0 + k as f64 * dt);
+        if (self.t_end - g).abs() <= self.merge { self.t_end } else { g }
+    }
+
+    /// One integration step to at most the next boundary (output, sample,
+    /// `t_end`), then the outputs, input samples and progress it passes.
+    fn step(&mut self, progress: &mut dyn FnMut(&Progress) -> bool) -> Result<(), SimulationErrorKind> {
+        let next_sample = self.grid(self.sample_period, self.sample_index);
+        let mut boundary = self.t_end.min(next_sample);
+        if !self.interpolating {
+            boundary = boundary.min(self.grid(self.options.output_interval, self.output_index));
+        }
+        let h = self.integrate_to(boundary)?;
+        self.stats.steps += 1;
+        if self.options.renormalize_quaternions {
+            let correction = normalize_quaternions(&mut self.x, &self.quaternions);
+            self.stats.max_quaternion_correction = self.stats.max_quaternion_correction.max(correction);
+        }
+        if self.interpolating {
+            self.record_inside_step()?;
+        }
+        let next_output = self.grid(self.options.output_interval, self.output_index);
+        if self.t >= next_sample - self.merge {
+            self.sample_index += 1;
+            (self.controller)(self.t, &self.x, &mut self.u);
+            if let Stepper::Adaptive(ark) = &mut self.stepper {
                 ark.invalidate_derivative();
             }
         }
-        let on_output = t >= next_output - merge;
+        let on_output = self.t >= next_output - self.merge;
         if on_output {
-            output_index += 1;
+            self.output_index += 1;
         }
-        if options.output_interval.is_none() || on_output || t >= t_end {
-            record(&mut traj, sys, &mut controller, t, &x, &u);
+        if self.options.output_interval.is_none() || on_output || self.t >= self.t_end {
+            self.record(self.t, false);
         }
-        let report = Progress {
-            t,
-            t_start: t0,
-            t_end,
-            steps: stats.steps,
-            rejected_steps: stats.rejected_steps,
-            h: last_h,
+        self.check_progress(h, progress)
+    }
+
+    /// Advances `t` and `x` by one step that ends at `boundary` or before it;
+    /// returns the step taken.
+    fn integrate_to(&mut self, boundary: f64) -> Result<f64, SimulationErrorKind> {
+        let t = self.t;
+        let (sys, controller, u) = (&mut *self.sys, &mut self.controller, &mut self.u);
+        let mut rhs = ClosedLoop { sys, controller, u, continuous: self.continuous };
+        let (t_new, h, natural) = match &mut self.stepper {
+            Stepper::Rk4(rk4, step) => {
+                // Shorten the step to land on the boundary; avoid a sliver step after it.
+                let h = if t + *step * (1.0 + 1e-9) >= boundary { boundary - t } else { *step };
+                let r = rk4.step(&mut rhs, t, h, &mut self.x);
+                self.stats.evaluations = rk4.evaluations;
+                r.map_err(SimulationErrorKind::Integration)?;
+                (if t + h >= boundary { boundary } else { t + h }, h, false)
+            }
+            Stepper::Adaptive(ark) => {
+                let r = ark.step(&mut rhs, t, &mut self.x, boundary);
+                self.stats.evaluations = ark.stats.evaluations;
+                self.stats.rejected_steps = ark.stats.rejected;
+                let s = r.map_err(SimulationErrorKind::Integration)?;
+                if s.h >= boundary - t { (boundary, s.h, false) } else { (t + s.h, s.h, true) }
+            }
         };
-        if !progress(&report) {
-            traj.stats = stats;
-            return Err(fail(SimulationErrorKind::Cancelled { t }, traj));
+        if natural && h < self.options.min_step {
+            return Err(SimulationErrorKind::StepTooSmall { t, h, min_step: self.options.min_step });
         }
-        if stats.steps >= options.max_steps && t < t_end {
-            traj.stats = stats;
-            let kind = SimulationErrorKind::MaxSteps { t, t_end, limit: options.max_steps, h: last_h };
-            return Err(fail(kind, traj));
+        self.t = t_new;
+        Ok(h)
+    }
+
+    /// Output times strictly inside the last step, from its continuous extension.
+    fn record_inside_step(&mut self) -> Result<(), SimulationErrorKind> {
+        loop {
+            let t_out = self.grid(self.options.output_interval, self.output_index);
+            if t_out >= self.t - self.merge {
+                return Ok(());
+            }
+            if let Stepper::Adaptive(ark) = &self.stepper {
+                ark.interpolate(t_out, &mut self.x_out).map_err(SimulationErrorKind::Integration)?;
+            }
+            if self.options.renormalize_quaternions {
+                normalize_quaternions(&mut self.x_out, &self.quaternions);
+            }
+            self.record(t_out, true);
+            self.output_index += 1;
         }
     }
-    traj.stats = stats;
-    Ok(traj)
+
+    /// Reports progress after a step of `h`; stops on cancellation or at the step limit.
+    fn check_progress(&mut self, h: f64, progress: &mut dyn FnMut(&Progress) -> bool) -> Result<(), SimulationErrorKind> {
+        let (t, t_end) = (self.t, self.t_end);
+        let report = Progress {
+            t,
+            t_start: self.t0,
+            t_end,
+            steps: self.stats.steps,
+            rejected_steps: self.stats.rejected_steps,
+            h,
+        };
+        if !progress(&report) {
+            return Err(SimulationErrorKind::Cancelled { t });
+        }
+        if self.stats.steps >= self.options.max_steps && t < t_end {
+            return Err(SimulationErrorKind::MaxSteps { t, t_end, limit: self.options.max_steps, h });
+        }
+        Ok(())
+    }
+
+    /// Appends a sample at `t`: the state (`x_out` if `interpolated`, else
+    /// `x`), the input, the energies and the momenta.
+    fn record(&mut self, t: f64, interpolated: bool) {
+        let x = if interpolated { &self.x_out } else { &self.x };
+        if self.continuous {
+            (self.controller)(t, x, &mut self.u_record);
+        } else {
+            self.u_record.copy_from_slice(&self.u);
+        }
+        let traj = &mut self.traj;
+        traj.times.push(t);
+        traj.states.extend_from_slice(x);
+        traj.inputs.extend_from_slice(&self.u_record);
+        let (ke, pe) = (self.sys.kinetic_energy(x), self.sys.potential_energy(x));
+        traj.kinetic_energy.push(ke);
+        traj.potential_energy.push(pe);
+        traj.energy.push(ke + pe);
+        traj.linear_momentum.push(self.sys.linear_momentum(x));
+        traj.angular_momentum.push(self.sys.angular_momentum(x));
+    }
+
+    /// The error, with the samples and statistics so far.
+    fn fail(mut self, kind: SimulationErrorKind) -> SimulationError {
+        self.traj.stats = self.stats;
+        SimulationError { kind, partial: Box::new(self.traj) }
+    }
 }

@@ -489,6 +489,19 @@ fn validate_inertia(
 
 type Resolved = (Joint, Option<Parent>, Option<BodyId>);
 
+/// Where a joint's problems are reported: its label, key path and span.
+struct JointAt<'a> {
+    label: String,
+    path: String,
+    span: &'a Span,
+}
+
+impl JointAt<'_> {
+    fn key(&self, k: &str) -> String {
+        format!("{}.{k}", self.path)
+    }
+}
+
 fn validate_joint(
     v: &mut Validator,
     names: &mut Names,
@@ -498,38 +511,64 @@ fn validate_joint(
     body_names: &[&str],
 ) -> Resolved {
     let path = format!("joints[{i}]");
-    let key = |k: &str| format!("{path}.{k}");
-    let name = v.name(&j.name, "joint", key("name"), &j.span).unwrap_or_default();
+    let name = v.name(&j.name, "joint", format!("{path}.name"), &j.span).unwrap_or_default();
     let label = if name.is_empty() { format!("joint #{i}") } else { format!("joint `{name}`") };
+    let at = JointAt { label, path, span: &j.span };
     if !name.is_empty() {
-        names.add(v, &name, i, "joint", key("name"), &j.name.span());
+        names.add(v, &name, i, "joint", at.key("name"), &j.name.span());
     }
     let kind = match &j.kind {
         Field::Absent => {
-            v.missing(&label, key("kind"), &j.span, "`kind` is one of free, revolute, prismatic, spherical, fixed");
+            v.missing(&at.label, at.key("kind"), &j.span, "`kind` is one of free, revolute, prismatic, spherical, fixed");
             None
         }
         Field::Bad => None,
         Field::Given(k, _) => Some(*k),
     };
-    let lookup = |v: &mut Validator, f: &Field<String>, role: &str| -> Option<Option<BodyId>> {
+    let bodies = JointBodies { index: body_index, names: body_names };
+    let parent = bodies.lookup(v, &at, &j.parent, "parent").map(|p| p.map_or(Parent::World, Parent::Body));
+    let child = bodies.child(v, &at, &j.child);
+    let joint = Joint {
+        name,
+        kind: kind.unwrap_or(JointKind::Fixed),
+        parent: parent.unwrap_or(Parent::World),
+        child: child.unwrap_or(0),
+        parent_point: v.vec3(&j.parent_point, [0.0; 3], &at.key("parent_point")).unwrap_or([0.0; 3]),
+        child_point: v.vec3(&j.child_point, [0.0; 3], &at.key("child_point")).unwrap_or([0.0; 3]),
+        axis: joint_axis(v, &at, &j.axis, kind),
+        orientation: joint_orientation(v, &at, &j.orientation),
+        actuated: joint_actuated(v, &at, &j.actuated, kind),
+        spring: joint_spring(v, &at, &j.spring, kind),
+    };
+    (joint, parent, child)
+}
+
+/// The bodies a joint's `parent` and `child` may name.
+struct JointBodies<'a> {
+    index: &'a HashMap<&'a str, usize>,
+    names: &'a [&'a str],
+}
+
+impl JointBodies<'_> {
+    /// The body `f` names (`Some(None)` for `world`), or `None` after an error.
+    fn lookup(&self, v: &mut Validator, at: &JointAt<'_>, f: &Field<String>, role: &str) -> Option<Option<BodyId>> {
         match f {
             Field::Absent => {
-                v.missing(&label, key(role), &j.span, "name a body, or `world` for the inertial frame");
+                v.missing(&at.label, at.key(role), at.span, "name a body, or `world` for the inertial frame");
                 None
             }
             Field::Bad => None,
             Field::Given(n, _) if n == "world" => Some(None),
-            Field::Given(n, s) => match body_index.get(n.as_str()) {
+            Field::Given(n, s) => match self.index.get(n.as_str()) {
                 Some(b) => Some(Some(*b)),
                 None => {
-                    let mut candidates = body_names.to_vec();
+                    let mut candidates = self.names.to_vec();
                     if role == "parent" {
                         candidates.push("world");
                     }
                     v.err(
-                        ModelError::new(ErrorKind::UnknownName, format!("{label}: {role} `{n}` is not a body"))
-                            .key(key(role))
+                        ModelError::new(ErrorKind::UnknownName, format!("{}: {role} `{n}` is not a body", at.label))
+                            .key(at.key(role))
                             .span(s)
                             .hint(did_you_mean(n, &candidates)),
                     );
@@ -537,89 +576,97 @@ fn validate_joint(
                 }
             },
         }
-    };
-    let parent = lookup(v, &j.parent, "parent").map(|p| p.map_or(Parent::World, Parent::Body));
-    let child = match lookup(v, &j.child, "child") {
-        Some(Some(b)) => Some(b),
-        Some(None) => {
-            v.err(
-                ModelError::new(ErrorKind::Topology, format!("{label}: `world` cannot be a child"))
-                    .key(key("child"))
-                    .span(&j.child.span())
-                    .hint("the inertial frame does not move: put `world` as the parent and the body as the child"),
-            );
-            None
+    }
+
+    /// The child body (`world` cannot be one).
+    fn child(&self, v: &mut Validator, at: &JointAt<'_>, f: &Field<String>) -> Option<BodyId> {
+        match self.lookup(v, at, f, "child")? {
+            Some(b) => Some(b),
+            None => {
+                v.err(
+                    ModelError::new(ErrorKind::Topology, format!("{}: `world` cannot be a child", at.label))
+                        .key(at.key("child"))
+                        .span(&f.span())
+                        .hint("the inertial frame does not move: put `world` as the parent and the body as the child"),
+                );
+                None
+            }
         }
-        None => None,
-    };
-    let parent_point = v.vec3(&j.parent_point, [0.0; 3], &key("parent_point")).unwrap_or([0.0; 3]);
-    let child_point = v.vec3(&j.child_point, [0.0; 3], &key("child_point")).unwrap_or([0.0; 3]);
+    }
+}
+
+/// The unit axis of a revolute or prismatic joint (`+z` where there is none).
+fn joint_axis(v: &mut Validator, at: &JointAt<'_>, f: &Field<[f64; 3]>, kind: Option<JointKind>) -> [f64; 3] {
     let has_axis = kind.is_some_and(|k| k.model().takes_axis());
     let kind_name = kind.map_or("?", |k| k.as_str());
-
-    let mut axis = [0.0, 0.0, 1.0];
-    match (&j.axis, kind) {
+    let label = &at.label;
+    match (f, kind) {
         (Field::Absent, Some(_)) if has_axis => v.missing(
-            &label,
-            key("axis"),
-            &j.span,
+            label,
+            at.key("axis"),
+            at.span,
             &format!("a {kind_name} joint needs `axis = [x, y, z]` in its inner frame"),
         ),
         (Field::Given(_, s), Some(_)) if !has_axis => v.err(
             ModelError::new(ErrorKind::KindMismatch, format!("{label}: a {kind_name} joint has no `axis`"))
-                .key(key("axis"))
+                .key(at.key("axis"))
                 .span(s)
                 .hint("`axis` is only for revolute and prismatic joints; remove it"),
         ),
-        (Field::Given(a, s), _) if v.finite(a, &key("axis"), s) => {
+        (Field::Given(a, s), _) if v.finite(a, &at.key("axis"), s) => {
             let n = norm(a);
-            if n == 0.0 {
-                v.err(
-                    ModelError::new(ErrorKind::Axis, format!("{label}: axis is zero"))
-                        .key(key("axis"))
-                        .span(s)
-                        .hint("give a nonzero direction, e.g. `axis = [0.0, 0.0, 1.0]`; it is normalised"),
-                );
-            } else {
-                axis = a.map(|x| x / n);
+            if n > 0.0 {
+                return a.map(|x| x / n);
             }
+            v.err(
+                ModelError::new(ErrorKind::Axis, format!("{label}: axis is zero"))
+                    .key(at.key("axis"))
+                    .span(s)
+                    .hint("give a nonzero direction, e.g. `axis = [0.0, 0.0, 1.0]`; it is normalised"),
+            );
         }
         _ => {}
     }
+    [0.0, 0.0, 1.0]
+}
 
-    let mut orientation = [0.0, 0.0, 0.0, 1.0];
-    if let Field::Given(q, s) = &j.orientation
-        && v.finite(q, &key("orientation"), s)
-    {
-        let n = norm(q);
-        if (n - 1.0).abs() > UNIT_TOLERANCE {
-            let hint = if n > 0.0 {
-                format!(
-                    "quaternions are [qx, qy, qz, qs], unit length; normalised this is {}",
-                    fmt_vec(&q.map(|x| x / n))
-                )
-            } else {
-                "quaternions are [qx, qy, qz, qs], unit length; identity is [0.0, 0.0, 0.0, 1.0]".to_string()
-            };
-            v.err(
-                ModelError::new(
-                    ErrorKind::Orientation,
-                    format!("{label}: orientation is not a unit quaternion (norm {})", fmt_num(n)),
-                )
-                .key(key("orientation"))
-                .span(s)
-                .hint(hint),
-            );
-        } else {
-            orientation = q.map(|x| x / n);
-        }
+/// The joint frame's orientation, a unit quaternion (identity if absent).
+fn joint_orientation(v: &mut Validator, at: &JointAt<'_>, f: &Field<[f64; 4]>) -> [f64; 4] {
+    let identity = [0.0, 0.0, 0.0, 1.0];
+    let Field::Given(q, s) = f else { return identity };
+    if !v.finite(q, &at.key("orientation"), s) {
+        return identity;
     }
+    let n = norm(q);
+    if (n - 1.0).abs() <= UNIT_TOLERANCE {
+        return q.map(|x| x / n);
+    }
+    let hint = if n > 0.0 {
+        format!("quaternions are [qx, qy, qz, qs], unit length; normalised this is {}", fmt_vec(&q.map(|x| x / n)))
+    } else {
+        "quaternions are [qx, qy, qz, qs], unit length; identity is [0.0, 0.0, 0.0, 1.0]".to_string()
+    };
+    v.err(
+        ModelError::new(
+            ErrorKind::Orientation,
+            format!("{}: orientation is not a unit quaternion (norm {})", at.label, fmt_num(n)),
+        )
+        .key(at.key("orientation"))
+        .span(s)
+        .hint(hint),
+    );
+    identity
+}
 
-    let actuated = match &j.actuated {
+/// Whether the joint takes an input (default: if it has an axis).
+fn joint_actuated(v: &mut Validator, at: &JointAt<'_>, f: &Field<bool>, kind: Option<JointKind>) -> bool {
+    let has_axis = kind.is_some_and(|k| k.model().takes_axis());
+    match f {
         Field::Given(true, s) if kind.is_some() && !has_axis => {
+            let kind_name = kind.map_or("?", |k| k.as_str());
             v.err(
-                ModelError::new(ErrorKind::KindMismatch, format!("{label}: a {kind_name} joint cannot be actuated"))
-                    .key(key("actuated"))
+                ModelError::new(ErrorKind::KindMismatch, format!("{}: a {kind_name} joint cannot be actuated", at.label))
+                    .key(at.key("actuated"))
                     .span(s)
                     .hint("only revolute and prismatic joints take an input; use a `[[loads]]` torque or force for others"),
             );
@@ -627,20 +674,26 @@ fn validate_joint(
         }
         Field::Given(a, _) => *a,
         _ => has_axis,
-    };
+    }
+}
 
-    let spring = match &j.spring {
+/// The joint's spring-damper, if any (only on joints with an axis).
+fn joint_spring(v: &mut Validator, at: &JointAt<'_>, f: &Field<Spring>, kind: Option<JointKind>) -> Option<Spring> {
+    let has_axis = kind.is_some_and(|k| k.model().takes_axis());
+    let label = &at.label;
+    match f {
         Field::Given(_, s) if kind.is_some() && !has_axis => {
+            let kind_name = kind.map_or("?", |k| k.as_str());
             v.err(
                 ModelError::new(ErrorKind::KindMismatch, format!("{label}: a {kind_name} joint cannot have a spring"))
-                    .key(key("spring"))
+                    .key(at.key("spring"))
                     .span(s)
                     .hint("springs act on the single coordinate of revolute and prismatic joints"),
             );
             None
         }
         Field::Given(sp, s) => {
-            let k = key("spring");
+            let k = at.key("spring");
             if v.finite(&[sp.stiffness, sp.damping, sp.rest], &k, s) {
                 for (x, n) in [(sp.stiffness, "stiffness"), (sp.damping, "damping")] {
                     if x < 0.0 {
@@ -656,21 +709,7 @@ fn validate_joint(
             Some(*sp)
         }
         _ => None,
-    };
-
-    let joint = Joint {
-        name,
-        kind: kind.unwrap_or(JointKind::Fixed),
-        parent: parent.unwrap_or(Parent::World),
-        child: child.unwrap_or(0),
-        parent_point,
-        child_point,
-        axis,
-        orientation,
-        actuated,
-        spring,
-    };
-    (joint, parent, child)
+    }
 }
 
 /// Every body is the child of exactly one joint, and each joint's parent is
