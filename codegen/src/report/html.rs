@@ -190,6 +190,22 @@ pub fn report(d: &mut Derived) -> String {
     let symbols = Symbols::new(&d.model, &d.params);
     let m = d.model.clone();
     let mut o = String::new();
+    page_head(&mut o, &m);
+    o.push_str("<h2>Topology</h2>\n");
+    o.push_str(&topology_svg(&m));
+    bodies_section(&mut o, &m);
+    joints_section(&mut o, &m);
+    loads_and_gravity_section(&mut o, &m);
+    symbols_section(&mut o, &m, &symbols);
+    o.push_str("<h2>Operation counts</h2>\n<p class=\"note\">After common-subexpression elimination.</p>\n");
+    stats_table(&mut o, &d.stats());
+    equations_section(&mut o, d, &symbols);
+    o.push_str("</body>\n</html>\n");
+    o
+}
+
+/// The document head, the title and the model's dimensions.
+fn page_head(o: &mut String, m: &Model) {
     let _ = write!(
         o,
         "<!DOCTYPE html>\n<html xmlns=\"http://www.w3.org/1999/xhtml\" lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n\
@@ -202,10 +218,10 @@ conventions as in <code>docs/model-format.md</code>.</p>\n",
         nv = m.nv(),
         nu = m.nu()
     );
+}
 
-    o.push_str("<h2>Topology</h2>\n");
-    o.push_str(&topology_svg(&m));
-
+/// Mass properties and shapes.
+fn bodies_section(o: &mut String, m: &Model) {
     o.push_str("<h2>Bodies</h2>\n");
     let rows: Vec<_> = m
         .bodies
@@ -214,8 +230,11 @@ conventions as in <code>docs/model-format.md</code>.</p>\n",
             vec![cell(&b.name), num_cell(human(b.mass)), cell(vec3(&b.com)), cell(inertia_text(&b.inertia)), cell(shape_text(&b.shape))]
         })
         .collect();
-    table(&mut o, &["body", "mass [kg]", "CoM [m]", "inertia about CoM [kg m²]", "shape [m]"], &rows);
+    table(o, &["body", "mass [kg]", "CoM [m]", "inertia about CoM [kg m²]", "shape [m]"], &rows);
+}
 
+/// Kinds, frames, axes, inputs and springs.
+fn joints_section(o: &mut String, m: &Model) {
     o.push_str("<h2>Joints</h2>\n");
     let rows: Vec<_> = m
         .joints
@@ -229,7 +248,7 @@ conventions as in <code>docs/model-format.md</code>.</p>\n",
             vec![
                 cell(&j.name),
                 cell(j.kind.as_str()),
-                cell(parent_name(&m, j.parent)),
+                cell(parent_name(m, j.parent)),
                 cell(&m.bodies[j.child].name),
                 cell(vec3(&j.parent_point)),
                 cell(vec3(&j.child_point)),
@@ -241,11 +260,14 @@ conventions as in <code>docs/model-format.md</code>.</p>\n",
         })
         .collect();
     table(
-        &mut o,
+        o,
         &["joint", "kind", "parent", "child", "parent point [m]", "child point [m]", "axis", "orientation [qx, qy, qz, qs]", "actuated", "spring"],
         &rows,
     );
+}
 
+/// Applied loads and the gravity model.
+fn loads_and_gravity_section(o: &mut String, m: &Model) {
     o.push_str("<h2>Loads</h2>\n");
     if m.loads.is_empty() {
         o.push_str("<p>None.</p>\n");
@@ -260,7 +282,7 @@ conventions as in <code>docs/model-format.md</code>.</p>\n",
                 LoadKind::Torque => vec![cell(&l.name), cell(&m.bodies[l.body].name), cell("torque"), cell("-"), cell("body axes")],
             })
             .collect();
-        table(&mut o, &["load", "body", "kind", "point [m]", "direction"], &rows);
+        table(o, &["load", "body", "kind", "point [m]", "direction"], &rows);
     }
     let _ = writeln!(
         o,
@@ -271,6 +293,10 @@ conventions as in <code>docs/model-format.md</code>.</p>\n",
         } else if m.gravity == [0.0; 3] { "None (free space).".to_string() } else { format!("{} m/s² (inertial frame)", escape(&vec3(&m.gravity))) }
     );
 
+}
+
+/// The symbol legend and the state and input layout.
+fn symbols_section(o: &mut String, m: &Model, symbols: &Symbols) {
     o.push_str("<h2>Symbols</h2>\n<p class=\"note\">Coordinates, rates and inputs in state order; symbolic parameters \
 (<code>[parameters] symbolic</code>) with their values in the model file.</p>\n");
     let rows: Vec<_> = symbols
@@ -281,7 +307,7 @@ conventions as in <code>docs/model-format.md</code>.</p>\n",
             vec![(format!("<math>{}</math>", r.name.mathml), false), cell(&r.name.text), cell(&r.meaning), cell(r.unit), num_cell(v)]
         })
         .collect();
-    table(&mut o, &["symbol", "text name", "meaning", "unit", "value"], &rows);
+    table(o, &["symbol", "text name", "meaning", "unit", "value"], &rows);
 
     o.push_str("<h2>State and input layout</h2>\n");
     let unit_of = |name: &str| symbols.legend.iter().find(|r| r.meaning == name).map_or("", |r| r.unit);
@@ -296,15 +322,15 @@ conventions as in <code>docs/model-format.md</code>.</p>\n",
             .enumerate()
             .map(|(i, n)| vec![num_cell(i.to_string()), cell(n), cell(unit_of(n))])
             .collect();
-        table(&mut o, &["index", "name", "unit"], &rows);
+        table(o, &["index", "name", "unit"], &rows);
     }
+}
 
-    o.push_str("<h2>Operation counts</h2>\n<p class=\"note\">After common-subexpression elimination.</p>\n");
-    stats_table(&mut o, &d.stats());
-
+/// Every equation, in MathML, and the definitions they use.
+fn equations_section(o: &mut String, d: &mut Derived, symbols: &Symbols) {
     o.push_str("<h2>Equations</h2>\n");
-    let sections = equations::sections(d, &Part::ALL, &symbols);
-    let printed = equations::render(d, &sections, &symbols, Form::MathMl);
+    let sections = equations::sections(d, &Part::ALL, symbols);
+    let printed = equations::render(d, &sections, symbols, Form::MathMl);
     for (s, entries) in sections.iter().zip(&printed.sections) {
         let _ = writeln!(o, "<h3>{}</h3>\n<p class=\"note\">{}</p>", escape(&s.title), escape(&s.note));
         if entries.is_empty() {
@@ -328,6 +354,4 @@ conventions as in <code>docs/model-format.md</code>.</p>\n",
             );
         }
     }
-    o.push_str("</body>\n</html>\n");
-    o
 }
