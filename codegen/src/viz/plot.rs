@@ -30,7 +30,7 @@ use plotters::prelude::*;
 use super::{Samples, VizError, ensure_dir};
 
 mod orbit;
-use crate::model::{JointKind, Model, Parent};
+use crate::model::{JointKind, JointSlots, Model, Parent};
 
 const FONT: &str = "sans-serif";
 const WIDTH: u32 = 1280;
@@ -109,24 +109,78 @@ fn register_font() -> Result<(), VizError> {
 
 /// The figures this model and these samples call for.
 fn figures(model: &Model, s: &Samples) -> Vec<Figure> {
-    let slots = model.joint_slots();
-    let q_col = |k: usize| s.q.iter().map(|q| q[k]).collect::<Vec<f64>>();
-    let v_col = |k: usize| s.v.as_ref().map(|v| v.iter().map(|v| v[k]).collect::<Vec<f64>>());
-    let child = |j: usize| model.bodies[model.joints[j].child].name.as_str();
-    let parent = |j: usize| match model.joints[j].parent {
-        Parent::World => "world",
-        Parent::Body(p) => model.bodies[p].name.as_str(),
-    };
+    let at = Columns { model, s, slots: model.joint_slots() };
     let mut figures = Vec::new();
-
-    // Attitude of every free/spherical joint.
-    let mut rate_panels = Vec::new();
-    let mut translation_panels = Vec::new();
+    let (mut rate_panels, mut translation_panels) = (Vec::new(), Vec::new());
     for (j, joint) in model.joints.iter().enumerate() {
         let model_j = joint.kind.model();
         let (Some(q_at), Some(w_at)) = (model_j.quaternion_at(), model_j.quaternion_rate_at()) else { continue };
-        let (quat_at, w_at) = (slots[j].q + q_at, slots[j].v + w_at);
-        let quats: Vec<[f64; 4]> = s.q.iter().map(|q| [q[quat_at], q[quat_at + 1], q[quat_at + 2], q[quat_at + 3]]).collect();
+        figures.push(at.attitude_figure(j, at.slots[j].q + q_at));
+        if s.v.is_some() {
+            rate_panels.push(at.rate_panel(j, at.slots[j].v + w_at));
+        }
+        if joint.kind == JointKind::Free {
+            translation_panels.extend(at.translation_panels(j));
+        }
+    }
+    figures.extend(orbit::figures(model, s));
+    if !rate_panels.is_empty() {
+        figures.push(Figure { file_stem: "body_rates".into(), title: "Body rates".into(), panels: rate_panels });
+    }
+    if !translation_panels.is_empty() {
+        figures.push(Figure { file_stem: "translation".into(), title: "Translation".into(), panels: translation_panels });
+    }
+    figures.extend(at.joint_figures());
+    let conservation = conservation_panels(s);
+    if !conservation.is_empty() {
+        figures.push(Figure {
+            file_stem: "conservation".into(),
+            title: "Energy and momentum drift from the initial values".into(),
+            panels: conservation,
+        });
+    }
+    figures
+}
+
+/// The samples' columns, found by the model's joints.
+struct Columns<'a> {
+    model: &'a Model,
+    s: &'a Samples,
+    slots: Vec<JointSlots>,
+}
+
+impl Columns<'_> {
+    /// Position `k` over time.
+    fn q(&self, k: usize) -> Vec<f64> {
+        self.s.q.iter().map(|q| q[k]).collect()
+    }
+
+    /// Velocity `k` over time, if the samples have velocities.
+    fn v(&self, k: usize) -> Option<Vec<f64>> {
+        self.s.v.as_ref().map(|v| v.iter().map(|v| v[k]).collect())
+    }
+
+    fn child(&self, j: usize) -> &str {
+        self.model.bodies[self.model.joints[j].child].name.as_str()
+    }
+
+    fn parent(&self, j: usize) -> &str {
+        match self.model.joints[j].parent {
+            Parent::World => "world",
+            Parent::Body(p) => self.model.bodies[p].name.as_str(),
+        }
+    }
+
+    /// Three series named `names`: series `c` is `column(c)`, left out where that is `None`.
+    fn xyz(&self, names: [&str; 3], column: impl Fn(usize) -> Option<Vec<f64>>) -> Vec<Series> {
+        names.iter().enumerate().filter_map(|(c, n)| Some(Series { label: (*n).into(), values: column(c)? })).collect()
+    }
+
+    /// Quaternion and 3-2-1 Euler angles of joint `j`, whose quaternion starts at `quat_at`.
+    fn attitude_figure(&self, j: usize, quat_at: usize) -> Figure {
+        let joint = &self.model.joints[j];
+        let quats: Vec<[f64; 4]> =
+            self.s.q.iter().map(|q| [q[quat_at], q[quat_at + 1], q[quat_at + 2], q[quat_at + 3]]).collect();
         let euler: Vec<[f64; 3]> = quats
             .iter()
             .map(|q| {
@@ -137,8 +191,8 @@ fn figures(model: &Model, s: &Samples) -> Vec<Figure> {
         let yaw = unwrap_degrees(euler.iter().map(|e| e[0]));
         let pitch = euler.iter().map(|e| e[1]).collect();
         let roll = unwrap_degrees(euler.iter().map(|e| e[2]));
-        let rel = format!("{} w.r.t. {}", child(j), parent(j));
-        figures.push(Figure {
+        let rel = format!("{} w.r.t. {}", self.child(j), self.parent(j));
+        Figure {
             file_stem: format!("attitude_{}", joint.name),
             title: format!("Attitude of {rel} (joint {})", joint.name),
             panels: vec![
@@ -161,94 +215,71 @@ fn figures(model: &Model, s: &Samples) -> Vec<Figure> {
                     ],
                 },
             ],
-        });
-        if s.v.is_some() {
-            rate_panels.push(Panel {
-                caption: format!("Angular velocity of {rel}, in {} axes (joint {})", child(j), joint.name),
-                y_label: "rate [rad/s]".into(),
-                series: ["wx", "wy", "wz"]
-                    .iter()
-                    .enumerate()
-                    .filter_map(|(c, n)| Some(Series { label: (*n).into(), values: v_col(w_at + c)? }))
-                    .collect(),
-            });
         }
-        if joint.kind == JointKind::Free {
-            translation_panels.push(Panel {
-                caption: format!("Position of {} in {} (joint {})", child(j), parent(j), joint.name),
-                y_label: "position [m]".into(),
-                series: ["x", "y", "z"]
-                    .iter()
-                    .enumerate()
-                    .map(|(c, n)| Series { label: (*n).into(), values: q_col(slots[j].q + c) })
-                    .collect(),
-            });
-            if s.v.is_some() {
-                translation_panels.push(Panel {
-                    caption: format!("Velocity of {} in {} axes (joint {})", child(j), parent(j), joint.name),
-                    y_label: "velocity [m/s]".into(),
-                    series: ["vx", "vy", "vz"]
-                        .iter()
-                        .enumerate()
-                        .filter_map(|(c, n)| Some(Series { label: (*n).into(), values: v_col(slots[j].v + c)? }))
-                        .collect(),
-                });
-            }
-        }
-    }
-    figures.extend(orbit::figures(model, s));
-    if !rate_panels.is_empty() {
-        figures.push(Figure { file_stem: "body_rates".into(), title: "Body rates".into(), panels: rate_panels });
-    }
-    if !translation_panels.is_empty() {
-        figures.push(Figure { file_stem: "translation".into(), title: "Translation".into(), panels: translation_panels });
     }
 
-    // Revolute and prismatic joints.
-    let of_kind = |kind: JointKind| -> Vec<usize> {
-        model.joints.iter().enumerate().filter(|(_, j)| j.kind == kind).map(|(i, _)| i).collect()
-    };
-    let (revolute, prismatic) = (of_kind(JointKind::Revolute), of_kind(JointKind::Prismatic));
-    let joint_panel = |joints: &[usize], caption: &str, y_label: &str, rate: bool| -> Option<Panel> {
+    /// Angular velocity of joint `j`'s child, whose rate starts at `w_at`.
+    fn rate_panel(&self, j: usize, w_at: usize) -> Panel {
+        let rel = format!("{} w.r.t. {}", self.child(j), self.parent(j));
+        Panel {
+            caption: format!("Angular velocity of {rel}, in {} axes (joint {})", self.child(j), self.model.joints[j].name),
+            y_label: "rate [rad/s]".into(),
+            series: self.xyz(["wx", "wy", "wz"], |c| self.v(w_at + c)),
+        }
+    }
+
+    /// Position and (with velocities) velocity of free joint `j`'s child.
+    fn translation_panels(&self, j: usize) -> Vec<Panel> {
+        let (name, slot) = (&self.model.joints[j].name, &self.slots[j]);
+        let mut panels = vec![Panel {
+            caption: format!("Position of {} in {} (joint {name})", self.child(j), self.parent(j)),
+            y_label: "position [m]".into(),
+            series: self.xyz(["x", "y", "z"], |c| Some(self.q(slot.q + c))),
+        }];
+        if self.s.v.is_some() {
+            panels.push(Panel {
+                caption: format!("Velocity of {} in {} axes (joint {name})", self.child(j), self.parent(j)),
+                y_label: "velocity [m/s]".into(),
+                series: self.xyz(["vx", "vy", "vz"], |c| self.v(slot.v + c)),
+            });
+        }
+        panels
+    }
+
+    /// Angles and rates of the revolute and prismatic joints.
+    fn joint_figures(&self) -> Vec<Figure> {
+        let of_kind = |kind: JointKind| -> Vec<usize> {
+            self.model.joints.iter().enumerate().filter(|(_, j)| j.kind == kind).map(|(i, _)| i).collect()
+        };
+        let (revolute, prismatic) = (of_kind(JointKind::Revolute), of_kind(JointKind::Prismatic));
+        let angles = [
+            self.joint_panel(&revolute, "Revolute joint angles", "angle [rad]", false),
+            self.joint_panel(&prismatic, "Prismatic joint displacements", "displacement [m]", false),
+        ];
+        let rates = [
+            self.joint_panel(&revolute, "Revolute joint rates (wheel speeds relative to their parent)", "rate [rad/s]", true),
+            self.joint_panel(&prismatic, "Prismatic joint rates", "rate [m/s]", true),
+        ];
+        [("joint_angles", "Joint angles", angles), ("joint_rates", "Joint rates", rates)]
+            .into_iter()
+            .filter_map(|(file_stem, title, panels)| {
+                let panels: Vec<Panel> = panels.into_iter().flatten().collect();
+                (!panels.is_empty()).then(|| Figure { file_stem: file_stem.into(), title: title.into(), panels })
+            })
+            .collect()
+    }
+
+    /// One series per joint of `joints`: its coordinate, or its rate.
+    fn joint_panel(&self, joints: &[usize], caption: &str, y_label: &str, rate: bool) -> Option<Panel> {
         let series: Vec<Series> = joints
             .iter()
             .filter_map(|&j| {
-                let values = if rate { v_col(slots[j].v)? } else { q_col(slots[j].q) };
-                Some(Series { label: model.joints[j].name.clone(), values })
+                let values = if rate { self.v(self.slots[j].v)? } else { self.q(self.slots[j].q) };
+                Some(Series { label: self.model.joints[j].name.clone(), values })
             })
             .collect();
         (!series.is_empty()).then(|| Panel { caption: caption.into(), y_label: y_label.into(), series })
-    };
-    let angles: Vec<Panel> = [
-        joint_panel(&revolute, "Revolute joint angles", "angle [rad]", false),
-        joint_panel(&prismatic, "Prismatic joint displacements", "displacement [m]", false),
-    ]
-    .into_iter()
-    .flatten()
-    .collect();
-    if !angles.is_empty() {
-        figures.push(Figure { file_stem: "joint_angles".into(), title: "Joint angles".into(), panels: angles });
     }
-    let rates: Vec<Panel> = [
-        joint_panel(&revolute, "Revolute joint rates (wheel speeds relative to their parent)", "rate [rad/s]", true),
-        joint_panel(&prismatic, "Prismatic joint rates", "rate [m/s]", true),
-    ]
-    .into_iter()
-    .flatten()
-    .collect();
-    if !rates.is_empty() {
-        figures.push(Figure { file_stem: "joint_rates".into(), title: "Joint rates".into(), panels: rates });
-    }
-
-    let conservation = conservation_panels(s);
-    if !conservation.is_empty() {
-        figures.push(Figure {
-            file_stem: "conservation".into(),
-            title: "Energy and momentum drift from the initial values".into(),
-            panels: conservation,
-        });
-    }
-    figures
 }
 
 /// Relative drift `(y - y0) / scale` of energy and momenta; absolute drift
