@@ -991,26 +991,7 @@ fn validate_initial(
 ) -> Option<InitialState> {
     let Field::Given(name, at) = &init.joint else { return None };
     let key = format!("initial.{name}");
-    let Some(j) = model.joint_index(name) else {
-        let names: Vec<&str> = model.joints.iter().map(|j| j.name.as_str()).collect();
-        let hint = match model.body_index(name) {
-            Some(b) => {
-                let moved_by = model.joints.iter().find(|j| j.child == b && !j.name.is_empty());
-                match moved_by {
-                    Some(jt) => format!("`{name}` is a body; `[initial]` is keyed by joint name: did you mean joint `{}`?", jt.name),
-                    None => format!("`{name}` is a body; `[initial]` is keyed by joint name"),
-                }
-            }
-            None => did_you_mean(name, &names),
-        };
-        v.err(
-            ModelError::new(ErrorKind::Initial, format!("`[initial]` names joint `{name}`, which does not exist"))
-                .key(key)
-                .span(at)
-                .hint(hint),
-        );
-        return None;
-    };
+    let j = initial_joint(v, model, name, at, &key)?;
     if let Some(first) = seen.get(&j) {
         v.err(
             ModelError::new(ErrorKind::Initial, format!("joint `{name}` has two initial states"))
@@ -1024,8 +1005,6 @@ fn validate_initial(
     // A joint whose kind is missing or bad is already reported.
     spec.joints[j].kind.value()?;
     let kind = model.joints[j].kind;
-    let allowed = InitialKey::for_kind(kind);
-    let allowed_names: Vec<&str> = allowed.iter().map(|k| k.as_str()).collect();
     let mut state = InitialState { joint: j, q: kind.model().neutral_q().to_vec(), v: vec![0.0; kind.nv()] };
     let mut ok = true;
     let mut given: Vec<InitialKey> = Vec::new();
@@ -1037,65 +1016,11 @@ fn validate_initial(
             continue;
         };
         let orbit_key = kind == JointKind::Free && InitialKey::ORBIT.contains(k);
-        if !allowed.contains(k) && !orbit_key {
-            ok = false;
-            let hint = if allowed.is_empty() {
-                "a fixed joint has no coordinates; remove this entry".to_string()
-            } else {
-                format!("the initial state of a {} joint has {}", kind.as_str(), list(&allowed_names))
-            };
-            v.err(
-                ModelError::new(
-                    ErrorKind::Initial,
-                    format!("`{}` is not a coordinate of {} joint `{name}`", k.as_str(), kind.as_str()),
-                )
-                .key(vkey)
-                .span(s)
-                .hint(hint),
-            );
-            continue;
-        }
-        if given.contains(k) {
-            ok = false;
-            v.err(
-                ModelError::new(ErrorKind::Initial, format!("`{vkey}` is given twice"))
-                    .key(vkey)
-                    .span(s),
-            );
-            continue;
-        }
-        given.push(*k);
-        if values.len() != k.len() {
-            ok = false;
-            v.err(
-                ModelError::new(
-                    ErrorKind::WrongType,
-                    format!("`{vkey}` must have {} values, found {}", k.len(), values.len()),
-                )
-                .key(vkey)
-                .span(s),
-            );
-            continue;
-        }
-        if !v.finite(values, &vkey, s) {
+        let checked = InitialValue { name, kind, key: *k, vkey, span: s, orbit_key };
+        let Some(values) = checked.values(v, values, &mut given) else {
             ok = false;
             continue;
-        }
-        let mut values = values.clone();
-        if matches!(k, InitialKey::Orientation | InitialKey::OrientationLvlh) {
-            let n = norm(&values);
-            if n == 0.0 {
-                ok = false;
-                v.err(
-                    ModelError::new(ErrorKind::Orientation, format!("`{vkey}` is a zero quaternion"))
-                        .key(vkey)
-                        .span(s)
-                        .hint("quaternions are [qx, qy, qz, qs]; identity is [0.0, 0.0, 0.0, 1.0]; others are normalised"),
-                );
-                continue;
-            }
-            values.iter_mut().for_each(|x| *x /= n);
-        }
+        };
         if orbit_key {
             orbit.push(gravity::OrbitValue { key: *k, values, span: s.clone() });
             continue;
@@ -1110,6 +1035,92 @@ fn validate_initial(
         ok = gravity::resolve_orbit(v, (model.central_gravity.as_ref(), &model.joints[j], &key), &orbit, &given, &mut state);
     }
     ok.then_some(state)
+}
+
+/// The joint `[initial]` names, or an error saying what it may have meant.
+fn initial_joint(v: &mut Validator, model: &Model, name: &str, at: &Span, key: &str) -> Option<usize> {
+    if let Some(j) = model.joint_index(name) {
+        return Some(j);
+    }
+    let names: Vec<&str> = model.joints.iter().map(|j| j.name.as_str()).collect();
+    let hint = match model.body_index(name) {
+        Some(b) => {
+            let moved_by = model.joints.iter().find(|j| j.child == b && !j.name.is_empty());
+            match moved_by {
+                Some(jt) => format!("`{name}` is a body; `[initial]` is keyed by joint name: did you mean joint `{}`?", jt.name),
+                None => format!("`{name}` is a body; `[initial]` is keyed by joint name"),
+            }
+        }
+        None => did_you_mean(name, &names),
+    };
+    v.err(
+        ModelError::new(ErrorKind::Initial, format!("`[initial]` names joint `{name}`, which does not exist"))
+            .key(key)
+            .span(at)
+            .hint(hint),
+    );
+    None
+}
+
+/// One key of a joint's `[initial]` entry, as given.
+struct InitialValue<'a> {
+    name: &'a str,
+    kind: JointKind,
+    key: InitialKey,
+    /// `initial.<joint>.<key>`.
+    vkey: String,
+    span: &'a Span,
+    /// An orbit key of a free joint (resolved later, not a coordinate).
+    orbit_key: bool,
+}
+
+impl InitialValue<'_> {
+    /// The values if the key belongs to the joint, is given once, has the
+    /// right length and finite values (quaternions normalised); else `None`
+    /// after reporting why. `given` collects the keys seen.
+    fn values(&self, v: &mut Validator, values: &[f64], given: &mut Vec<InitialKey>) -> Option<Vec<f64>> {
+        let (k, vkey, s) = (&self.key, &self.vkey, self.span);
+        let allowed = InitialKey::for_kind(self.kind);
+        if !allowed.contains(k) && !self.orbit_key {
+            let allowed_names: Vec<&str> = allowed.iter().map(|k| k.as_str()).collect();
+            let hint = if allowed.is_empty() {
+                "a fixed joint has no coordinates; remove this entry".to_string()
+            } else {
+                format!("the initial state of a {} joint has {}", self.kind.as_str(), list(&allowed_names))
+            };
+            let message = format!("`{}` is not a coordinate of {} joint `{}`", k.as_str(), self.kind.as_str(), self.name);
+            v.err(ModelError::new(ErrorKind::Initial, message).key(vkey).span(s).hint(hint));
+            return None;
+        }
+        if given.contains(k) {
+            v.err(ModelError::new(ErrorKind::Initial, format!("`{vkey}` is given twice")).key(vkey).span(s));
+            return None;
+        }
+        given.push(*k);
+        if values.len() != k.len() {
+            let message = format!("`{vkey}` must have {} values, found {}", k.len(), values.len());
+            v.err(ModelError::new(ErrorKind::WrongType, message).key(vkey).span(s));
+            return None;
+        }
+        if !v.finite(values, vkey, s) {
+            return None;
+        }
+        let mut values = values.to_vec();
+        if matches!(k, InitialKey::Orientation | InitialKey::OrientationLvlh) {
+            let n = norm(&values);
+            if n == 0.0 {
+                v.err(
+                    ModelError::new(ErrorKind::Orientation, format!("`{vkey}` is a zero quaternion"))
+                        .key(vkey)
+                        .span(s)
+                        .hint("quaternions are [qx, qy, qz, qs]; identity is [0.0, 0.0, 0.0, 1.0]; others are normalised"),
+                );
+                return None;
+            }
+            values.iter_mut().for_each(|x| *x /= n);
+        }
+        Some(values)
+    }
 }
 
 #[cfg(test)]
