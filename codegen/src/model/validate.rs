@@ -236,26 +236,7 @@ impl Names {
 pub(crate) fn validate(spec: &ModelSpec, file_span: &Span) -> Result<Model, Vec<ModelError>> {
     let mut v = Validator { errors: Vec::new() };
 
-    // --- model ---
-    let name = match &spec.name {
-        Field::Absent => {
-            v.missing("the model", "name".into(), file_span, "add e.g. `name = \"my_satellite\"` (snake_case)");
-            String::new()
-        }
-        Field::Bad => String::new(),
-        Field::Given(n, s) => {
-            if !is_snake_case(n) {
-                let why = if is_keyword(n) { "is reserved (a Rust keyword)" } else { "is not snake_case" };
-                v.err(
-                    ModelError::new(ErrorKind::BadName, format!("model name `{n}` {why}"))
-                        .key("name")
-                        .span(s)
-                        .hint("use lowercase words joined by single underscores, e.g. `satellite_three_wheels`; the generated type is its CamelCase"),
-                );
-            }
-            n.clone()
-        }
-    };
+    let name = model_name(&mut v, spec, file_span);
     let description = text_rules::checked_text(&mut v, &spec.description, "description");
     let gravity = v.vec3(&spec.gravity, [0.0; 3], "gravity.uniform").unwrap_or([0.0; 3]);
     let central_gravity = gravity::central(&mut v, spec);
@@ -320,35 +301,61 @@ pub(crate) fn validate(spec: &ModelSpec, file_span: &Span) -> Result<Model, Vec<
         initial: Vec::new(),
     };
 
-    // --- parameters ---
-    for (i, p) in spec.symbolic.iter().enumerate() {
-        let Field::Given(path, span) = p else { continue };
-        let key = format!("parameters.symbolic[{i}]");
-        match model.expand_param_path(path) {
-            Some(_) => model.symbolic.push(path.clone()),
-            None => {
-                let (message, hint) = explain_bad_path(&model, path);
-                v.err(ModelError::new(ErrorKind::Parameter, message).key(key).span(span).hint(hint));
-            }
-        }
-    }
-
-    // --- initial state ---
-    let mut initial = Vec::new();
-    let mut seen_initial: HashMap<usize, Span> = HashMap::new();
-    for init in &spec.initial {
-        if let Some(state) = validate_initial(&mut v, &model, spec, init, &mut seen_initial) {
-            initial.push(state);
-        }
-    }
-    initial.sort_by_key(|s: &InitialState| s.joint);
-    model.initial = initial;
+    symbolic_parameters(&mut v, spec, &mut model);
+    model.initial = initial_states(&mut v, spec, &model);
 
     if v.errors.is_empty() {
         // Needs a valid tree: only once everything else holds.
         v.errors.extend(super::composite::check_composites(&model, spec));
     }
     if v.errors.is_empty() { Ok(model) } else { Err(v.errors) }
+}
+
+/// The model's `name`: present, snake_case and not a Rust keyword.
+fn model_name(v: &mut Validator, spec: &ModelSpec, file_span: &Span) -> String {
+    match &spec.name {
+        Field::Absent => {
+            v.missing("the model", "name".into(), file_span, "add e.g. `name = \"my_satellite\"` (snake_case)");
+            String::new()
+        }
+        Field::Bad => String::new(),
+        Field::Given(n, s) => {
+            if !is_snake_case(n) {
+                let why = if is_keyword(n) { "is reserved (a Rust keyword)" } else { "is not snake_case" };
+                v.err(
+                    ModelError::new(ErrorKind::BadName, format!("model name `{n}` {why}"))
+                        .key("name")
+                        .span(s)
+                        .hint("use lowercase words joined by single underscores, e.g. `satellite_three_wheels`; the generated type is its CamelCase"),
+                );
+            }
+            n.clone()
+        }
+    }
+}
+
+/// `[parameters] symbolic`: each path names a parameter of `model`.
+fn symbolic_parameters(v: &mut Validator, spec: &ModelSpec, model: &mut Model) {
+    for (i, p) in spec.symbolic.iter().enumerate() {
+        let Field::Given(path, span) = p else { continue };
+        let key = format!("parameters.symbolic[{i}]");
+        match model.expand_param_path(path) {
+            Some(_) => model.symbolic.push(path.clone()),
+            None => {
+                let (message, hint) = explain_bad_path(model, path);
+                v.err(ModelError::new(ErrorKind::Parameter, message).key(key).span(span).hint(hint));
+            }
+        }
+    }
+}
+
+/// The `[initial]` entries that hold, in joint order.
+fn initial_states(v: &mut Validator, spec: &ModelSpec, model: &Model) -> Vec<InitialState> {
+    let mut seen: HashMap<usize, Span> = HashMap::new();
+    let mut initial: Vec<InitialState> =
+        spec.initial.iter().filter_map(|init| validate_initial(v, model, spec, init, &mut seen)).collect();
+    initial.sort_by_key(|s| s.joint);
+    initial
 }
 
 fn validate_body(v: &mut Validator, names: &mut Names, b: &BodySpec, i: usize) -> Body {
@@ -721,111 +728,132 @@ fn check_topology(
     links: &[(Option<Parent>, Option<BodyId>)],
     bodies: &[Body],
 ) {
-    let jname = |i: usize| spec.joints[i].name.value().cloned().unwrap_or_else(|| format!("#{i}"));
-    let mut joint_of: Vec<Option<usize>> = vec![None; bodies.len()];
-    for (i, (_, child)) in links.iter().enumerate() {
-        let Some(c) = *child else { continue };
-        match joint_of[c] {
-            Some(first) => v.err(
-                ModelError::new(
-                    ErrorKind::Topology,
-                    format!(
-                        "body `{}` is the child of two joints, `{}` and `{}`",
-                        bodies[c].name,
-                        jname(first),
-                        jname(i)
-                    ),
-                )
-                .key(format!("joints[{i}].child"))
-                .span(&spec.joints[i].child.span())
-                .also(&spec.joints[first].child.span(), "first attached here")
-                .hint("each body has exactly one parent joint (a tree); closed loops are not supported"),
-            ),
-            None => joint_of[c] = Some(i),
-        }
+    let t = Topology { spec, links, bodies };
+    let joint_of = t.parent_joints(v);
+    for i in 0..links.len() {
+        t.check_parent(v, &joint_of, i);
     }
-    for (i, (parent, child)) in links.iter().enumerate() {
-        let (Some(Parent::Body(p)), Some(c)) = (*parent, *child) else { continue };
-        let at = spec.joints[i].parent.span();
+    // A joint whose child is unknown may be the one meant to attach a body:
+    // only then is "not connected" certain.
+    if links.iter().all(|(_, c)| c.is_some()) {
+        t.check_connected(v, &joint_of);
+    }
+}
+
+/// The resolved `(parent, child)` of every joint, with the spec for spans.
+struct Topology<'a> {
+    spec: &'a ModelSpec,
+    links: &'a [(Option<Parent>, Option<BodyId>)],
+    bodies: &'a [Body],
+}
+
+impl Topology<'_> {
+    fn joint_name(&self, i: usize) -> String {
+        self.spec.joints[i].name.value().cloned().unwrap_or_else(|| format!("#{i}"))
+    }
+
+    /// The joint whose child each body is (the first, with an error for a second).
+    fn parent_joints(&self, v: &mut Validator) -> Vec<Option<usize>> {
+        let mut joint_of: Vec<Option<usize>> = vec![None; self.bodies.len()];
+        for (i, (_, child)) in self.links.iter().enumerate() {
+            let Some(c) = *child else { continue };
+            let Some(first) = joint_of[c] else {
+                joint_of[c] = Some(i);
+                continue;
+            };
+            let message = format!(
+                "body `{}` is the child of two joints, `{}` and `{}`",
+                self.bodies[c].name,
+                self.joint_name(first),
+                self.joint_name(i)
+            );
+            v.err(
+                ModelError::new(ErrorKind::Topology, message)
+                    .key(format!("joints[{i}].child"))
+                    .span(&self.spec.joints[i].child.span())
+                    .also(&self.spec.joints[first].child.span(), "first attached here")
+                    .hint("each body has exactly one parent joint (a tree); closed loops are not supported"),
+            );
+        }
+        joint_of
+    }
+
+    /// Joint `i`'s parent body is another body, attached by an earlier joint.
+    fn check_parent(&self, v: &mut Validator, joint_of: &[Option<usize>], i: usize) {
+        let (Some(Parent::Body(p)), Some(c)) = self.links[i] else { return };
+        let at = self.spec.joints[i].parent.span();
         let key = format!("joints[{i}].parent");
         if p == c {
+            let message = format!("joint `{}` connects body `{}` to itself", self.joint_name(i), self.bodies[c].name);
             v.err(
-                ModelError::new(
-                    ErrorKind::Topology,
-                    format!("joint `{}` connects body `{}` to itself", jname(i), bodies[c].name),
-                )
-                .key(key)
-                .span(&at)
-                .hint("parent and child must be different bodies"),
+                ModelError::new(ErrorKind::Topology, message)
+                    .key(key)
+                    .span(&at)
+                    .hint("parent and child must be different bodies"),
             );
-            continue;
+            return;
         }
-        let Some(k) = joint_of[p] else { continue }; // reported as an unconnected body
+        let Some(k) = joint_of[p] else { return }; // reported as an unconnected body
         if k < i {
-            continue;
+            return;
         }
         // The parent is attached later: a cycle if its ancestry reaches this child.
-        let mut chain = vec![bodies[c].name.clone(), bodies[p].name.clone()];
-        let mut at_body = p;
-        let mut cycle = false;
-        for _ in 0..=links.len() {
-            let Some(jk) = joint_of[at_body] else { break };
-            match links[jk].0 {
-                Some(Parent::Body(up)) => {
-                    chain.push(bodies[up].name.clone());
-                    if up == c {
-                        cycle = true;
-                        break;
-                    }
-                    at_body = up;
-                }
-                _ => break,
-            }
-        }
-        let e = if cycle {
-            ModelError::new(ErrorKind::Topology, format!("joints form a cycle: {}", chain.join(" <- ")))
-                .hint("joints must form a tree rooted at `world`; closed loops are not supported")
-        } else {
-            ModelError::new(
+        let e = match self.cycle_through(joint_of, p, c) {
+            Some(chain) => ModelError::new(ErrorKind::Topology, format!("joints form a cycle: {}", chain.join(" <- ")))
+                .hint("joints must form a tree rooted at `world`; closed loops are not supported"),
+            None => ModelError::new(
                 ErrorKind::Topology,
                 format!(
                     "joint `{}` has parent `{}`, which is attached only later by joint `{}`",
-                    jname(i),
-                    bodies[p].name,
-                    jname(k)
+                    self.joint_name(i),
+                    self.bodies[p].name,
+                    self.joint_name(k)
                 ),
             )
             .hint(format!(
                 "list joints parents first: move joint `{}` before joint `{}`",
-                jname(k),
-                jname(i)
-            ))
+                self.joint_name(k),
+                self.joint_name(i)
+            )),
         };
-        v.err(e.key(key).span(&at).also(&spec.joints[k].child.span(), "attached here"));
+        v.err(e.key(key).span(&at).also(&self.spec.joints[k].child.span(), "attached here"));
     }
-    // A joint whose child is unknown may be the one meant to attach a body:
-    // only then is "not connected" certain.
-    let all_children_known = links.iter().all(|(_, c)| c.is_some());
-    for (b, j) in joint_of.iter().enumerate() {
-        let name = &bodies[b].name;
-        let duplicate = bodies[..b].iter().any(|o| &o.name == name);
-        if j.is_none() && all_children_known && !name.is_empty() && name != "world" && !duplicate {
-            let spec_body = &spec.bodies[b];
+
+    /// The names from `c` up through `p`'s ancestry back to `c`, if it gets there.
+    fn cycle_through(&self, joint_of: &[Option<usize>], p: BodyId, c: BodyId) -> Option<Vec<String>> {
+        let mut chain = vec![self.bodies[c].name.clone(), self.bodies[p].name.clone()];
+        let mut at_body = p;
+        for _ in 0..=self.links.len() {
+            let Some(Parent::Body(up)) = self.links[joint_of[at_body]?].0 else { return None };
+            chain.push(self.bodies[up].name.clone());
+            if up == c {
+                return Some(chain);
+            }
+            at_body = up;
+        }
+        None
+    }
+
+    /// Every named body is some joint's child.
+    fn check_connected(&self, v: &mut Validator, joint_of: &[Option<usize>]) {
+        for (b, j) in joint_of.iter().enumerate() {
+            let name = &self.bodies[b].name;
+            let duplicate = self.bodies[..b].iter().any(|o| &o.name == name);
+            if j.is_some() || name.is_empty() || name == "world" || duplicate {
+                continue;
+            }
+            let spec_body = &self.spec.bodies[b];
             let at = match spec_body.name.span() {
                 Some(s) => Some(s),
                 None => spec_body.span.clone(),
             };
             v.err(
-                ModelError::new(
-                    ErrorKind::Topology,
-                    format!("body `{}` is not connected: no joint has it as child", bodies[b].name),
-                )
-                .key(format!("bodies[{b}]"))
-                .span(&at)
-                .hint(format!(
-                    "add a joint with `child = \"{}\"` (e.g. kind `free` from `world`, or `fixed` to another body)",
-                    bodies[b].name
-                )),
+                ModelError::new(ErrorKind::Topology, format!("body `{name}` is not connected: no joint has it as child"))
+                    .key(format!("bodies[{b}]"))
+                    .span(&at)
+                    .hint(format!(
+                        "add a joint with `child = \"{name}\"` (e.g. kind `free` from `world`, or `fixed` to another body)"
+                    )),
             );
         }
     }
