@@ -15,6 +15,7 @@ use std::time::{Duration, Instant};
 
 use clap::{Args, ValueEnum};
 use eomgen_runtime::integrate::AdaptiveMethod;
+use eomgen_runtime::linalg::max_abs;
 use eomgen_runtime::rotation::quat_to_euler321;
 use eomgen_runtime::simulate::{
     Integrator, Progress, SimulationError, SimulationOptions, Summary, Trajectory, simulate_with_progress,
@@ -590,16 +591,22 @@ fn orbit_report(m: &Model, traj: &Trajectory) -> String {
 
 /// The text `eomgen simulate` prints after a run.
 pub fn report(o: &Outcome) -> String {
+    let (m, s) = (&o.model, &o.summary);
+    let mut r = run_text(o);
+    r.push_str(&final_state_text(m, &s.final_state, s.t_final));
+    r.push_str(&orbit_report(m, &o.trajectory));
+    r.push_str(&drift_text_lines(m, s));
+    let inputs_set = o.plan.inputs.iter().any(|&u| u != 0.0);
+    let _ = writeln!(r, "{}", conservation_note(m, inputs_set, &o.plan.params));
+    r.push_str(&written_text(o));
+    r
+}
+
+/// The model, the integrator, the inputs and parameters, and the run's cost.
+fn run_text(o: &Outcome) -> String {
     let (m, s, plan) = (&o.model, &o.summary, &o.plan);
     let mut r = String::new();
-    let _ = writeln!(
-        r,
-        "{}: nq = {}, nv = {}, nu = {} (interpreted, not compiled)",
-        m.name,
-        m.nq(),
-        m.nv(),
-        m.nu()
-    );
+    let _ = writeln!(r, "{}: nq = {}, nv = {}, nu = {} (interpreted, not compiled)", m.name, m.nq(), m.nv(), m.nu());
     let integrator = match plan.options.integrator {
         Integrator::Rk4 { step } => format!("RK4, step {step} s"),
         Integrator::Adaptive { rtol, .. } => format!("{}, tol {rtol:e}", plan.method.label()),
@@ -633,15 +640,21 @@ pub fn report(o: &Outcome) -> String {
         s.stats.rejected_steps,
         s.stats.evaluations
     );
-    let _ = writeln!(r, "final state (t = {} s):", s.t_final);
+    r
+}
+
+/// The final `q` and `v` by name, and each quaternion as 3-2-1 Euler angles.
+fn final_state_text(m: &Model, state: &[f64], t: f64) -> String {
+    let mut r = String::new();
+    let _ = writeln!(r, "final state (t = {t} s):");
     let names = m.q_names().into_iter().chain(m.v_names());
     let width = m.q_names().iter().chain(&m.v_names()).map(String::len).max().unwrap_or(0);
-    for (name, value) in names.zip(&s.final_state) {
+    for (name, value) in names.zip(state) {
         let _ = writeln!(r, "  {name:<width$} {value:>+.9e}");
     }
     for (j, slots) in m.joints.iter().zip(m.joint_slots()) {
         let Some(quat_at) = j.kind.quaternion_at().map(|at| slots.q + at) else { continue };
-        if let Some(q) = s.final_state.get(quat_at..quat_at + 4) {
+        if let Some(q) = state.get(quat_at..quat_at + 4) {
             let e = quat_to_euler321(&[q[0], q[1], q[2], q[3]]);
             let _ = writeln!(
                 r,
@@ -653,31 +666,33 @@ pub fn report(o: &Outcome) -> String {
             );
         }
     }
-    r.push_str(&orbit_report(m, &o.trajectory));
+    r
+}
+
+/// Drift of energy, momenta and the quaternion norms over the run.
+fn drift_text_lines(m: &Model, s: &Summary) -> String {
+    let mut r = String::new();
     let _ = writeln!(r, "energy: {}", drift_text(s.energy.initial, s.energy.max_abs, s.energy.max_rel, "J"));
     let h = &s.angular_momentum_norm;
     let _ = writeln!(r, "|angular momentum|: {}", drift_text(h.initial, h.max_abs, h.max_rel, "N m s"));
-    let [hx, hy, hz] = s.angular_momentum;
     if h.initial != 0.0 {
-        let _ = writeln!(
-            r,
-            "angular momentum vector: max component drift / |H0| {:.2e}",
-            hx.max_rel.max(hy.max_rel).max(hz.max_rel)
-        );
+        // NaN-keeping: a component that went NaN must not read as no drift.
+        let worst = max_abs(s.angular_momentum.iter().map(|c| c.max_rel));
+        let _ = writeln!(r, "angular momentum vector: max component drift / |H0| {worst:.2e}");
     }
     let p = &s.linear_momentum_norm;
     let _ = writeln!(r, "|linear momentum|: {}", drift_text(p.initial, p.max_abs, p.max_rel, "N s"));
     if m.nq() != m.nv() {
         let _ = writeln!(r, "quaternion norm: max | |q| - 1 | {:.2e}", s.max_quaternion_norm_error);
     }
-    let _ = writeln!(r, "{}", conservation_note(m, !set.is_empty(), &plan.params));
-    let _ = writeln!(
-        r,
-        "wrote {} ({} rows, {} columns)",
-        o.csv.display(),
-        o.trajectory.len(),
-        Trajectory::csv_header(&o.trajectory.names).len()
-    );
+    r
+}
+
+/// The files the run wrote.
+fn written_text(o: &Outcome) -> String {
+    let mut r = String::new();
+    let columns = Trajectory::csv_header(&o.trajectory.names).len();
+    let _ = writeln!(r, "wrote {} ({} rows, {columns} columns)", o.csv.display(), o.trajectory.len());
     if !o.plots.is_empty() {
         let names: Vec<String> = o
             .plots
@@ -717,5 +732,26 @@ mod tests {
         assert_eq!(line, "simulate m: t = 5 s of 10 s (50.0%), 1200 steps (3 rejected), last step 1.00e-3 s\n");
         let quiet = Reporter { lines: None, ..r };
         assert_eq!(quiet.line(&p), None);
+    }
+
+    #[test]
+    fn a_nan_component_of_the_angular_momentum_drift_is_reported_as_nan() {
+        let drift = |max_rel: f64| eomgen_runtime::simulate::Drift { initial: 1.0, max_abs: max_rel, max_rel, final_rel: max_rel };
+        let model = crate::model::parse_str(include_str!("../../../models/axisymmetric_top.toml"), "top.toml").expect("bundled model");
+        let summary = Summary {
+            samples: 2,
+            t_final: 1.0,
+            stats: Default::default(),
+            energy: drift(1e-12),
+            linear_momentum_norm: drift(0.0),
+            angular_momentum_norm: drift(1e-12),
+            angular_momentum: [drift(1e-12), drift(f64::NAN), drift(1e-13)],
+            max_quaternion_norm_error: 0.0,
+            final_state: vec![],
+        };
+        let text = drift_text_lines(&model, &summary);
+        assert!(text.contains("max component drift / |H0| NaN"), "{text}");
+        let finite = Summary { angular_momentum: [drift(1e-12), drift(3e-12), drift(1e-13)], ..summary };
+        assert!(drift_text_lines(&model, &finite).contains("max component drift / |H0| 3.00e-12"));
     }
 }
