@@ -866,8 +866,6 @@ impl Adaptive {
             self.derivative_valid = false;
             return Err(IntegrationError::NonFinite { t });
         }
-        let (alpha, beta, fac1, fac2) = self.method.controller();
-        let safety = self.options.safety;
         let mut h = match self.h_next {
             Some(h) => h,
             None => self.initial_step(f, t, x, t_max),
@@ -886,48 +884,56 @@ impl Adaptive {
             }
             let err = self.attempt(f, t, x, h);
             if err <= 1.0 {
-                // Accepted (dopri5.f / dop853.f step-size update).
-                let fac11 = err.powf(alpha);
-                let fac = (fac11 / self.err_old.powf(beta) / safety).clamp(1.0 / fac2, 1.0 / fac1);
-                let mut h_new = h / fac;
-                if self.last_rejected {
-                    h_new = h_new.min(h);
-                }
-                if let Some(before_clip) = unclipped {
-                    h_new = h_new.max(before_clip);
-                }
-                self.err_old = err.max(1e-4);
-                self.last_rejected = false;
-                self.h_next = Some(h_new.min(self.options.max_step));
-                // f(x_new): DOPRI5's last stage (FSAL); DOP853 evaluates it (row 12).
-                let fnew_row = match self.method {
-                    AdaptiveMethod::Dopri5 => 6,
-                    AdaptiveMethod::Dop853 => {
-                        f.rhs(t + h, &self.x_new, &mut self.k[12 * n..13 * n]);
-                        self.stats.evaluations += 1;
-                        12
-                    }
-                };
-                if self.options.dense_output {
-                    self.build_dense(f, t, x, h);
-                }
-                x.copy_from_slice(&self.x_new);
-                self.k.copy_within(fnew_row * n..(fnew_row + 1) * n, 0);
-                self.stats.accepted += 1;
+                self.accept(f, t, x, h, err, unclipped);
                 return Ok(StepOutcome { h, rejected });
             }
-            // Rejected: shrink (NaN error, e.g. a singular point inside the
-            // step, shrinks by the largest allowed factor).
             rejected += 1;
             self.stats.rejected += 1;
             self.last_rejected = true;
-            let shrink = if err.is_finite() {
-                (err.powf(alpha) / safety).min(1.0 / fac1)
-            } else {
-                1.0 / fac1
-            };
-            h /= shrink;
+            h /= self.shrink_factor(err);
         }
+    }
+
+    /// Takes the attempted step of `h` (error norm `err`) into `x` and sets
+    /// the next step (dopri5.f / dop853.f step-size update). `unclipped`: the
+    /// step before it was shortened to land on `t_max`.
+    fn accept<F: Ode + ?Sized>(&mut self, f: &mut F, t: f64, x: &mut [f64], h: f64, err: f64, unclipped: Option<f64>) {
+        let n = self.n;
+        let (alpha, beta, fac1, fac2) = self.method.controller();
+        let fac11 = err.powf(alpha);
+        let fac = (fac11 / self.err_old.powf(beta) / self.options.safety).clamp(1.0 / fac2, 1.0 / fac1);
+        let mut h_new = h / fac;
+        if self.last_rejected {
+            h_new = h_new.min(h);
+        }
+        if let Some(before_clip) = unclipped {
+            h_new = h_new.max(before_clip);
+        }
+        self.err_old = err.max(1e-4);
+        self.last_rejected = false;
+        self.h_next = Some(h_new.min(self.options.max_step));
+        // f(x_new): DOPRI5's last stage (FSAL); DOP853 evaluates it (row 12).
+        let fnew_row = match self.method {
+            AdaptiveMethod::Dopri5 => 6,
+            AdaptiveMethod::Dop853 => {
+                f.rhs(t + h, &self.x_new, &mut self.k[12 * n..13 * n]);
+                self.stats.evaluations += 1;
+                12
+            }
+        };
+        if self.options.dense_output {
+            self.build_dense(f, t, x, h);
+        }
+        x.copy_from_slice(&self.x_new);
+        self.k.copy_within(fnew_row * n..(fnew_row + 1) * n, 0);
+        self.stats.accepted += 1;
+    }
+
+    /// What a rejected step of error norm `err` is divided by (a NaN error,
+    /// e.g. a singular point inside the step, shrinks by the largest allowed factor).
+    fn shrink_factor(&self, err: f64) -> f64 {
+        let (alpha, _, fac1, _) = self.method.controller();
+        if err.is_finite() { (err.powf(alpha) / self.options.safety).min(1.0 / fac1) } else { 1.0 / fac1 }
     }
 
     /// Hairer's starting step (`hinit` in dopri5.f / dop853.f; Hairer I, §II.4).
