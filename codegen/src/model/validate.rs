@@ -496,14 +496,14 @@ fn validate_inertia(
 
 type Resolved = (Joint, Option<Parent>, Option<BodyId>);
 
-/// Where a joint's problems are reported: its label, key path and span.
-struct JointAt<'a> {
+/// Where an entry's (a joint's, a load's) problems are reported: its label, key path and span.
+struct EntryAt<'a> {
     label: String,
     path: String,
     span: &'a Span,
 }
 
-impl JointAt<'_> {
+impl EntryAt<'_> {
     fn key(&self, k: &str) -> String {
         format!("{}.{k}", self.path)
     }
@@ -520,7 +520,7 @@ fn validate_joint(
     let path = format!("joints[{i}]");
     let name = v.name(&j.name, "joint", format!("{path}.name"), &j.span).unwrap_or_default();
     let label = if name.is_empty() { format!("joint #{i}") } else { format!("joint `{name}`") };
-    let at = JointAt { label, path, span: &j.span };
+    let at = EntryAt { label, path, span: &j.span };
     if !name.is_empty() {
         names.add(v, &name, i, "joint", at.key("name"), &j.name.span());
     }
@@ -558,7 +558,7 @@ struct JointBodies<'a> {
 
 impl JointBodies<'_> {
     /// The body `f` names (`Some(None)` for `world`), or `None` after an error.
-    fn lookup(&self, v: &mut Validator, at: &JointAt<'_>, f: &Field<String>, role: &str) -> Option<Option<BodyId>> {
+    fn lookup(&self, v: &mut Validator, at: &EntryAt<'_>, f: &Field<String>, role: &str) -> Option<Option<BodyId>> {
         match f {
             Field::Absent => {
                 v.missing(&at.label, at.key(role), at.span, "name a body, or `world` for the inertial frame");
@@ -586,7 +586,7 @@ impl JointBodies<'_> {
     }
 
     /// The child body (`world` cannot be one).
-    fn child(&self, v: &mut Validator, at: &JointAt<'_>, f: &Field<String>) -> Option<BodyId> {
+    fn child(&self, v: &mut Validator, at: &EntryAt<'_>, f: &Field<String>) -> Option<BodyId> {
         match self.lookup(v, at, f, "child")? {
             Some(b) => Some(b),
             None => {
@@ -603,7 +603,7 @@ impl JointBodies<'_> {
 }
 
 /// The unit axis of a revolute or prismatic joint (`+z` where there is none).
-fn joint_axis(v: &mut Validator, at: &JointAt<'_>, f: &Field<[f64; 3]>, kind: Option<JointKind>) -> [f64; 3] {
+fn joint_axis(v: &mut Validator, at: &EntryAt<'_>, f: &Field<[f64; 3]>, kind: Option<JointKind>) -> [f64; 3] {
     let has_axis = kind.is_some_and(|k| k.model().takes_axis());
     let kind_name = kind.map_or("?", |k| k.as_str());
     let label = &at.label;
@@ -638,7 +638,7 @@ fn joint_axis(v: &mut Validator, at: &JointAt<'_>, f: &Field<[f64; 3]>, kind: Op
 }
 
 /// The joint frame's orientation, a unit quaternion (identity if absent).
-fn joint_orientation(v: &mut Validator, at: &JointAt<'_>, f: &Field<[f64; 4]>) -> [f64; 4] {
+fn joint_orientation(v: &mut Validator, at: &EntryAt<'_>, f: &Field<[f64; 4]>) -> [f64; 4] {
     let identity = [0.0, 0.0, 0.0, 1.0];
     let Field::Given(q, s) = f else { return identity };
     if !v.finite(q, &at.key("orientation"), s) {
@@ -666,7 +666,7 @@ fn joint_orientation(v: &mut Validator, at: &JointAt<'_>, f: &Field<[f64; 4]>) -
 }
 
 /// Whether the joint takes an input (default: if it has an axis).
-fn joint_actuated(v: &mut Validator, at: &JointAt<'_>, f: &Field<bool>, kind: Option<JointKind>) -> bool {
+fn joint_actuated(v: &mut Validator, at: &EntryAt<'_>, f: &Field<bool>, kind: Option<JointKind>) -> bool {
     let has_axis = kind.is_some_and(|k| k.model().takes_axis());
     match f {
         Field::Given(true, s) if kind.is_some() && !has_axis => {
@@ -685,7 +685,7 @@ fn joint_actuated(v: &mut Validator, at: &JointAt<'_>, f: &Field<bool>, kind: Op
 }
 
 /// The joint's spring-damper, if any (only on joints with an axis).
-fn joint_spring(v: &mut Validator, at: &JointAt<'_>, f: &Field<Spring>, kind: Option<JointKind>) -> Option<Spring> {
+fn joint_spring(v: &mut Validator, at: &EntryAt<'_>, f: &Field<Spring>, kind: Option<JointKind>) -> Option<Spring> {
     let has_axis = kind.is_some_and(|k| k.model().takes_axis());
     let label = &at.label;
     match f {
@@ -868,89 +868,104 @@ fn validate_load(
     body_names: &[&str],
 ) -> Option<Load> {
     let path = format!("loads[{i}]");
-    let key = |k: &str| format!("{path}.{k}");
-    let name = v.name(&l.name, "load", key("name"), &l.span);
+    let name = v.name(&l.name, "load", format!("{path}.name"), &l.span);
     let label = match &name {
         Some(n) => format!("load `{n}`"),
         None => format!("load #{i}"),
     };
+    let at = EntryAt { label, path, span: &l.span };
     if let Some(n) = &name {
-        names.add(v, n, i, "load", key("name"), &l.name.span());
+        names.add(v, n, i, "load", at.key("name"), &l.name.span());
     }
-    let body = match &l.body {
-        Field::Absent => {
-            v.missing(&label, key("body"), &l.span, "name the body the load acts on");
-            None
-        }
-        Field::Bad => None,
-        Field::Given(n, s) => match body_index.get(n.as_str()) {
-            Some(b) => Some(*b),
-            None => {
-                let hint = if n == "world" {
-                    "loads act on bodies; `world` does not move".to_string()
-                } else {
-                    did_you_mean(n, body_names)
-                };
-                v.err(
-                    ModelError::new(ErrorKind::UnknownName, format!("{label}: body `{n}` does not exist"))
-                        .key(key("body"))
-                        .span(s)
-                        .hint(hint),
-                );
-                None
-            }
-        },
-    };
+    let body = load_body(v, &at, &l.body, body_index, body_names);
     let kind = match &l.kind {
         Field::Absent => {
-            v.missing(&label, key("kind"), &l.span, "`kind` is `force` or `torque`");
+            v.missing(&at.label, at.key("kind"), &l.span, "`kind` is `force` or `torque`");
             None
         }
         Field::Bad => None,
         Field::Given(k, _) => Some(*k),
     };
     let kind = match kind? {
-        LoadKindSpec::Torque => {
-            for (f, n) in [(&l.point, "point"), (&l.direction, "direction")] {
-                if let Field::Given(_, s) = f {
-                    v.err(
-                        ModelError::new(ErrorKind::KindMismatch, format!("{label}: a torque load has no `{n}`"))
-                            .key(key(n))
-                            .span(s)
-                            .hint("a torque load is three inputs in the body's mechanical axes; remove the key"),
-                    );
-                }
-            }
-            LoadKind::Torque
-        }
-        LoadKindSpec::Force => {
-            let point = v.vec3(&l.point, [0.0; 3], &key("point"));
-            let direction = match &l.direction {
-                Field::Absent => {
-                    v.missing(&label, key("direction"), &l.span, "a force load acts along `direction` (body frame), e.g. `[0.0, 1.0, 0.0]`");
-                    None
-                }
-                Field::Bad => None,
-                Field::Given(d, s) => {
-                    if !v.finite(d, &key("direction"), s) {
-                        None
-                    } else if norm(d) == 0.0 {
-                        v.err(
-                            ModelError::new(ErrorKind::Axis, format!("{label}: direction is zero"))
-                                .key(key("direction"))
-                                .span(s)
-                                .hint("give a nonzero direction; it is normalised so the input is in N"),
-                        );
-                        None
-                    } else {
-                        Some(d.map(|x| x / norm(d)))
-                    }
-                }
-            };
-            LoadKind::Force { point: point?, direction: direction? }
-        }
+        LoadKindSpec::Torque => torque_load(v, &at, l),
+        LoadKindSpec::Force => force_load(v, &at, l)?,
     };
     Some(Load { name: name?, body: body?, kind })
+}
+
+/// The body a load acts on.
+fn load_body(
+    v: &mut Validator,
+    at: &EntryAt<'_>,
+    f: &Field<String>,
+    body_index: &HashMap<&str, usize>,
+    body_names: &[&str],
+) -> Option<BodyId> {
+    match f {
+        Field::Absent => {
+            v.missing(&at.label, at.key("body"), at.span, "name the body the load acts on");
+            None
+        }
+        Field::Bad => None,
+        Field::Given(n, s) => {
+            if let Some(b) = body_index.get(n.as_str()) {
+                return Some(*b);
+            }
+            let hint =
+                if n == "world" { "loads act on bodies; `world` does not move".to_string() } else { did_you_mean(n, body_names) };
+            v.err(
+                ModelError::new(ErrorKind::UnknownName, format!("{}: body `{n}` does not exist", at.label))
+                    .key(at.key("body"))
+                    .span(s)
+                    .hint(hint),
+            );
+            None
+        }
+    }
+}
+
+/// A torque load: three inputs in body axes, no point or direction.
+fn torque_load(v: &mut Validator, at: &EntryAt<'_>, l: &LoadSpec) -> LoadKind {
+    for (f, n) in [(&l.point, "point"), (&l.direction, "direction")] {
+        if let Field::Given(_, s) = f {
+            v.err(
+                ModelError::new(ErrorKind::KindMismatch, format!("{}: a torque load has no `{n}`", at.label))
+                    .key(at.key(n))
+                    .span(s)
+                    .hint("a torque load is three inputs in the body's mechanical axes; remove the key"),
+            );
+        }
+    }
+    LoadKind::Torque
+}
+
+/// A force load: a point and a nonzero direction (normalised), both in the body frame.
+fn force_load(v: &mut Validator, at: &EntryAt<'_>, l: &LoadSpec) -> Option<LoadKind> {
+    let point = v.vec3(&l.point, [0.0; 3], &at.key("point"));
+    let direction = match &l.direction {
+        Field::Absent => {
+            let hint = "a force load acts along `direction` (body frame), e.g. `[0.0, 1.0, 0.0]`";
+            v.missing(&at.label, at.key("direction"), &l.span, hint);
+            None
+        }
+        Field::Bad => None,
+        Field::Given(d, s) => {
+            if !v.finite(d, &at.key("direction"), s) {
+                None
+            } else if norm(d) == 0.0 {
+                v.err(
+                    ModelError::new(ErrorKind::Axis, format!("{}: direction is zero", at.label))
+                        .key(at.key("direction"))
+                        .span(s)
+                        .hint("give a nonzero direction; it is normalised so the input is in N"),
+                );
+                None
+            } else {
+                Some(d.map(|x| x / norm(d)))
+            }
+        }
+    };
+    Some(LoadKind::Force { point: point?, direction: direction? })
 }
 
 /// Message and hint for a `[parameters] symbolic` path that names nothing.
