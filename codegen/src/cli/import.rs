@@ -81,13 +81,66 @@ pub fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
 
 /// Runs `eomgen import`; the exit status is failure on any error.
 pub fn run(args: &ImportArgs) -> ExitCode {
-    let mut stderr = std::io::stderr().lock();
+    match import(args) {
+        Ok(code) => code,
+        Err(message) => {
+            let _ = write!(std::io::stderr().lock(), "{message}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The import; `Err` holds what to print (ending in a newline).
+fn import(args: &ImportArgs) -> Result<ExitCode, String> {
     if let Some(name) = &args.name
         && !is_snake_case(name)
     {
-        let _ = writeln!(stderr, "error: --name `{name}` is not snake_case (lowercase words joined by single underscores)");
-        return ExitCode::FAILURE;
+        return Err(format!("error: --name `{name}` is not snake_case (lowercase words joined by single underscores)\n"));
     }
+    let options = urdf_options(args)?;
+    let imported = match import_urdf_file(&args.urdf, &options) {
+        Ok(imported) => imported,
+        Err(ImportError::Invalid { file, toml, errors }) => {
+            return Err(format!(
+                "error: {file}: the imported model does not validate:\n{}(generated text: {} lines; fix the URDF values named above)\n",
+                super::render_diagnostic(&errors.report()),
+                toml.lines().count()
+            ));
+        }
+        Err(e) => return Err(format!("error: {e}\n")),
+    };
+    let mut stderr = std::io::stderr().lock();
+    for note in &imported.notes {
+        let _ = writeln!(stderr, "note: {note}");
+    }
+    let Some(path) = &args.output else {
+        if !imported.visuals.items.is_empty() {
+            let _ = writeln!(stderr, "note: the robot's meshes go to MODEL.visuals.toml only with -o MODEL");
+        }
+        return Ok(super::output::stdout(&imported.toml));
+    };
+    std::fs::write(path, &imported.toml).map_err(|e| format!("error: cannot write {}: {e}\n", path.display()))?;
+    if !imported.visuals.items.is_empty() {
+        write_visuals(path, &imported, &args.urdf).map_err(|message| format!("error: {message}\n"))?;
+    }
+    let m = &imported.model;
+    let fragment = options.mount.as_ref().is_some_and(|m| m.base.is_none());
+    let _ = writeln!(
+        stderr,
+        "wrote {}{}: {} bodies, {} joints, nq = {}, nv = {}, nu = {}",
+        path.display(),
+        if fragment { " (fragment; counts include the placeholder mount body)" } else { "" },
+        m.bodies.len(),
+        m.joints.len(),
+        m.nq(),
+        m.nv(),
+        m.nu()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The importer's options from the command line (loading the `--mount-file` model).
+fn urdf_options(args: &ImportArgs) -> Result<UrdfOptions, String> {
     let mount = match &args.mount {
         None => None,
         Some(body) => {
@@ -95,16 +148,13 @@ pub fn run(args: &ImportArgs) -> ExitCode {
                 None => None,
                 Some(path) => match load_file(path) {
                     Ok(model) => Some((model, path.display().to_string())),
-                    Err(errors) => {
-                        let _ = write!(stderr, "{}", super::render_diagnostic(&errors.report()));
-                        return ExitCode::FAILURE;
-                    }
+                    Err(errors) => return Err(super::render_diagnostic(&errors.report())),
                 },
             };
             Some(Mount { body: body.clone(), base })
         }
     };
-    let options = UrdfOptions {
+    Ok(UrdfOptions {
         floating: args.floating,
         mount,
         at: args.at.unwrap_or([0.0; 3]),
@@ -118,57 +168,7 @@ pub fn run(args: &ImportArgs) -> ExitCode {
         },
         keep_fixed_links: args.keep_fixed_links,
         package_dirs: args.package_dirs.clone(),
-    };
-    let imported = match import_urdf_file(&args.urdf, &options) {
-        Ok(imported) => imported,
-        Err(ImportError::Invalid { file, toml, errors }) => {
-            let _ = writeln!(stderr, "error: {file}: the imported model does not validate:");
-            let _ = write!(stderr, "{}", super::render_diagnostic(&errors.report()));
-            let _ = writeln!(stderr, "(generated text: {} lines; fix the URDF values named above)", toml.lines().count());
-            return ExitCode::FAILURE;
-        }
-        Err(e) => {
-            let _ = writeln!(stderr, "error: {e}");
-            return ExitCode::FAILURE;
-        }
-    };
-    for note in &imported.notes {
-        let _ = writeln!(stderr, "note: {note}");
-    }
-    match &args.output {
-        Some(path) => {
-            if let Err(e) = std::fs::write(path, &imported.toml) {
-                let _ = writeln!(stderr, "error: cannot write {}: {e}", path.display());
-                return ExitCode::FAILURE;
-            }
-            if !imported.visuals.items.is_empty()
-                && let Err(message) = write_visuals(path, &imported, &args.urdf)
-            {
-                let _ = writeln!(stderr, "error: {message}");
-                return ExitCode::FAILURE;
-            }
-            let m = &imported.model;
-            let fragment = options.mount.as_ref().is_some_and(|m| m.base.is_none());
-            let _ = writeln!(
-                stderr,
-                "wrote {}{}: {} bodies, {} joints, nq = {}, nv = {}, nu = {}",
-                path.display(),
-                if fragment { " (fragment; counts include the placeholder mount body)" } else { "" },
-                m.bodies.len(),
-                m.joints.len(),
-                m.nq(),
-                m.nv(),
-                m.nu()
-            );
-        }
-        None => {
-            if !imported.visuals.items.is_empty() {
-                eprintln!("note: the robot's meshes go to MODEL.visuals.toml only with -o MODEL");
-            }
-            return super::output::stdout(&imported.toml);
-        }
-    }
-    ExitCode::SUCCESS
+    })
 }
 
 /// Writes `NAME.visuals.toml` beside the model file `path` (read by `animate` and `simulate --animate`).
