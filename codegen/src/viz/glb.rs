@@ -47,9 +47,14 @@ pub fn write_glb(
 pub fn glb_bytes(model: &Model, samples: &Samples, options: &AnimationOptions) -> Result<Vec<u8>, VizError> {
     let tracks = SceneTracks::new(model, samples, options)?;
     let mut doc = Document::default();
-    let frames = frames_with_increasing_f32_time(&tracks.times);
-    let t0 = tracks.times[0];
+    let body_nodes = scene_nodes(&mut doc, model, &tracks, options);
+    animation(&mut doc, &tracks, &body_nodes);
+    doc.finish()
+}
 
+/// One node per body (with its mesh, at its first pose) under a `world`
+/// node that turns z-up into glTF's y-up; the scene of the document.
+fn scene_nodes(doc: &mut Document, model: &Model, tracks: &SceneTracks, options: &AnimationOptions) -> Vec<json::Index<json::Node>> {
     let mut body_nodes = Vec::with_capacity(model.bodies.len());
     for (i, body) in model.bodies.iter().enumerate() {
         let parts = options.parts(model, i, tracks.marker_radius());
@@ -77,13 +82,19 @@ pub fn glb_bytes(model: &Model, samples: &Samples, options: &AnimationOptions) -
         nodes: vec![world],
     });
     doc.root.scene = Some(scene);
+    body_nodes
+}
 
-    // Animation: one shared time accessor, two samplers and channels per body.
+/// The animation: one shared time accessor, a translation and a rotation
+/// sampler and channel per body.
+fn animation(doc: &mut Document, tracks: &SceneTracks, body_nodes: &[json::Index<json::Node>]) {
+    let frames = frames_with_increasing_f32_time(&tracks.times);
+    let t0 = tracks.times[0];
     let times: Vec<f32> = frames.iter().map(|&k| (tracks.times[k] - t0) as f32).collect();
     let input = doc.accessor_f32(&times, json::accessor::Type::Scalar, true, None);
     let mut samplers = Vec::new();
     let mut channels = Vec::new();
-    for (track, &node) in tracks.bodies.iter().zip(&body_nodes) {
+    for (track, &node) in tracks.bodies.iter().zip(body_nodes) {
         let translations: Vec<f32> =
             frames.iter().flat_map(|&k| track.translations[k].map(|x| x as f32)).collect();
         let rotations: Vec<f32> = frames.iter().flat_map(|&k| unit_f32(track.rotations[k])).collect();
@@ -102,12 +113,7 @@ pub fn glb_bytes(model: &Model, samples: &Samples, options: &AnimationOptions) -
             });
             channels.push(json::animation::Channel {
                 sampler,
-                target: json::animation::Target {
-                    extensions: None,
-                    extras: Default::default(),
-                    node,
-                    path: Valid(property),
-                },
+                target: json::animation::Target { extensions: None, extras: Default::default(), node, path: Valid(property) },
                 extensions: None,
                 extras: Default::default(),
             });
@@ -120,7 +126,6 @@ pub fn glb_bytes(model: &Model, samples: &Samples, options: &AnimationOptions) -
         name: Some("trajectory".into()),
         samplers,
     });
-    doc.finish()
 }
 
 /// Keyframes whose times stay strictly increasing once rounded to f32 (glTF
