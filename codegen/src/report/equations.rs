@@ -222,52 +222,8 @@ pub fn render(d: &Derived, sections: &[Section], symbols: &Symbols, form: Form) 
     let large: Vec<Expr> = exprs.iter().zip(&printed).filter(|(_, s)| s.is_none()).map(|(e, _)| *e).collect();
     let mut definitions = Vec::new();
     if !large.is_empty() {
-        // As `symbolic::print::render_entries`, without naming every sin/cos of a coordinate.
-        let cse = CseOptions {
-            temp_prefix: "w".into(),
-            max_inline_ops: 24,
-            max_inline_depth: 6,
-            name_trig_of_coordinates: false,
-            ..CseOptions::default()
-        };
-        let program = Program::with_options(&d.ctx, &large, &cse);
-        // An entry that is itself a temporary (a node the derivation named,
-        // e.g. `h_0`) is printed by its own structure, and its definition is
-        // left out unless another definition or entry uses it.
-        let mut used: HashSet<usize> = HashSet::new();
-        for e in program.temps.iter().map(|t| t.expr).chain(large.iter().copied()) {
-            program.named_children(&d.ctx, e, &mut |j| {
-                used.insert(j);
-            });
-        }
-        let hidden: HashSet<Expr> = large
-            .iter()
-            .copied()
-            .filter(|&e| program.temp_of(e).is_some_and(|j| !used.contains(&j)))
-            .collect();
-        let temp_name = |e: Expr| if hidden.contains(&e) { None } else { program.name_of(e).map(Name::ident) };
-        let mut rhs: Vec<String> = Vec::new();
-        match form {
-            Form::Text | Form::Latex => {
-                let flavor = if form == Form::Text { Flavor::Text } else { Flavor::Latex };
-                let pick = move |n: Name| if flavor == Flavor::Text { n.text } else { n.latex };
-                let leaf = |s: Sym| pick(symbols.name(s));
-                let named = |e: Expr| temp_name(e).map(pick);
-                let printer = Printer { ctx: &d.ctx, flavor, leaf: &leaf, named: &named };
-                for t in program.temps.iter().filter(|t| !hidden.contains(&t.expr)) {
-                    definitions.push((Name::ident(&t.name), printer.node(t.expr)));
-                }
-                rhs.extend(large.iter().map(|&e| printer.node(e)));
-            }
-            Form::MathMl => {
-                let named = |e: Expr| temp_name(e).map(|n| n.mathml);
-                let printer = mathml::Printer { ctx: &d.ctx, symbols, named: &named };
-                for t in program.temps.iter().filter(|t| !hidden.contains(&t.expr)) {
-                    definitions.push((Name::ident(&t.name), printer.node(t.expr)));
-                }
-                rhs.extend(large.iter().map(|&e| printer.node(e)));
-            }
-        }
+        let (defs, rhs) = render_large(d, &large, symbols, form);
+        definitions = defs;
         let mut rhs = rhs.into_iter();
         for slot in printed.iter_mut().filter(|s| s.is_none()) {
             *slot = rhs.next();
@@ -279,4 +235,48 @@ pub fn render(d: &Derived, sections: &[Section], symbols: &Symbols, form: Form) 
         .map(|s| s.entries.iter().map(|e| (e.label.clone(), printed.next().unwrap_or_default())).collect())
         .collect();
     Printed { sections, definitions }
+}
+
+/// The entries too large for the canonical form, over named intermediates:
+/// (the intermediates' definitions, the entries' right-hand sides).
+fn render_large(d: &Derived, large: &[Expr], symbols: &Symbols, form: Form) -> (Vec<(Name, String)>, Vec<String>) {
+    // As `symbolic::print::render_entries`, without naming every sin/cos of a coordinate.
+    let cse = CseOptions {
+        temp_prefix: "w".into(),
+        max_inline_ops: 24,
+        max_inline_depth: 6,
+        name_trig_of_coordinates: false,
+        ..CseOptions::default()
+    };
+    let program = Program::with_options(&d.ctx, large, &cse);
+    // An entry that is itself a temporary (a node the derivation named,
+    // e.g. `h_0`) is printed by its own structure, and its definition is
+    // left out unless another definition or entry uses it.
+    let mut used: HashSet<usize> = HashSet::new();
+    for e in program.temps.iter().map(|t| t.expr).chain(large.iter().copied()) {
+        program.named_children(&d.ctx, e, &mut |j| {
+            used.insert(j);
+        });
+    }
+    let hidden: HashSet<Expr> =
+        large.iter().copied().filter(|&e| program.temp_of(e).is_some_and(|j| !used.contains(&j))).collect();
+    let temp_name = |e: Expr| if hidden.contains(&e) { None } else { program.name_of(e).map(Name::ident) };
+    let shown = || program.temps.iter().filter(|t| !hidden.contains(&t.expr));
+    match form {
+        Form::Text | Form::Latex => {
+            let flavor = if form == Form::Text { Flavor::Text } else { Flavor::Latex };
+            let pick = move |n: Name| if flavor == Flavor::Text { n.text } else { n.latex };
+            let leaf = |s: Sym| pick(symbols.name(s));
+            let named = |e: Expr| temp_name(e).map(pick);
+            let printer = Printer { ctx: &d.ctx, flavor, leaf: &leaf, named: &named };
+            let definitions = shown().map(|t| (Name::ident(&t.name), printer.node(t.expr))).collect();
+            (definitions, large.iter().map(|&e| printer.node(e)).collect())
+        }
+        Form::MathMl => {
+            let named = |e: Expr| temp_name(e).map(|n| n.mathml);
+            let printer = mathml::Printer { ctx: &d.ctx, symbols, named: &named };
+            let definitions = shown().map(|t| (Name::ident(&t.name), printer.node(t.expr))).collect();
+            (definitions, large.iter().map(|&e| printer.node(e)).collect())
+        }
+    }
 }
