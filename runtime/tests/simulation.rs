@@ -632,3 +632,31 @@ fn empty_system() {
         );
     }
 }
+
+#[test]
+fn a_run_stopped_by_its_limits_says_why_and_keeps_what_it_recorded() {
+    let mut sys = DynamicsSystem::new(Gyrostat::example());
+    let adaptive = Integrator::Adaptive { method: AdaptiveMethod::Dopri5, rtol: 1e-10, atol: 1e-10 };
+
+    // The step limit: three accepted steps, each recorded after the initial sample.
+    let mut o = SimulationOptions::new(100.0, adaptive);
+    o.max_steps = 3;
+    let err = simulate(&mut sys, &gyrostat_x0(), no_input, &o).unwrap_err();
+    let SimulationErrorKind::MaxSteps { t, t_end, limit, h } = err.kind else { panic!("{:?}", err.kind) };
+    assert_eq!((t_end, limit), (100.0, 3));
+    assert!(t > 0.0 && t < 100.0 && h > 0.0, "t {t}, h {h}");
+    assert_eq!(err.partial.len(), 4);
+    assert_eq!(err.partial.stats.steps, 3);
+    assert_eq!(err.partial.times.last().copied(), Some(t));
+    assert!(err.to_string().contains("step limit of 3 steps"), "{err}");
+
+    // A natural adaptive step below `min_step` (the tolerance asks for smaller ones).
+    let mut o = SimulationOptions::new(100.0, adaptive);
+    o.min_step = 50.0;
+    let err = simulate(&mut sys, &gyrostat_x0(), no_input, &o).unwrap_err();
+    let SimulationErrorKind::StepTooSmall { t, h, min_step } = err.kind else { panic!("{:?}", err.kind) };
+    assert_eq!((t, min_step), (0.0, 50.0));
+    assert!(h > 0.0 && h < 50.0, "h {h}");
+    assert_eq!(err.partial.len(), 1, "only the initial sample");
+    assert!(err.partial.stats.evaluations > 0);
+}
