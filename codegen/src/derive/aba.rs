@@ -1,39 +1,53 @@
 //! Forward dynamics by the articulated-body algorithm (RBDA table 7.1) in
 //! local coordinates: `S` constant (a unit column for revolute and prismatic
 //! joints about frame axes), articulated inertias symmetric (upper triangle
-//! computed, lower shared).
+//! computed, lower shared). A unit column `e_r` of `S` makes row and column
+//! `r` of the articulated inertia passed to the parent exactly zero; the
+//! products that recur (`c`, `D^-1 U^T`, `D^-1 u`, product entries of `I^A`)
+//! are kept whole, so each costs one multiplication where it is used.
 
 use super::ltdl::Ltdl;
 use super::motion::Motion;
 use super::spatial::{SM, SV};
 use crate::symbolic::{Ctx, Expr, Node};
 
-/// One joint's projection in the inward pass: `U = I^A S`, `D^-1`, `u`.
+/// One joint's projection in the inward pass: `U = I^A S`, `D^-1`, `u`,
+/// and for a joint with a parent `P = D^-1 U^T` and `D^-1 u`.
 struct Projection {
     u_cols: Vec<SV>,
     d: Option<Ltdl>,
     u_resid: Vec<Expr>,
+    solved: Option<Solved>,
+}
+
+/// `P = D^-1 U^T` (one row per joint coordinate) and `D^-1 u`.
+struct Solved {
+    p_rows: Vec<SV>,
+    du: Vec<Expr>,
 }
 
 /// Local accelerations `nu'` for local generalized forces `tau` and
 /// external forces `f_ext` (per link).
 pub fn aba(ctx: &mut Ctx, motion: &Motion, tau: &[Expr], f_ext: &[SV]) -> Vec<Expr> {
     let n = motion.links.len();
-    // Pass 1: c_i = v_i x v_J, I^A_i = I_i, p^A_i = v_i x* I_i v_i - f_ext_i
+    // Pass 1: c_i = v_i x v_J, I^A_i = I_i, p^A_i = v_i x* I_i v_i - f_ext_i (RBDA table 7.1)
     let mut bias_acc = Vec::with_capacity(n);
     let mut art_inertia: Vec<SM> = Vec::with_capacity(n);
     let mut art_bias = Vec::with_capacity(n);
     for (i, link) in motion.links.iter().enumerate() {
-        bias_acc.push(ctx.cross_motion(link.vel, link.v_joint));
+        // c kept whole: I^a c multiplies each entry once (not qd w I^a_rc)
+        let c = ctx.cross_motion(link.vel, link.v_joint);
+        bias_acc.push(c.map(|x| ctx.whole(x)));
         art_inertia.push(ctx.rbi_matrix(&link.inertia));
-        let iv = ctx.rbi_mul(&link.inertia, link.vel);
-        let gyro = ctx.cross_force(link.vel, iv);
+        let gyro = ctx.rbi_gyroscopic(&link.inertia, link.vel);
         art_bias.push(ctx.sv_sub(gyro, f_ext[i]));
     }
     // Pass 2, inward: U = I^A S, D = S^T U, u = tau - S^T p^A; the parent
     // gets X^T (I^A - U D^-1 U^T) X and X^T (p^A + I^a c + U D^-1 u).
     let mut proj: Vec<Option<Projection>> = (0..n).map(|_| None).collect();
     for (i, link) in motion.links.iter().enumerate().rev() {
+        // I^A entries that are products stay one factor (`0.6 s t` is `0.6 (s t)`)
+        art_inertia[i] = art_inertia[i].map(|row| row.map(|x| whole_product(ctx, x)));
         let u_cols: Vec<SV> = link.s.iter().map(|s| ctx.sm_vec(&art_inertia[i], *s)).collect();
         let k = link.s.len();
         let d_mat: Vec<Vec<Expr>> = (0..k).map(|r| (0..k).map(|c| ctx.sv_dot(link.s[r], u_cols[c])).collect()).collect();
@@ -45,91 +59,145 @@ pub fn aba(ctx: &mut Ctx, motion: &Motion, tau: &[Expr], f_ext: &[SV]) -> Vec<Ex
             .collect();
         let name = format!("aba_{}_", link.joint);
         let d = (k > 0).then(|| Ltdl::factor(ctx, &d_mat, &name));
+        let mut solved = None;
         if let Some(p) = link.parent {
-            let (ia, pa) = articulated(ctx, &art_inertia[i], art_bias[i], bias_acc[i], &u_cols, d.as_ref(), &u_resid);
+            let (ia, pa) = match &d {
+                Some(d) => {
+                    let proj = Projected { s: &link.s, u_cols: &u_cols, d, u_resid: &u_resid };
+                    let sol = proj.solve(ctx);
+                    let out = proj.articulated(ctx, &art_inertia[i], art_bias[i], bias_acc[i], &sol);
+                    solved = Some(sol);
+                    out
+                }
+                // no joint coordinates: p^a = p^A + I^A c
+                None => {
+                    let ic = ctx.sm_vec(&art_inertia[i], bias_acc[i]);
+                    (art_inertia[i], ctx.sv_add(art_bias[i], ic))
+                }
+            };
             let ia_p = ctx.jx_sym_back(&link.x, &ia);
             art_inertia[p] = ctx.sm_add(&art_inertia[p], &ia_p);
             let pa_p = ctx.jx_force_back(&link.x, pa);
             art_bias[p] = ctx.sv_add(art_bias[p], pa_p);
         }
-        proj[i] = Some(Projection { u_cols, d, u_resid });
+        proj[i] = Some(Projection { u_cols, d, u_resid, solved });
     }
-    // Pass 3, outward: a' = X a_p + c, nu' = D^-1 (u - U^T a'), a = a' + S nu'
-    let mut acc: Vec<SV> = Vec::with_capacity(n);
-    let mut nu_dot = vec![ctx.zero(); tau.len()];
+    outward(ctx, motion, &proj, &bias_acc, tau.len())
+}
+
+/// Pass 3, outward: `a' = X a_p + c`, `nu' = D^-1 (u - U^T a')` (or
+/// `D^-1 u - P a'` with `P = D^-1 U^T` from pass 2), `a = a' + S nu'`.
+fn outward(ctx: &mut Ctx, motion: &Motion, proj: &[Option<Projection>], bias_acc: &[SV], nv: usize) -> Vec<Expr> {
+    let mut acc: Vec<SV> = Vec::with_capacity(motion.links.len());
+    let mut nu_dot = vec![ctx.zero(); nv];
     for (i, link) in motion.links.iter().enumerate() {
         let a_p = link.parent.map_or(motion.a0, |p| acc[p]);
         let xa = ctx.jx_motion(&link.x, a_p);
         let a_prime = ctx.sv_add(xa, bias_acc[i]);
         let pr = proj[i].as_ref().expect("every link projected in pass 2");
         let mut a = a_prime;
-        if let Some(d) = &pr.d {
-            let rhs: Vec<Expr> = pr
-                .u_cols
+        let qdd: Vec<Expr> = match (&pr.solved, &pr.d) {
+            (Some(sol), _) => sol
+                .p_rows
                 .iter()
-                .zip(&pr.u_resid)
-                .map(|(u, r)| {
-                    let ua = ctx.sv_dot(*u, a_prime);
-                    ctx.sub(*r, ua)
+                .zip(&sol.du)
+                .map(|(p, du)| {
+                    let pa = ctx.sv_dot(*p, a_prime);
+                    ctx.sub(*du, pa)
                 })
-                .collect();
-            let qdd = d.solve(ctx, &rhs);
-            for ((col, x), &k) in link.s.iter().zip(&qdd).zip(&link.v_index) {
-                nu_dot[k] = ctx.name(*x, format!("nu_dot_aba_{k}"));
-                let term = ctx.sv_scale(*x, *col);
-                a = ctx.sv_add(a, term);
+                .collect(),
+            (None, Some(d)) => {
+                let rhs: Vec<Expr> = pr
+                    .u_cols
+                    .iter()
+                    .zip(&pr.u_resid)
+                    .map(|(u, r)| {
+                        let ua = ctx.sv_dot(*u, a_prime);
+                        ctx.sub(*r, ua)
+                    })
+                    .collect();
+                d.solve(ctx, &rhs)
             }
+            (None, None) => Vec::new(),
+        };
+        for ((col, x), &k) in link.s.iter().zip(&qdd).zip(&link.v_index) {
+            nu_dot[k] = ctx.name(*x, format!("nu_dot_aba_{k}"));
+            let term = ctx.sv_scale(*x, *col);
+            a = ctx.sv_add(a, term);
         }
         acc.push(a);
     }
     nu_dot
 }
 
-/// `I^a = I^A - U D^-1 U^T` (symmetric) and `p^a = p^A + I^a c + U D^-1 u`.
-fn articulated(
-    ctx: &mut Ctx,
-    ia_full: &SM,
-    pa_full: SV,
-    c: SV,
-    u_cols: &[SV],
-    d: Option<&Ltdl>,
-    u_resid: &[Expr],
-) -> (SM, SV) {
-    let mut ia = *ia_full;
-    let mut pa = pa_full;
-    if let Some(d) = d {
-        let k = u_cols.len();
-        // D^-1 U^T, one column per spatial coordinate
-        let rows: Vec<Vec<Expr>> = (0..6)
-            .map(|s| {
-                let col: Vec<Expr> = (0..k).map(|r| u_cols[r][s]).collect();
-                d.solve(ctx, &col)
+/// One joint's `S`, `U = I^A S`, factored `D = S^T U` and `u = tau - S^T p^A`.
+struct Projected<'a> {
+    s: &'a [SV],
+    u_cols: &'a [SV],
+    d: &'a Ltdl,
+    u_resid: &'a [Expr],
+}
+
+impl Projected<'_> {
+    /// `P = D^-1 U^T` and `D^-1 u`, each entry kept whole: computed once, one
+    /// factor of every product below. Where `S` has a unit column `e_r`,
+    /// column `r` of `P` is that of `D^-1 S^T S`: 1 in the column's own row.
+    fn solve(&self, ctx: &mut Ctx) -> Solved {
+        let k = self.u_cols.len();
+        let units: Vec<Option<usize>> = self.s.iter().map(|s| unit_index(ctx, s)).collect();
+        let (z, o) = (ctx.zero(), ctx.one());
+        let cols: Vec<Vec<Expr>> = (0..6)
+            .map(|s| match units.iter().position(|&u| u == Some(s)) {
+                Some(m) => (0..k).map(|r| if r == m { o } else { z }).collect(),
+                None => {
+                    let col: Vec<Expr> = (0..k).map(|r| self.u_cols[r][s]).collect();
+                    self.d.solve(ctx, &col)
+                }
             })
             .collect();
-        for r in 0..6 {
-            for col in r..6 {
-                let terms: Vec<Expr> = (0..k).map(|m| ctx.mul(u_cols[m][r], rows[col][m])).collect();
+        let p_rows = (0..k).map(|m| [0, 1, 2, 3, 4, 5].map(|s| ctx.whole(cols[s][m]))).collect();
+        let du = self.d.solve(ctx, self.u_resid).into_iter().map(|x| ctx.whole(x)).collect();
+        Solved { p_rows, du }
+    }
+
+    /// `I^a = I^A - U P` (symmetric) and `p^a = p^A + I^a c + U D^-1 u`.
+    /// Where `S` has a unit column `e_r`, `S^T I^a = 0` and `S^T p^a = tau`
+    /// make row and column `r` of `I^a` zero and `p^a_r = p^A_r + u`.
+    fn articulated(&self, ctx: &mut Ctx, ia_full: &SM, pa_full: SV, c: SV, sol: &Solved) -> (SM, SV) {
+        let units: Vec<(usize, usize)> = self.s.iter().enumerate().filter_map(|(m, s)| unit_index(ctx, s).map(|r| (r, m))).collect();
+        let free = |r: usize| !units.iter().any(|&(u, _)| u == r);
+        let u = self.u_cols;
+        let z = ctx.zero();
+        let mut ia = [[z; 6]; 6];
+        for r in (0..6).filter(|&r| free(r)) {
+            for col in (r..6).filter(|&c| free(c)) {
+                let terms: Vec<Expr> = u.iter().zip(&sol.p_rows).map(|(u, p)| ctx.mul(u[r], p[col])).collect();
                 let s = ctx.sum(&terms);
                 ia[r][col] = ctx.sub(ia_full[r][col], s);
                 ia[col][r] = ia[r][col];
             }
         }
-        let du = d.solve(ctx, u_resid);
-        for (col, x) in u_cols.iter().zip(&du) {
-            let term = scale_shared(ctx, *x, *col);
+        let ic = ctx.sm_vec(&ia, c);
+        let mut pa = ctx.sv_add(pa_full, ic);
+        for (col, x) in u.iter().zip(&sol.du) {
+            let term = ctx.sv_scale(*x, *col);
             pa = ctx.sv_add(pa, term);
         }
+        for &(r, m) in &units {
+            pa[r] = ctx.add(pa_full[r], self.u_resid[m]);
+        }
+        (ia, pa)
     }
-    let ic = ctx.sm_vec(&ia, c);
-    (ia, ctx.sv_add(pa, ic))
 }
 
-/// `x col`, with `x` kept whole (one mul per entry) except in the entries
-/// where the flat product cancels (`D (D^-1 u) = u` in the joint's own row).
-fn scale_shared(ctx: &mut Ctx, x: Expr, col: SV) -> SV {
-    let flat = ctx.sv_scale(x, col);
-    let cancels = flat.map(|p| !matches!(ctx.node(p), Node::Mul(f) if f.len() > 2));
-    let x = ctx.whole(x);
-    let shared = ctx.sv_scale(x, col);
-    [0, 1, 2, 3, 4, 5].map(|i| if cancels[i] { flat[i] } else { shared[i] })
+/// `r` if `s` is the unit vector `e_r`.
+fn unit_index(ctx: &Ctx, s: &SV) -> Option<usize> {
+    let r = s.iter().position(|&x| x == ctx.one())?;
+    s.iter().enumerate().all(|(i, &x)| i == r || ctx.is_zero(x)).then_some(r)
 }
+
+/// `x`, marked whole if it is a product.
+fn whole_product(ctx: &mut Ctx, x: Expr) -> Expr {
+    if matches!(ctx.node(x), Node::Mul(_)) { ctx.whole(x) } else { x }
+}
+

@@ -377,6 +377,25 @@ impl Ctx {
         join(ang, lin)
     }
 
+    /// `v x* I v`, the velocity-product force of a rigid body (RBDA eq. 2.67),
+    /// by the Jacobi identity as `[w x I w + h x (w x u); m (w x u) + w x (w x h)]`
+    /// with `v = [w; u]`: 12 mul fewer than `cross_force(v, rbi_mul(b, v))`.
+    pub fn rbi_gyroscopic(&mut self, b: &Rbi, v: SV) -> SV {
+        let (w, u) = split(v);
+        let wu = self.cross(w, u);
+        let wu = wu.map(|x| self.whole(x));
+        let iw = self.mat_vec(&b.i, w);
+        let w_iw = self.cross(w, iw);
+        let h_wu = self.cross(b.h, wu);
+        let ang = self.v_add(w_iw, h_wu);
+        let m_wu = self.v_scale(b.m, wu);
+        let wh = self.cross(w, b.h);
+        let wh = wh.map(|x| self.whole(x));
+        let w_wh = self.cross(w, wh);
+        let lin = self.v_add(m_wu, w_wh);
+        join(ang, lin)
+    }
+
     /// The 6x6 matrix `[[I, [h]x], [[h]x^T, m 1]]` (symmetric, shared nodes).
     pub fn rbi_matrix(&mut self, b: &Rbi) -> SM {
         let hx = self.skew(b.h);

@@ -322,3 +322,32 @@ fn recursive_and_direct_forward_dynamics_agree() {
         }
     }
 }
+
+#[test]
+fn gyroscopic_force_by_jacobi_equals_v_cross_star_i_v() {
+    // v x* (I v) (RBDA eq. 2.67) against `rbi_gyroscopic`, on numbers (the
+    // constructors fold them), for a full inertia and first moment.
+    let mut c = crate::symbolic::Ctx::new();
+    let mut rng = Lcg(7);
+    for _ in 0..20 {
+        let mut r = |c: &mut crate::symbolic::Ctx| {
+            let x = rng.next() - 0.5;
+            c.num(x)
+        };
+        let (ixy, ixz, iyz) = (r(&mut c), r(&mut c), r(&mut c));
+        let (ixx, iyy, izz) = (r(&mut c), r(&mut c), r(&mut c));
+        let b = spatial::Rbi {
+            m: r(&mut c),
+            h: [r(&mut c), r(&mut c), r(&mut c)],
+            i: [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]],
+        };
+        let v = [0; 6].map(|_| r(&mut c));
+        let iv = c.rbi_mul(&b, v);
+        let want = c.cross_force(v, iv);
+        let got = c.rbi_gyroscopic(&b, v);
+        for (w, g) in want.iter().zip(&got) {
+            let (w, g) = (c.as_num(*w).expect("numeric"), c.as_num(*g).expect("numeric"));
+            assert!(close(w, g, 1e-12), "v x* I v = {w}, rbi_gyroscopic {g}");
+        }
+    }
+}

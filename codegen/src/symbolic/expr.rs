@@ -6,7 +6,8 @@
 //! smaller ids than their parents, so arena order is a topological order.
 //!
 //! Normal forms kept by the constructors:
-//! - `Add` has >= 2 terms, equal terms collected (`2x + 3x = 5x`), at most
+//! - `Add` has >= 2 terms, equal terms collected (`2x + 3x = 5x`, a sum of
+//!   coefficients within a relative 1e-15 of cancelling is 0), at most
 //!   one numeric term (first), other terms sorted by id; a nested small sum,
 //!   or a numeric multiple of one, is flattened only when its terms merge
 //!   with others (`a + b - (a + b) = 0`, `2 (a + b) - 2 a = 2 b`), else it
@@ -239,14 +240,17 @@ impl Ctx {
         let mut nested: BTreeMap<Expr, f64> = BTreeMap::new();
         for &t in terms {
             match self.node(t) {
-                Node::Num(bits) => constant += f64::from_bits(*bits),
+                Node::Num(bits) => constant = merge(constant, f64::from_bits(*bits)),
                 _ => {
                     let (c, rest) = self.split_coefficient(t);
                     match self.node(rest) {
                         Node::Add(inner) if inner.len() <= FLATTEN_MAX && !self.whole.contains(&rest) => {
                             *nested.entry(rest).or_insert(0.0) += c
                         }
-                        _ => *collected.entry(rest).or_insert(0.0) += c,
+                        _ => {
+                            let a = collected.entry(rest).or_insert(0.0);
+                            *a = merge(*a, c);
+                        }
                     }
                 }
             }

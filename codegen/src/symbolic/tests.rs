@@ -111,6 +111,24 @@ fn rotation_matrices_are_orthonormal() {
 }
 
 #[test]
+fn nearly_cancelling_coefficients_snap_to_zero() {
+    let mut c = Ctx::new();
+    let a = x(&mut c);
+    // coefficients one rounding apart
+    let p = c.scale(2.16, a);
+    let m = c.scale(-2.1599999999999997, a);
+    let s = c.sum(&[p, m]);
+    assert!(c.is_zero(s), "rounding residue of 2.16 x - 2.16 x kept");
+    let (p1, p2, p3) = (c.num(0.1), c.num(0.2), c.num(-0.3));
+    let s = c.sum(&[p1, p2, p3]);
+    assert!(c.is_zero(s), "rounding residue of 0.1 + 0.2 - 0.3 kept");
+    // a real difference stays
+    let m = c.scale(-2.15, a);
+    let d = c.sum(&[p, m]);
+    assert!((c.as_num(c.children(d)[0]).unwrap() - 0.01).abs() < 1e-12);
+}
+
+#[test]
 fn nested_sums_flatten_only_where_terms_merge() {
     let mut c = Ctx::new();
     let [a, b, d] = [0, 1, 2].map(|i| c.sym(Sym::Q(i)));
