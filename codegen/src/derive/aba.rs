@@ -37,7 +37,7 @@ pub fn aba(ctx: &mut Ctx, motion: &Motion, tau: &[Expr], f_ext: &[SV]) -> Vec<Ex
     for (i, link) in motion.links.iter().enumerate() {
         // c kept whole: I^a c multiplies each entry once (not qd w I^a_rc)
         let c = ctx.cross_motion(link.vel, link.v_joint);
-        bias_acc.push(c.map(|x| ctx.whole(x)));
+        bias_acc.push(c.map(|x| ctx.whole_unsigned(x)));
         art_inertia.push(ctx.rbi_matrix(&link.inertia));
         let gyro = ctx.rbi_gyroscopic(&link.inertia, link.vel);
         art_bias.push(ctx.sv_sub(gyro, f_ext[i]));
@@ -155,8 +155,8 @@ impl Projected<'_> {
                 }
             })
             .collect();
-        let p_rows = (0..k).map(|m| [0, 1, 2, 3, 4, 5].map(|s| ctx.whole(cols[s][m]))).collect();
-        let du = self.d.solve(ctx, self.u_resid).into_iter().map(|x| ctx.whole(x)).collect();
+        let p_rows = (0..k).map(|m| [0, 1, 2, 3, 4, 5].map(|s| ctx.whole_unsigned(cols[s][m]))).collect();
+        let du = self.d.solve(ctx, self.u_resid).into_iter().map(|x| ctx.whole_unsigned(x)).collect();
         Solved { p_rows, du }
     }
 
@@ -198,6 +198,6 @@ fn unit_index(ctx: &Ctx, s: &SV) -> Option<usize> {
 
 /// `x`, marked whole if it is a product.
 fn whole_product(ctx: &mut Ctx, x: Expr) -> Expr {
-    if matches!(ctx.node(x), Node::Mul(_)) { ctx.whole(x) } else { x }
+    if matches!(ctx.node(x), Node::Mul(_)) { ctx.whole_unsigned(x) } else { x }
 }
 

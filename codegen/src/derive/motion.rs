@@ -138,6 +138,8 @@ impl Motion {
             }
             None => v_joint,
         };
+        // products kept whole: a velocity entry feeds many products
+        let vel = vel.map(|e| if matches!(ctx.node(e), crate::symbolic::Node::Mul(_)) { ctx.whole_unsigned(e) } else { e });
         for (e, k) in vel.iter().zip(["wx", "wy", "wz", "vx", "vy", "vz"]) {
             ctx.name(*e, format!("vel_{name}_{k}"));
         }

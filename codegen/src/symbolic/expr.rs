@@ -151,6 +151,23 @@ impl Ctx {
         e
     }
 
+    /// [`Ctx::whole`] of `e` without its sign: a product with a negative
+    /// coefficient, `-c a b`, becomes `-(c a b)` with `c a b` kept whole, so
+    /// that the sums and products built from it absorb the sign for free.
+    pub fn whole_unsigned(&mut self, e: Expr) -> Expr {
+        if let Node::Mul(f) = self.node(e)
+            && let Some(c) = self.as_num(f[0])
+            && c < 0.0
+        {
+            let mut rest = f.to_vec();
+            rest[0] = self.num(-c);
+            let p = self.product(&rest);
+            let p = self.whole(p);
+            return self.neg(p);
+        }
+        self.whole(e)
+    }
+
     /// The product `a b`, marked [`Ctx::whole`].
     pub fn mul_whole(&mut self, a: Expr, b: Expr) -> Expr {
         let p = self.mul(a, b);

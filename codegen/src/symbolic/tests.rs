@@ -111,6 +111,28 @@ fn rotation_matrices_are_orthonormal() {
 }
 
 #[test]
+fn whole_unsigned_keeps_the_product_and_moves_the_sign_out() {
+    let mut c = Ctx::new();
+    let (a, b, y) = (c.sym(Sym::Q(0)), c.sym(Sym::V(0)), c.sym(Sym::V(1)));
+    let ab = c.mul(a, b);
+    let x = c.scale(-2.0, ab);
+    let w = c.whole_unsigned(x);
+    let two_ab = c.scale(2.0, ab);
+    // -(2 a b), 2 a b one factor: y w is -1 * (2 a b) * y, not -2 a b y
+    let p = c.mul(w, y);
+    let mut factors = c.children(p).to_vec();
+    factors.sort();
+    let mut want = vec![c.num(-1.0), two_ab, y];
+    want.sort();
+    assert_eq!(factors, want);
+    let env = Env { q: &[0.3], v: &[2.0, -1.5], ..Default::default() };
+    let out = Tape::new(&c, &[w, p]).eval(&env);
+    assert!((out[0] - -1.2).abs() < 1e-15 && (out[1] - 1.8).abs() < 1e-15, "{out:?}");
+    // a positive product is only marked whole
+    assert_eq!(c.whole_unsigned(two_ab), two_ab);
+}
+
+#[test]
 fn nearly_cancelling_coefficients_snap_to_zero() {
     let mut c = Ctx::new();
     let a = x(&mut c);
