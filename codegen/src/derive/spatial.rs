@@ -163,7 +163,8 @@ impl Ctx {
 
     /// `X^T I X` of a symmetric spatial matrix by blocks `[[A, B], [B^T, C]]`:
     /// rotate (`E^T A E`, `E^T B E`, `E^T C E`), then shift by `r`:
-    /// `A + [r]x B^T + B [r]x^T - [r]x C [r]x`, `B + [r]x C`, `C` (RBDA §2.13).
+    /// `B' = B + [r]x C`, `A' = A + [r]x B^T + B' [r]x^T` (which is RBDA
+    /// §2.13's `A + [r]x B^T + B [r]x^T - [r]x C [r]x`), `C` unchanged.
     /// Only the upper triangle is computed; the lower one shares its nodes.
     pub fn x_sym_back(&mut self, x: &Xform, i: &SM) -> SM {
         let blk = |r0: usize, c0: usize| [0, 1, 2].map(|r| [0, 1, 2].map(|c| i[r0 + r][c0 + c]));
@@ -173,20 +174,25 @@ impl Ctx {
         let c1 = self.congruence(&et, &c);
         let b1 = self.rotate_back(&x.e, &b);
         let rx = self.skew(x.r);
-        let t = self.mat_mul(&rx, &self.transpose(&b1));
         let rc = self.mat_mul(&rx, &c1);
-        let rcr = self.mat_mul(&rc, &rx);
+        let mut b2 = b1;
+        for r in 0..3 {
+            for col in 0..3 {
+                b2[r][col] = self.add(b1[r][col], rc[r][col]);
+            }
+        }
+        let t = self.mat_mul(&rx, &self.transpose(&b1));
+        let q = self.mat_mul(&b2, &self.transpose(&rx));
         let mut out = [[self.zero(); 6]; 6];
         for r in 0..3 {
             for col in 0..3 {
                 if col >= r {
-                    let e = self.sum(&[a1[r][col], t[r][col], t[col][r]]);
-                    out[r][col] = self.sub(e, rcr[r][col]);
+                    out[r][col] = self.sum(&[a1[r][col], t[r][col], q[r][col]]);
                     out[col][r] = out[r][col];
                     out[r + 3][col + 3] = c1[r][col];
                     out[col + 3][r + 3] = c1[r][col];
                 }
-                out[r][col + 3] = self.add(b1[r][col], rc[r][col]);
+                out[r][col + 3] = b2[r][col];
                 out[col + 3][r] = out[r][col + 3];
             }
         }

@@ -351,3 +351,38 @@ fn gyroscopic_force_by_jacobi_equals_v_cross_star_i_v() {
         }
     }
 }
+
+#[test]
+fn symmetric_shift_by_blocks_equals_the_plucker_congruence() {
+    // x_sym_back (rotate the blocks, then B' = B + [r]x C, A' = A + [r]x B^T
+    // + B' [r]x^T) against x_inertia_back (X^T I X column by column), on
+    // numbers, for random symmetric 6x6 matrices, rotations and offsets.
+    let mut c = crate::symbolic::Ctx::new();
+    let mut rng = Lcg(11);
+    for _ in 0..20 {
+        let q = [rng.next(), rng.next(), rng.next(), rng.next()];
+        let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let e = crate::model::quat_to_matrix(q.map(|x| x / n)).map(|row| row.map(|x| c.num(x)));
+        let r = [0; 3].map(|_| {
+            let x = rng.next();
+            c.num(x)
+        });
+        let mut m = [[c.zero(); 6]; 6];
+        for i in 0..6 {
+            for j in i..6 {
+                let x = rng.next();
+                m[i][j] = c.num(x);
+                m[j][i] = m[i][j];
+            }
+        }
+        let x = spatial::Xform { e, r };
+        let want = c.x_inertia_back(&x, &m);
+        let got = c.x_sym_back(&x, &m);
+        for i in 0..6 {
+            for j in 0..6 {
+                let (w, g) = (c.as_num(want[i][j]).expect("numeric"), c.as_num(got[i][j]).expect("numeric"));
+                assert!(close(w, g, 1e-12), "X^T I X [{i}][{j}] = {w}, x_sym_back {g}");
+            }
+        }
+    }
+}
