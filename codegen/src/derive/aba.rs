@@ -140,8 +140,8 @@ struct Projected<'a> {
 
 impl Projected<'_> {
     /// `P = D^-1 U^T` and `D^-1 u`, each entry kept whole: computed once, one
-    /// factor of every product below. Where `S` has a unit column `e_r`,
-    /// column `r` of `P` is that of `D^-1 S^T S`: 1 in the column's own row.
+    /// factor of every product below. Where column `m` of `S` is the unit
+    /// `e_r`, `U^T e_r = S^T I^A S_m = D e_m`, so column `r` of `P` is `e_m`.
     fn solve(&self, ctx: &mut Ctx) -> Solved {
         let k = self.u_cols.len();
         let units: Vec<Option<usize>> = self.s.iter().map(|s| unit_index(ctx, s)).collect();
