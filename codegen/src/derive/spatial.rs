@@ -385,7 +385,10 @@ impl Ctx {
 
     /// `v x* I v`, the velocity-product force of a rigid body (RBDA eq. 2.67),
     /// by the Jacobi identity as `[w x I w + h x (w x u); m (w x u) + w x (w x h)]`
-    /// with `v = [w; u]`: 12 mul fewer than `cross_force(v, rbi_mul(b, v))`.
+    /// with `v = [w; u]`: for a full inertia 42 mul and 27 add against 42 and
+    /// 30 for `cross_force(v, rbi_mul(b, v))`, and far fewer where `h` is
+    /// sparse or `I` diagonal (`w x I w` of equal moments cancels; 32 ops
+    /// instead of 48 for a link with its centre of mass on an axis).
     pub fn rbi_gyroscopic(&mut self, b: &Rbi, v: SV) -> SV {
         let (w, u) = split(v);
         let wu = self.cross(w, u);
