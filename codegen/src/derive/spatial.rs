@@ -383,7 +383,7 @@ impl Ctx {
         join(ang, lin)
     }
 
-    /// `v x* I v`, the velocity-product force of a rigid body (RBDA eq. 2.67),
+    /// `v x* I v`, the velocity-product force of a rigid body (RBDA table 5.1),
     /// by the Jacobi identity as `[w x I w + h x (w x u); m (w x u) + w x (w x h)]`
     /// with `v = [w; u]`: for a full inertia 42 mul and 27 add against 42 and
     /// 30 for `cross_force(v, rbi_mul(b, v))`, and far fewer where `h` is
