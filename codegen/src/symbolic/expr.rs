@@ -6,7 +6,8 @@
 //! smaller ids than their parents, so arena order is a topological order.
 //!
 //! Normal forms kept by the constructors:
-//! - `Add` has >= 2 terms, equal terms collected (`2x + 3x = 5x`), at most
+//! - `Add` has >= 2 terms, equal terms collected (`2x + 3x = 5x`, a sum of
+//!   coefficients within a relative 1e-15 of cancelling is 0), at most
 //!   one numeric term (first), other terms sorted by id; a nested small sum,
 //!   or a numeric multiple of one, is flattened only when its terms merge
 //!   with others (`a + b - (a + b) = 0`, `2 (a + b) - 2 a = 2 b`), else it
@@ -150,6 +151,23 @@ impl Ctx {
         e
     }
 
+    /// [`Ctx::whole`] of `e` without its sign: a product with a negative
+    /// coefficient, `-c a b`, becomes `-(c a b)` with `c a b` kept whole, so
+    /// that the sums and products built from it absorb the sign for free.
+    pub fn whole_unsigned(&mut self, e: Expr) -> Expr {
+        if let Node::Mul(f) = self.node(e)
+            && let Some(c) = self.as_num(f[0])
+            && c < 0.0
+        {
+            let mut rest = f.to_vec();
+            rest[0] = self.num(-c);
+            let p = self.product(&rest);
+            let p = self.whole(p);
+            return self.neg(p);
+        }
+        self.whole(e)
+    }
+
     /// The product `a b`, marked [`Ctx::whole`].
     pub fn mul_whole(&mut self, a: Expr, b: Expr) -> Expr {
         let p = self.mul(a, b);
@@ -239,14 +257,17 @@ impl Ctx {
         let mut nested: BTreeMap<Expr, f64> = BTreeMap::new();
         for &t in terms {
             match self.node(t) {
-                Node::Num(bits) => constant += f64::from_bits(*bits),
+                Node::Num(bits) => constant = merge(constant, f64::from_bits(*bits)),
                 _ => {
                     let (c, rest) = self.split_coefficient(t);
                     match self.node(rest) {
                         Node::Add(inner) if inner.len() <= FLATTEN_MAX && !self.whole.contains(&rest) => {
                             *nested.entry(rest).or_insert(0.0) += c
                         }
-                        _ => *collected.entry(rest).or_insert(0.0) += c,
+                        _ => {
+                            let a = collected.entry(rest).or_insert(0.0);
+                            *a = merge(*a, c);
+                        }
                     }
                 }
             }
