@@ -18,15 +18,40 @@
 //! - subtraction is `a + (-1) b`, negation `(-1) x`, division `a b^-1`;
 //! - `Pow` has an integer exponent other than 0 and 1 and a non-numeric base.
 
-use std::collections::BTreeMap;
+use std::hash::{Hash, Hasher};
 
 use rustc_hash::FxHashMap as HashMap;
+use smallvec::SmallVec;
 
 /// Largest nested sum that [`Ctx::sum`] may flatten into its parent.
 pub const FLATTEN_MAX: usize = 8;
 
 /// Terms of a sum as `(coefficient, rest)`.
-type Terms = Vec<(f64, Expr)>;
+type Terms = SmallVec<[(f64, Expr); 8]>;
+
+/// `(rest, coefficient)` of the terms of a sum being built, or `(base,
+/// exponent)` of the factors of a product, ascending by the node.
+type Collected<T> = SmallVec<[(Expr, T); 8]>;
+
+/// Sort `(node, value)` pairs by node (stably) and add the values of equal
+/// nodes in the order given, starting from `zero`: what accumulating them
+/// one by one in an ordered map gives, bit for bit.
+fn accumulate<T: Copy + std::ops::Add<Output = T>>(mut pairs: Collected<T>, zero: T) -> Collected<T> {
+    pairs.sort_by_key(|p| p.0);
+    let mut out: Collected<T> = SmallVec::with_capacity(pairs.len());
+    for (e, x) in pairs {
+        match out.last_mut() {
+            Some(last) if last.0 == e => last.1 = last.1 + x,
+            _ => out.push((e, zero + x)),
+        }
+    }
+    out
+}
+
+/// The value of `key` in `pairs` (ascending by node), if present.
+fn lookup<T: Copy>(pairs: &[(Expr, T)], key: Expr) -> Option<T> {
+    pairs.binary_search_by_key(&key, |p| p.0).ok().map(|i| pairs[i].1)
+}
 
 /// `a + b`, snapped to an exact 0 when the two nearly cancel (relative 1e-15).
 fn merge(a: f64, b: f64) -> f64 {
@@ -81,11 +106,60 @@ pub enum Node {
     Sqrt(Expr),
 }
 
+/// A node as the hash-consing index sees it: [`Node`] with its children
+/// borrowed, so that a lookup builds nothing.
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+enum Key<'a> {
+    Num(u64),
+    Sym(Sym),
+    Add(&'a [Expr]),
+    Mul(&'a [Expr]),
+    Pow(Expr, i32),
+    Sin(Expr),
+    Cos(Expr),
+    Sqrt(Expr),
+}
+
+impl Key<'_> {
+    fn of(node: &Node) -> Key<'_> {
+        match node {
+            Node::Num(b) => Key::Num(*b),
+            Node::Sym(s) => Key::Sym(*s),
+            Node::Add(xs) => Key::Add(xs),
+            Node::Mul(xs) => Key::Mul(xs),
+            Node::Pow(x, k) => Key::Pow(*x, *k),
+            Node::Sin(x) => Key::Sin(*x),
+            Node::Cos(x) => Key::Cos(*x),
+            Node::Sqrt(x) => Key::Sqrt(*x),
+        }
+    }
+
+    fn to_node(self) -> Node {
+        match self {
+            Key::Num(b) => Node::Num(b),
+            Key::Sym(s) => Node::Sym(s),
+            Key::Add(xs) => Node::Add(xs.into()),
+            Key::Mul(xs) => Node::Mul(xs.into()),
+            Key::Pow(x, k) => Node::Pow(x, k),
+            Key::Sin(x) => Node::Sin(x),
+            Key::Cos(x) => Node::Cos(x),
+            Key::Sqrt(x) => Node::Sqrt(x),
+        }
+    }
+
+    fn hash(&self) -> u64 {
+        let mut h = rustc_hash::FxHasher::default();
+        Hash::hash(self, &mut h);
+        h.finish()
+    }
+}
+
 /// The arena of expression nodes.
 #[derive(Default, Clone)]
 pub struct Ctx {
     nodes: Vec<Node>,
-    index: HashMap<Node, Expr>,
+    /// Every node's id, found by its [`Key`] (each node is stored once, in `nodes`).
+    index: hashbrown::HashTable<Expr>,
     /// Readable names for intermediates (`omega_bus_x`), first name wins;
     /// the emitters use them for the `let`s of shared nodes.
     names: HashMap<Expr, String>,
@@ -119,12 +193,20 @@ impl Ctx {
     }
 
     fn intern(&mut self, node: Node) -> Expr {
-        if let Some(&e) = self.index.get(&node) {
+        self.intern_key(Key::of(&node))
+    }
+
+    /// The id of the node `key` describes, added to the arena if new.
+    fn intern_key(&mut self, key: Key<'_>) -> Expr {
+        let hash = key.hash();
+        let nodes = &self.nodes;
+        if let Some(&e) = self.index.find(hash, |&e| Key::of(&nodes[e.index()]) == key) {
             return e;
         }
         let e = Expr(self.nodes.len() as u32);
-        self.nodes.push(node.clone());
-        self.index.insert(node, e);
+        self.nodes.push(key.to_node());
+        let nodes = &self.nodes;
+        self.index.insert_unique(hash, e, |&x| Key::of(&nodes[x.index()]).hash());
         e
     }
 
@@ -235,8 +317,8 @@ impl Ctx {
     /// them level after level would also copy O(n) terms per level.
     pub fn sum(&mut self, terms: &[Expr]) -> Expr {
         let mut constant = 0.0;
-        let mut collected: BTreeMap<Expr, f64> = BTreeMap::new();
-        let mut nested: BTreeMap<Expr, f64> = BTreeMap::new();
+        let mut collected: Collected<f64> = SmallVec::new();
+        let mut nested: Collected<f64> = SmallVec::new();
         for &t in terms {
             match self.node(t) {
                 Node::Num(bits) => constant += f64::from_bits(*bits),
@@ -244,15 +326,18 @@ impl Ctx {
                     let (c, rest) = self.split_coefficient(t);
                     match self.node(rest) {
                         Node::Add(inner) if inner.len() <= FLATTEN_MAX && !self.whole.contains(&rest) => {
-                            *nested.entry(rest).or_insert(0.0) += c
+                            nested.push((rest, c))
                         }
-                        _ => *collected.entry(rest).or_insert(0.0) += c,
+                        _ => collected.push((rest, c)),
                     }
                 }
             }
         }
-        self.flatten_nested(nested, &mut collected, &mut constant);
-        let mut out = Vec::with_capacity(collected.len() + 1);
+        let mut collected = accumulate(collected, 0.0);
+        if !nested.is_empty() {
+            self.flatten_nested(accumulate(nested, 0.0), &mut collected, &mut constant);
+        }
+        let mut out: SmallVec<[Expr; 8]> = SmallVec::with_capacity(collected.len() + 1);
         if constant != 0.0 {
             out.push(self.num(constant));
         }
@@ -265,39 +350,38 @@ impl Ctx {
         match out.len() {
             0 => self.zero(),
             1 => out[0],
-            _ => self.intern(Node::Add(out.into_boxed_slice())),
+            _ => self.intern_key(Key::Add(&out)),
         }
     }
 
     /// Add the nested sums `nested` (node -> coefficient) to `collected`:
     /// flattened where [`Ctx::distributes`] says so, else as one term each.
-    fn flatten_nested(&mut self, nested: BTreeMap<Expr, f64>, collected: &mut BTreeMap<Expr, f64>, constant: &mut f64) {
-        let inners: Vec<(f64, Expr, Terms)> = nested
+    fn flatten_nested(&mut self, nested: Collected<f64>, collected: &mut Collected<f64>, constant: &mut f64) {
+        let inners: SmallVec<[(f64, Expr, Terms); 4]> = nested
             .into_iter()
-            .map(|(s, c)| (c, s, self.children(s).to_vec().into_iter().map(|t| self.split_coefficient(t)).collect()))
+            .map(|(s, c)| {
+                let children: SmallVec<[Expr; 8]> = self.children(s).into();
+                (c, s, children.into_iter().map(|t| self.split_coefficient(t)).collect())
+            })
             .collect();
-        let mut elsewhere: BTreeMap<Expr, usize> = BTreeMap::new();
-        for (_, _, inner) in &inners {
-            for (_, rest) in inner {
-                *elsewhere.entry(*rest).or_insert(0) += 1;
-            }
-        }
-        let flatten: Vec<bool> = inners.iter().map(|(c, _, inner)| self.distributes(*c, inner, collected, &elsewhere, *constant)).collect();
+        let elsewhere = accumulate(inners.iter().flat_map(|(_, _, inner)| inner.iter().map(|&(_, rest)| (rest, 1))).collect(), 0);
+        let flatten: SmallVec<[bool; 4]> =
+            inners.iter().map(|(c, _, inner)| self.distributes(*c, inner, collected, &elsewhere, *constant)).collect();
+        // Updates of `collected` in order, applied per node below: (node, value, merged?).
+        let mut updates: SmallVec<[(Expr, f64, bool); 16]> = SmallVec::new();
         for ((c, s, inner), flat) in inners.into_iter().zip(flatten) {
             if !flat {
-                *collected.entry(s).or_insert(0.0) += c;
+                updates.push((s, c, false));
                 continue;
             }
             for (ci, rest) in inner {
                 match self.as_num(rest) {
                     Some(x) => *constant = merge(*constant, c * ci * x),
-                    None => {
-                        let a = collected.entry(rest).or_insert(0.0);
-                        *a = merge(*a, c * ci);
-                    }
+                    None => updates.push((rest, c * ci, true)),
                 }
             }
         }
+        apply_updates(collected, updates);
     }
 
     /// Is flattening `c (sum of inner)` into a sum of `collected` terms (plus
@@ -310,20 +394,20 @@ impl Ctx {
         &self,
         c: f64,
         inner: &[(f64, Expr)],
-        collected: &BTreeMap<Expr, f64>,
-        elsewhere: &BTreeMap<Expr, usize>,
+        collected: &[(Expr, f64)],
+        elsewhere: &[(Expr, usize)],
         constant: f64,
     ) -> bool {
         let (mut m, mut z) = (0, 0);
         for (ci, rest) in inner {
             let num = self.as_num(*rest);
-            let existing = if num.is_some() { (constant != 0.0).then_some(constant) } else { collected.get(rest).copied() };
+            let existing = if num.is_some() { (constant != 0.0).then_some(constant) } else { lookup(collected, *rest) };
             if let Some(a) = existing {
                 m += 1;
                 if merge(a, c * ci * num.unwrap_or(1.0)) == 0.0 {
                     z += 1;
                 }
-            } else if num.is_none() && elsewhere.get(rest).copied().unwrap_or(0) > 1 {
+            } else if num.is_none() && lookup(elsewhere, *rest).unwrap_or(0) > 1 {
                 m += 1;
             }
         }
@@ -336,9 +420,11 @@ impl Ctx {
             && let Node::Num(bits) = self.node(factors[0])
         {
             let c = f64::from_bits(*bits);
-            let rest: Vec<Expr> = factors[1..].to_vec();
-            let rest = if rest.len() == 1 { rest[0] } else { self.intern(Node::Mul(rest.into_boxed_slice())) };
-            return (c, rest);
+            if factors.len() == 2 {
+                return (c, factors[1]);
+            }
+            let rest: SmallVec<[Expr; 8]> = factors[1..].into();
+            return (c, self.intern_key(Key::Mul(&rest)));
         }
         (1.0, t)
     }
@@ -365,20 +451,25 @@ impl Ctx {
     /// n-ary product with flattening and collection of equal bases.
     pub fn product(&mut self, factors: &[Expr]) -> Expr {
         let mut coeff = 1.0;
-        let mut powers: BTreeMap<Expr, i32> = BTreeMap::new();
-        let mut stack: Vec<(Expr, i32)> = factors.iter().rev().map(|&f| (f, 1)).collect();
+        let mut powers: Collected<i32> = SmallVec::new();
+        let mut stack: SmallVec<[(Expr, i32); 8]> = factors.iter().rev().map(|&f| (f, 1)).collect();
         while let Some((f, e)) = stack.pop() {
             match self.node(f) {
                 Node::Num(bits) => coeff *= f64::from_bits(*bits).powi(e),
                 Node::Mul(inner) if !self.whole.contains(&f) => stack.extend(inner.iter().rev().map(|&g| (g, e))),
-                Node::Pow(base, k) if !self.whole.contains(&f) => *powers.entry(*base).or_insert(0) += k * e,
-                _ => *powers.entry(f).or_insert(0) += e,
+                Node::Pow(base, k) if !self.whole.contains(&f) => powers.push((*base, k * e)),
+                _ => powers.push((f, e)),
             }
         }
         if coeff == 0.0 || !coeff.is_finite() {
             return self.zero();
         }
-        let mut out = Vec::with_capacity(powers.len() + 1);
+        self.product_node(coeff, accumulate(powers, 0))
+    }
+
+    /// `coeff * prod(base^e)` of collected powers (ascending by base), in normal form.
+    fn product_node(&mut self, coeff: f64, powers: Collected<i32>) -> Expr {
+        let mut out: SmallVec<[Expr; 8]> = SmallVec::with_capacity(powers.len() + 1);
         for (base, e) in powers {
             if e != 0 {
                 out.push(self.pow_node(base, e));
@@ -388,12 +479,13 @@ impl Ctx {
             return self.num(coeff);
         }
         if coeff != 1.0 {
-            out.insert(0, self.num(coeff));
+            let c = self.num(coeff);
+            out.insert(0, c);
         }
         if out.len() == 1 {
             return out[0];
         }
-        self.intern(Node::Mul(out.into_boxed_slice()))
+        self.intern_key(Key::Mul(&out))
     }
 
     fn pow_node(&mut self, base: Expr, e: i32) -> Expr {
@@ -402,10 +494,10 @@ impl Ctx {
 
     /// Integer power; distributes over products (`(2 a)^-1 = 0.5 a^-1`).
     pub fn powi(&mut self, a: Expr, e: i32) -> Expr {
-        match (self.node(a).clone(), e) {
+        match (self.as_num(a), e) {
             (_, 0) => self.one(),
             (_, 1) => a,
-            (Node::Num(bits), _) => self.num(f64::from_bits(bits).powi(e)),
+            (Some(x), _) => self.num(x.powi(e)),
             _ => self.product_pow(a, e),
         }
     }
@@ -413,25 +505,22 @@ impl Ctx {
     fn product_pow(&mut self, a: Expr, e: i32) -> Expr {
         // Collect as a one-factor product raised to e: reuses the Mul rules.
         let mut coeff = 1.0;
-        let mut powers: BTreeMap<Expr, i32> = BTreeMap::new();
-        match self.node(a).clone() {
+        let mut powers: Collected<i32> = SmallVec::new();
+        match self.node(a) {
             Node::Mul(fs) => {
                 for f in fs.iter() {
-                    match self.node(*f).clone() {
-                        Node::Num(bits) => coeff *= f64::from_bits(bits).powi(e),
-                        Node::Pow(b, k) => *powers.entry(b).or_insert(0) += k * e,
-                        _ => *powers.entry(*f).or_insert(0) += e,
+                    match self.node(*f) {
+                        Node::Num(bits) => coeff *= f64::from_bits(*bits).powi(e),
+                        Node::Pow(b, k) => powers.push((*b, k * e)),
+                        _ => powers.push((*f, e)),
                     }
                 }
             }
-            Node::Pow(b, k) => {
-                powers.insert(b, k * e);
-            }
-            _ => {
-                powers.insert(a, e);
-            }
+            Node::Pow(b, k) => powers.push((*b, k * e)),
+            _ => powers.push((a, e)),
         }
-        let mut factors = Vec::with_capacity(powers.len() + 1);
+        let powers = accumulate(powers, 0);
+        let mut factors: SmallVec<[Expr; 8]> = SmallVec::with_capacity(powers.len() + 1);
         if coeff != 1.0 {
             factors.push(self.num(coeff));
         }
@@ -512,4 +601,37 @@ impl Ctx {
     pub fn depends_on(&self, e: Expr, s: Sym) -> bool {
         self.reachable(&[e]).iter().any(|&n| self.node(n) == &Node::Sym(s))
     }
+}
+
+/// Apply `updates` (node, value, merged?) to `collected` (ascending by node),
+/// each node's in the order given: `+=` the value, or, when merged, add it
+/// with [`merge`]'s snapping; a node not yet present starts at 0.
+fn apply_updates(collected: &mut Collected<f64>, mut updates: SmallVec<[(Expr, f64, bool); 16]>) {
+    updates.sort_by_key(|u| u.0);
+    let old = std::mem::take(collected);
+    let mut old = old.into_iter().peekable();
+    let mut updates = updates.into_iter().peekable();
+    while let Some(&(e, _, _)) = updates.peek() {
+        while let Some(&(o, c)) = old.peek()
+            && o < e
+        {
+            collected.push((o, c));
+            old.next();
+        }
+        let mut value = match old.peek() {
+            Some(&(o, c)) if o == e => {
+                old.next();
+                c
+            }
+            _ => 0.0,
+        };
+        while let Some(&(u, x, merged)) = updates.peek()
+            && u == e
+        {
+            value = if merged { merge(value, x) } else { value + x };
+            updates.next();
+        }
+        collected.push((e, value));
+    }
+    collected.extend(old);
 }
