@@ -7,7 +7,7 @@
 //! - CSE: [`sanitize_ident`] (temporary names from node names);
 //! - the emitters: [`snake_ident`], [`camel_ident`], [`Namer::fresh`].
 
-use std::collections::HashSet;
+use rustc_hash::FxHashSet as HashSet;
 
 /// Strict and reserved keywords of Rust 2024, and `_`: none of them can name
 /// a variable, field, function or module.

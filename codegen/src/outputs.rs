@@ -674,6 +674,7 @@ mod tests {
         for f in [Function::ForwardDynamicsDirect, Function::ForwardDynamicsRecursive, Function::MassMatrix] {
             let first = outputs.compiled(f);
             assert_eq!(first.ops, op_counts(&derived.ctx, &outputs.exprs(f)), "{}", f.name());
+            assert_eq!(first.ops, first.program.op_counts_by_infix(&derived.ctx), "{}", f.name());
             assert!(first.ops.total() > 0, "{}", f.name());
             assert!(Rc::ptr_eq(&first, &outputs.compiled(f)), "{} computed twice", f.name());
             outputs.release(f);

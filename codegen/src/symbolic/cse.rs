@@ -159,70 +159,75 @@ impl Program {
     /// (per `opts`) sin/cos of coordinates, and nodes past the inlining limits; temporaries in ascending id.
     pub fn with_options(ctx: &Ctx, outputs: &[Expr], opts: &CseOptions) -> Program {
         let order = ctx.reachable(outputs); // ascending id: children first
-        let mut uses: HashMap<Expr, usize> = HashMap::default();
+        // Position of every reachable node in `order`; the tables below are by position.
+        let mut slot = vec![u32::MAX; ctx.len()];
+        for (i, e) in order.iter().enumerate() {
+            slot[e.index()] = i as u32;
+        }
+        let at = |e: Expr| slot[e.index()] as usize;
+        let mut uses = vec![0u32; order.len()];
         for &e in &order {
             for &c in ctx.children(e) {
-                *uses.entry(c).or_insert(0) += 1;
+                uses[at(c)] += 1;
             }
         }
         for &o in outputs {
-            *uses.entry(o).or_insert(0) += 1;
+            uses[at(o)] += 1;
         }
         let is_leaf = |e: Expr| matches!(ctx.node(e), Node::Num(_) | Node::Sym(_));
 
         // Nodes that must be named regardless of inlining limits.
-        let mut named: HashSet<Expr> = HashSet::default();
-        for &e in &order {
+        let mut named = vec![false; order.len()];
+        for (i, &e) in order.iter().enumerate() {
             if is_leaf(e) {
                 continue;
             }
-            if uses.get(&e).copied().unwrap_or(0) > 1 {
-                named.insert(e);
+            if uses[i] > 1 {
+                named[i] = true;
             }
             match ctx.node(e) {
-                Node::Pow(b, k) if k.unsigned_abs() >= 2 && !is_leaf(*b) => {
-                    named.insert(*b);
-                }
+                Node::Pow(b, k) if k.unsigned_abs() >= 2 && !is_leaf(*b) => named[at(*b)] = true,
                 Node::Sin(x) | Node::Cos(x)
                     if opts.name_trig_of_coordinates && matches!(ctx.node(*x), Node::Sym(Sym::Q(_))) =>
                 {
-                    named.insert(e);
+                    named[i] = true
                 }
                 _ => {}
             }
         }
-        // Inlining limits, bottom up: depth and size of the inlined form.
-        let mut depth: HashMap<Expr, usize> = HashMap::default();
-        let mut size: HashMap<Expr, usize> = HashMap::default();
-        for &e in &order {
+        // Inlining limits, bottom up: depth and size of the inlined form
+        // (a leaf, or a named node for its parents, is depth/size 0).
+        let mut depth = vec![0usize; order.len()];
+        let mut size = vec![0usize; order.len()];
+        for (i, &e) in order.iter().enumerate() {
             if is_leaf(e) {
                 continue;
             }
             let (mut d, mut s) = (0, 1);
-            for c in ctx.children(e) {
-                if !named.contains(c) {
-                    d = d.max(depth.get(c).copied().unwrap_or(0));
-                    s += size.get(c).copied().unwrap_or(0);
+            for &c in ctx.children(e) {
+                let j = at(c);
+                if !named[j] {
+                    d = d.max(depth[j]);
+                    s += size[j];
                 }
             }
             let (d, s) = (d + 1, s + ctx.children(e).len().saturating_sub(1));
             if d > opts.max_inline_depth || s > opts.max_inline_ops {
-                named.insert(e);
+                named[i] = true;
             }
-            // A named node is depth/size 0 for its parents; keep its own values for itself.
-            depth.insert(e, if named.contains(&e) { 0 } else { d });
-            size.insert(e, if named.contains(&e) { 0 } else { s });
+            if !named[i] {
+                (depth[i], size[i]) = (d, s);
+            }
         }
+        drop(slot);
 
         // Names, in topological order.
         let mut taken: HashSet<String> = opts.reserved.iter().cloned().collect();
         let mut counter = 0usize;
-        let mut temps = Vec::new();
-        let mut temp_index = HashMap::default();
-        for &e in &order {
-            if !named.contains(&e) {
-                continue;
-            }
+        let count = named.iter().filter(|&&n| n).count();
+        let mut temps = Vec::with_capacity(count);
+        let mut temp_index = HashMap::with_capacity_and_hasher(count, Default::default());
+        for (&e, _) in order.iter().zip(&named).filter(|(_, n)| **n) {
             let base = match (ctx.name_of(e), ctx.node(e)) {
                 (Some(n), _) => Some(sanitize_ident(n)),
                 (None, Node::Sin(x)) | (None, Node::Cos(x)) => match ctx.node(*x) {
@@ -275,8 +280,123 @@ impl Program {
         print::operand(ctx, e, &|x| self.is_named(x))
     }
 
-    /// Operation counts of the whole program.
+    /// Operation counts of the whole program: what walking the [`Infix`] of
+    /// every temporary and output counts, read off the DAG directly.
     pub fn op_counts(&self, ctx: &Ctx) -> OpCounts {
+        let mut c = OpCounts::default();
+        for t in &self.temps {
+            self.count_node(ctx, t.expr, &mut c);
+        }
+        for &o in &self.outputs {
+            self.count_inline(ctx, o, &mut c);
+        }
+        c
+    }
+
+    /// Operations of `e` as an operand: none for a leaf or a temporary.
+    fn count_inline(&self, ctx: &Ctx, e: Expr, c: &mut OpCounts) {
+        if !matches!(ctx.node(e), Node::Num(_) | Node::Sym(_)) && !self.is_named(e) {
+            self.count_node(ctx, e, c);
+        }
+    }
+
+    /// Operations of `e`'s [`Infix`] (its inline children included).
+    fn count_node(&self, ctx: &Ctx, e: Expr, c: &mut OpCounts) {
+        match ctx.node(e) {
+            Node::Num(_) | Node::Sym(_) => {}
+            Node::Add(ts) => {
+                c.add += ts.len() - 1;
+                let mut plus = false;
+                for &t in ts.iter() {
+                    plus |= !self.count_signed_term(ctx, t, c).is_minus();
+                }
+                if !plus {
+                    c.add += 1; // leading negation
+                }
+            }
+            Node::Mul(_) | Node::Pow(..) => {
+                if self.count_product(ctx, e, c).is_minus() {
+                    c.add += 1;
+                }
+            }
+            Node::Sin(x) | Node::Cos(x) => {
+                c.trig += 1;
+                self.count_inline(ctx, *x, c);
+            }
+            Node::Sqrt(x) => {
+                c.sqrt += 1;
+                self.count_inline(ctx, *x, c);
+            }
+        }
+    }
+
+    /// A term of a sum (as `print::signed_term` reads it): its sign, its operations counted.
+    fn count_signed_term(&self, ctx: &Ctx, t: Expr, c: &mut OpCounts) -> Sign {
+        match ctx.node(t) {
+            Node::Num(b) => {
+                if f64::from_bits(*b) < 0.0 {
+                    Sign::Minus
+                } else {
+                    Sign::Plus
+                }
+            }
+            Node::Mul(_) | Node::Pow(..) if !self.is_named(t) => self.count_product(ctx, t, c),
+            _ => {
+                self.count_inline(ctx, t, c);
+                Sign::Plus
+            }
+        }
+    }
+
+    /// A product or power as `print::product_term` decomposes it: its
+    /// sign, its operations (as `count_term` of that term) counted.
+    fn count_product(&self, ctx: &Ctx, e: Expr, c: &mut OpCounts) -> Sign {
+        let (mut sign, mut coeff, mut num, mut den) = (Sign::Plus, 1.0, 0, 0);
+        let mut factor = |base: Expr, k: i32, c: &mut OpCounts| {
+            if k > 0 {
+                num += 1;
+            } else {
+                den += 1;
+            }
+            match k.unsigned_abs() {
+                1 => {}
+                2 => c.mul += 1,
+                _ => c.pow += 1,
+            }
+            self.count_inline(ctx, base, c);
+        };
+        let mut push = |f: Expr, c: &mut OpCounts| match ctx.node(f) {
+            Node::Pow(base, k) if !self.is_named(f) => factor(*base, *k, c),
+            _ => factor(f, 1, c),
+        };
+        match ctx.node(e) {
+            Node::Mul(fs) => {
+                for &f in fs.iter() {
+                    match ctx.as_num(f) {
+                        Some(x) => {
+                            sign = if x < 0.0 { Sign::Minus } else { Sign::Plus };
+                            coeff = x.abs();
+                        }
+                        None => push(f, c),
+                    }
+                }
+            }
+            Node::Pow(base, k) => factor(*base, *k, c),
+            _ => push(e, c),
+        }
+        let n = num + usize::from(coeff != 1.0 && num > 0);
+        c.mul += n.saturating_sub(1);
+        if den > 0 {
+            c.div += 1;
+            c.mul += den - 1;
+        }
+        sign
+    }
+
+    /// [`Program::op_counts`] by walking the [`Infix`] descriptions (the
+    /// definition the direct count must agree with).
+    #[cfg(test)]
+    pub(crate) fn op_counts_by_infix(&self, ctx: &Ctx) -> OpCounts {
         let mut c = OpCounts::default();
         for (i, _) in self.temps.iter().enumerate() {
             let d = self.rhs(ctx, i);
@@ -288,12 +408,14 @@ impl Program {
         c
     }
 
+    #[cfg(test)]
     fn count_operand(&self, ctx: &Ctx, e: Expr, c: &mut OpCounts) {
         if let Operand::Inline(d) = self.operand(ctx, e) {
             self.count_infix(ctx, &d, c);
         }
     }
 
+    #[cfg(test)]
     fn count_infix(&self, ctx: &Ctx, d: &Infix, c: &mut OpCounts) {
         match d {
             Infix::Num(_) | Infix::Sym(_) => {}
@@ -322,6 +444,7 @@ impl Program {
         }
     }
 
+    #[cfg(test)]
     fn count_factors(&self, ctx: &Ctx, fs: &[Factor], c: &mut OpCounts) {
         for f in fs {
             match f.exp {
@@ -333,6 +456,7 @@ impl Program {
         }
     }
 
+    #[cfg(test)]
     fn count_term(&self, ctx: &Ctx, t: &Term, c: &mut OpCounts) {
         let n = t.num.len() + usize::from(t.coeff != 1.0 && !t.num.is_empty());
         c.mul += n.saturating_sub(1);

@@ -38,14 +38,18 @@ type Collected<T> = SmallVec<[(Expr, T); 8]>;
 /// one by one in an ordered map gives, bit for bit.
 fn accumulate<T: Copy + std::ops::Add<Output = T>>(mut pairs: Collected<T>, zero: T) -> Collected<T> {
     pairs.sort_by_key(|p| p.0);
-    let mut out: Collected<T> = SmallVec::with_capacity(pairs.len());
-    for (e, x) in pairs {
-        match out.last_mut() {
-            Some(last) if last.0 == e => last.1 = last.1 + x,
-            _ => out.push((e, zero + x)),
+    let mut kept = 0;
+    for i in 0..pairs.len() {
+        let (e, x) = pairs[i];
+        if kept > 0 && pairs[kept - 1].0 == e {
+            pairs[kept - 1].1 = pairs[kept - 1].1 + x;
+        } else {
+            pairs[kept] = (e, zero + x);
+            kept += 1;
         }
     }
-    out
+    pairs.truncate(kept);
+    pairs
 }
 
 /// The value of `key` in `pairs` (ascending by node), if present.

@@ -305,6 +305,25 @@ proptest! {
         prop_assert_eq!(c.trig_equal(e, e2, &opts), Some(false));
     }
 
+    /// The op counts read off the DAG are those of the printed [`Infix`]
+    /// walk, for shared, powered, negated and divided nodes, with the
+    /// default inlining limits and with tight ones (more temporaries).
+    #[test]
+    fn direct_op_counts_match_the_infix_walk(t in tree(), tight in any::<bool>()) {
+        let mut c = Ctx::new();
+        let e = build(&mut c, &t);
+        let s = c.sin(e);
+        let sq = c.powi(e, 2);
+        let inv = c.powi(s, -3);
+        let shared = c.mul(sq, inv);
+        let neg = c.neg(shared);
+        let f = c.sum(&[e, neg, s]);
+        let g = c.div(f, shared);
+        let opts = if tight { CseOptions { max_inline_ops: 3, max_inline_depth: 2, ..CseOptions::default() } } else { CseOptions::default() };
+        let prog = Program::with_options(&c, &[e, f, g, neg, sq], &opts);
+        prop_assert_eq!(prog.op_counts(&c), prog.op_counts_by_infix(&c));
+    }
+
     #[test]
     fn same_construction_gives_identical_program_text(t in tree(), (q, p, v, u) in point()) {
         // Constant division by zero is a derivation bug the constructors assert on: skip poles.
