@@ -20,7 +20,7 @@ pub const KEYWORDS: &[&str] = &[
 
 /// `s` is a Rust keyword (or `_`).
 pub fn is_keyword(s: &str) -> bool {
-    KEYWORDS.contains(&s)
+    s.len() <= 8 && KEYWORDS.contains(&s)
 }
 
 /// `[a-z_][a-z0-9_]*`, and not a Rust keyword (model names become Rust identifiers).

@@ -37,6 +37,10 @@ type Collected<T> = SmallVec<[(Expr, T); 8]>;
 /// nodes in the order given, starting from `zero`: what accumulating them
 /// one by one in an ordered map gives, bit for bit.
 fn accumulate<T: Copy + std::ops::Add<Output = T>>(mut pairs: Collected<T>, zero: T) -> Collected<T> {
+    if pairs.len() == 1 {
+        pairs[0].1 = zero + pairs[0].1;
+        return pairs;
+    }
     pairs.sort_by_key(|p| p.0);
     let mut kept = 0;
     for i in 0..pairs.len() {
@@ -347,8 +351,7 @@ impl Ctx {
         }
         for (rest, c) in collected {
             if c != 0.0 {
-                let coeff = self.num(c);
-                out.push(self.mul(coeff, rest));
+                out.push(self.term(c, rest));
             }
         }
         match out.len() {
@@ -418,6 +421,27 @@ impl Ctx {
         m >= 1 && m + z + 1 >= inner.len()
     }
 
+    /// The term `c rest` of a sum, for a `rest` in normal form and not
+    /// numeric (a [`Ctx::split_coefficient`] rest): what `mul(num(c), rest)`
+    /// gives, built directly (`rest`'s factors are already collected).
+    fn term(&mut self, c: f64, rest: Expr) -> Expr {
+        if c == 1.0 {
+            debug_assert_eq!(rest, self.mul(Expr(1), rest), "a rest in normal form");
+            return rest;
+        }
+        let coeff = self.num(c);
+        let t = match self.node(rest) {
+            _ if !c.is_finite() => return self.mul(coeff, rest),
+            Node::Mul(fs) if !self.whole.contains(&rest) => {
+                let factors: SmallVec<[Expr; 8]> = std::iter::once(coeff).chain(fs.iter().copied()).collect();
+                self.intern_key(Key::Mul(&factors))
+            }
+            _ => self.intern_key(Key::Mul(&[coeff, rest])),
+        };
+        debug_assert_eq!(t, self.mul(coeff, rest), "a rest in normal form");
+        t
+    }
+
     /// `c * rest` with `c` numeric: the coefficient of a term.
     fn split_coefficient(&mut self, t: Expr) -> (f64, Expr) {
         if let Node::Mul(factors) = self.node(t)
@@ -459,7 +483,8 @@ impl Ctx {
         let mut stack: SmallVec<[(Expr, i32); 8]> = factors.iter().rev().map(|&f| (f, 1)).collect();
         while let Some((f, e)) = stack.pop() {
             match self.node(f) {
-                Node::Num(bits) => coeff *= f64::from_bits(*bits).powi(e),
+                // `x.powi(1)` is `x`, bit for bit.
+                Node::Num(bits) => coeff *= if e == 1 { f64::from_bits(*bits) } else { f64::from_bits(*bits).powi(e) },
                 Node::Mul(inner) if !self.whole.contains(&f) => stack.extend(inner.iter().rev().map(|&g| (g, e))),
                 Node::Pow(base, k) if !self.whole.contains(&f) => powers.push((*base, k * e)),
                 _ => powers.push((f, e)),
@@ -588,10 +613,17 @@ impl Ctx {
     pub fn reachable(&self, roots: &[Expr]) -> Vec<Expr> {
         let mut seen = vec![false; self.nodes.len()];
         let mut stack: Vec<Expr> = roots.to_vec();
+        let mut found = Vec::new();
         while let Some(e) = stack.pop() {
             if !std::mem::replace(&mut seen[e.index()], true) {
+                found.push(e);
                 stack.extend_from_slice(self.children(e));
             }
+        }
+        // Sorting what was found is cheaper than scanning a large arena.
+        if found.len() * (found.len().max(2).ilog2() as usize) < self.nodes.len() {
+            found.sort_unstable();
+            return found;
         }
         seen.iter().enumerate().filter(|(_, s)| **s).map(|(i, _)| Expr(i as u32)).collect()
     }

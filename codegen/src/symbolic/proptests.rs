@@ -309,10 +309,14 @@ proptest! {
     /// walk, for shared, powered, negated and divided nodes, with the
     /// default inlining limits and with tight ones (more temporaries).
     #[test]
-    fn direct_op_counts_match_the_infix_walk(t in tree(), tight in any::<bool>()) {
+    fn direct_op_counts_match_the_infix_walk(t in tree(), tight in any::<bool>(), (q, p, v, u) in point()) {
+        // Constant division by zero is a derivation bug the constructors assert on: skip poles.
+        let env = Env { q: &q, p: &p, v: &[v], u: &[u], a: &[] };
+        prop_assume!(naive(&t, &env).is_some(), "pole of the naive evaluation");
         let mut c = Ctx::new();
         let e = build(&mut c, &t);
         let s = c.sin(e);
+        prop_assume!(c.as_num(e).is_none() && c.as_num(s).is_none(), "a constant tree");
         let sq = c.powi(e, 2);
         let inv = c.powi(s, -3);
         let shared = c.mul(sq, inv);
