@@ -166,11 +166,19 @@ impl Namer {
 
     /// `name` as it is, made unique with a `_2`, `_3`, ... suffix.
     pub fn take(&mut self, name: &str) -> String {
-        let mut candidate = name.to_string();
+        self.take_owned(name.to_string())
+    }
+
+    fn take_owned(&mut self, name: String) -> String {
+        if !self.used.contains(&name) {
+            self.used.insert(name.clone());
+            return name;
+        }
         let mut k = 2;
+        let mut candidate = format!("{name}_{k}");
         while self.used.contains(&candidate) {
-            candidate = format!("{name}_{k}");
             k += 1;
+            candidate = format!("{name}_{k}");
         }
         self.used.insert(candidate.clone());
         candidate
@@ -178,7 +186,7 @@ impl Namer {
 
     /// A new snake_case identifier from `hint` ([`snake_ident`]), made unique as by [`Namer::take`].
     pub fn fresh(&mut self, hint: &str) -> String {
-        self.take(&snake_ident(hint))
+        self.take_owned(snake_ident(hint))
     }
 }
 

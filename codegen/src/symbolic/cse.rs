@@ -76,6 +76,8 @@ pub struct Program {
     /// The outputs, in the order given (leaves, temporaries or inline nodes).
     pub outputs: Vec<Expr>,
     temp_index: HashMap<Expr, usize>,
+    /// The free symbols the outputs read, ascending by node.
+    symbols: Vec<Sym>,
 }
 
 /// Operations of a program as printed (see [`Program`]).
@@ -251,7 +253,19 @@ impl Program {
             temp_index.insert(e, temps.len());
             temps.push(Temp { name, expr: e });
         }
-        Program { temps, outputs: outputs.to_vec(), temp_index }
+        let symbols = order
+            .iter()
+            .filter_map(|&e| match ctx.node(e) {
+                Node::Sym(s) => Some(*s),
+                _ => None,
+            })
+            .collect();
+        Program { temps, outputs: outputs.to_vec(), temp_index, symbols }
+    }
+
+    /// The free symbols the outputs read (each once).
+    pub fn symbols(&self) -> &[Sym] {
+        &self.symbols
     }
 
     /// Index of the temporary holding `e`, if `e` is named.

@@ -36,10 +36,10 @@ type Collected<T> = SmallVec<[(Expr, T); 8]>;
 /// Sort `(node, value)` pairs by node (stably) and add the values of equal
 /// nodes in the order given, starting from `zero`: what accumulating them
 /// one by one in an ordered map gives, bit for bit.
-fn accumulate<T: Copy + std::ops::Add<Output = T>>(mut pairs: Collected<T>, zero: T) -> Collected<T> {
+fn accumulate<T: Copy + std::ops::Add<Output = T>>(pairs: &mut Collected<T>, zero: T) {
     if pairs.len() == 1 {
         pairs[0].1 = zero + pairs[0].1;
-        return pairs;
+        return;
     }
     pairs.sort_by_key(|p| p.0);
     let mut kept = 0;
@@ -53,7 +53,6 @@ fn accumulate<T: Copy + std::ops::Add<Output = T>>(mut pairs: Collected<T>, zero
         }
     }
     pairs.truncate(kept);
-    pairs
 }
 
 /// The value of `key` in `pairs` (ascending by node), if present.
@@ -325,7 +324,7 @@ impl Ctx {
     /// them level after level would also copy O(n) terms per level.
     pub fn sum(&mut self, terms: &[Expr]) -> Expr {
         let mut constant = 0.0;
-        let mut collected: Collected<f64> = SmallVec::new();
+        let mut collected: Collected<f64> = SmallVec::with_capacity(terms.len());
         let mut nested: Collected<f64> = SmallVec::new();
         for &t in terms {
             match self.node(t) {
@@ -341,9 +340,10 @@ impl Ctx {
                 }
             }
         }
-        let mut collected = accumulate(collected, 0.0);
+        accumulate(&mut collected, 0.0);
         if !nested.is_empty() {
-            self.flatten_nested(accumulate(nested, 0.0), &mut collected, &mut constant);
+            accumulate(&mut nested, 0.0);
+            self.flatten_nested(&nested, &mut collected, &mut constant);
         }
         let mut out: SmallVec<[Expr; 8]> = SmallVec::with_capacity(collected.len() + 1);
         if constant != 0.0 {
@@ -363,25 +363,34 @@ impl Ctx {
 
     /// Add the nested sums `nested` (node -> coefficient) to `collected`:
     /// flattened where [`Ctx::distributes`] says so, else as one term each.
-    fn flatten_nested(&mut self, nested: Collected<f64>, collected: &mut Collected<f64>, constant: &mut f64) {
-        let inners: SmallVec<[(f64, Expr, Terms); 4]> = nested
-            .into_iter()
-            .map(|(s, c)| {
-                let children: SmallVec<[Expr; 8]> = self.children(s).into();
-                (c, s, children.into_iter().map(|t| self.split_coefficient(t)).collect())
-            })
+    fn flatten_nested(&mut self, nested: &[(Expr, f64)], collected: &mut Collected<f64>, constant: &mut f64) {
+        // The split terms of every nested sum, one after the other: `spans[k]` are sum k's.
+        let mut split: Terms = SmallVec::new();
+        let mut spans: SmallVec<[std::ops::Range<usize>; 4]> = SmallVec::new();
+        for &(s, _) in nested {
+            let start = split.len();
+            for i in 0..self.children(s).len() {
+                let t = self.children(s)[i];
+                let term = self.split_coefficient(t);
+                split.push(term);
+            }
+            spans.push(start..split.len());
+        }
+        let mut elsewhere: Collected<usize> = split.iter().map(|&(_, rest)| (rest, 1)).collect();
+        accumulate(&mut elsewhere, 0);
+        let flatten: SmallVec<[bool; 4]> = nested
+            .iter()
+            .zip(&spans)
+            .map(|(&(_, c), span)| self.distributes(c, &split[span.clone()], collected, &elsewhere, *constant))
             .collect();
-        let elsewhere = accumulate(inners.iter().flat_map(|(_, _, inner)| inner.iter().map(|&(_, rest)| (rest, 1))).collect(), 0);
-        let flatten: SmallVec<[bool; 4]> =
-            inners.iter().map(|(c, _, inner)| self.distributes(*c, inner, collected, &elsewhere, *constant)).collect();
         // Updates of `collected` in order, applied per node below: (node, value, merged?).
         let mut updates: SmallVec<[(Expr, f64, bool); 16]> = SmallVec::new();
-        for ((c, s, inner), flat) in inners.into_iter().zip(flatten) {
+        for ((&(s, c), span), flat) in nested.iter().zip(spans).zip(flatten) {
             if !flat {
                 updates.push((s, c, false));
                 continue;
             }
-            for (ci, rest) in inner {
+            for &(ci, rest) in &split[span] {
                 match self.as_num(rest) {
                     Some(x) => *constant = merge(*constant, c * ci * x),
                     None => updates.push((rest, c * ci, true)),
@@ -493,13 +502,14 @@ impl Ctx {
         if coeff == 0.0 || !coeff.is_finite() {
             return self.zero();
         }
-        self.product_node(coeff, accumulate(powers, 0))
+        accumulate(&mut powers, 0);
+        self.product_node(coeff, &powers)
     }
 
     /// `coeff * prod(base^e)` of collected powers (ascending by base), in normal form.
-    fn product_node(&mut self, coeff: f64, powers: Collected<i32>) -> Expr {
+    fn product_node(&mut self, coeff: f64, powers: &[(Expr, i32)]) -> Expr {
         let mut out: SmallVec<[Expr; 8]> = SmallVec::with_capacity(powers.len() + 1);
-        for (base, e) in powers {
+        for &(base, e) in powers {
             if e != 0 {
                 out.push(self.pow_node(base, e));
             }
@@ -548,7 +558,7 @@ impl Ctx {
             Node::Pow(b, k) => powers.push((*b, k * e)),
             _ => powers.push((a, e)),
         }
-        let powers = accumulate(powers, 0);
+        accumulate(&mut powers, 0);
         let mut factors: SmallVec<[Expr; 8]> = SmallVec::with_capacity(powers.len() + 1);
         if coeff != 1.0 {
             factors.push(self.num(coeff));

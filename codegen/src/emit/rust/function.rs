@@ -240,14 +240,17 @@ impl<'a> FnCx<'a> {
         program: &'a Program,
     ) -> Result<FnCx<'a>, EmitError> {
         let ctx = &cx.d.ctx;
-        let used: BTreeSet<Sym> = ctx
-            .reachable(exprs)
-            .into_iter()
-            .filter_map(|e| match ctx.node(e) {
-                Node::Sym(s) => Some(*s),
-                _ => None,
-            })
-            .collect();
+        let used: BTreeSet<Sym> = if program.outputs == exprs {
+            program.symbols().iter().copied().collect()
+        } else {
+            ctx.reachable(exprs)
+                .into_iter()
+                .filter_map(|e| match ctx.node(e) {
+                    Node::Sym(s) => Some(*s),
+                    _ => None,
+                })
+                .collect()
+        };
         let leaves = cx.leaves(f, &used)?;
         let reserved = cx.reserved();
         // Final temporary names: snake_case, unique against the coordinates.
