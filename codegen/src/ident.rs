@@ -92,6 +92,10 @@ pub fn to_snake_case(raw: &str, fallback: &str) -> String {
 /// `raw` made a valid Rust identifier, case kept (`omega bus.x` -> `omega_bus_x`):
 /// the names CSE gives temporaries.
 pub fn sanitize_ident(raw: &str) -> String {
+    let kept = |c: u8| c.is_ascii_alphanumeric() || c == b'_';
+    if raw.bytes().all(kept) && raw.bytes().any(|c| c != b'_') && !raw.starts_with(|c: char| c.is_ascii_digit()) && !is_keyword(raw) {
+        return raw.to_owned();
+    }
     let mut s: String = raw.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }).collect();
     if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) {
         s.insert(0, '_');
@@ -108,6 +112,9 @@ pub fn sanitize_ident(raw: &str) -> String {
 /// `name` as a snake_case identifier: lowercase ASCII letters, digits and
 /// single underscores, not starting with a digit, not a keyword.
 pub fn snake_ident(name: &str) -> String {
+    if is_snake_case(name) {
+        return name.to_owned();
+    }
     let mut out = String::with_capacity(name.len());
     for ch in name.chars() {
         let c = if ch.is_ascii_alphanumeric() { ch.to_ascii_lowercase() } else { '_' };

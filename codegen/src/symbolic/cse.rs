@@ -243,7 +243,7 @@ impl Program {
             let name = match base {
                 Some(b) => unique(&b, &mut taken),
                 None => loop {
-                    let candidate = format!("{}{counter}", opts.temp_prefix);
+                    let candidate = numbered(&opts.temp_prefix, counter);
                     counter += 1;
                     if taken.insert(candidate.clone()) {
                         break candidate;
@@ -607,6 +607,24 @@ impl Program {
     }
 }
 
+/// `prefix` followed by the decimal digits of `n` (`t12`), without the formatting machinery.
+fn numbered(prefix: &str, mut n: usize) -> String {
+    let mut digits = [0u8; 20];
+    let mut start = digits.len();
+    loop {
+        start -= 1;
+        digits[start] = b'0' + (n % 10) as u8;
+        n /= 10;
+        if n == 0 {
+            break;
+        }
+    }
+    let mut s = String::with_capacity(prefix.len() + digits.len() - start);
+    s.push_str(prefix);
+    s.extend(digits[start..].iter().map(|&d| char::from(d)));
+    s
+}
+
 fn unique(base: &str, taken: &mut HashSet<String>) -> String {
     if taken.insert(base.to_owned()) {
         return base.to_owned();
@@ -737,6 +755,14 @@ mod tests {
         let prog = Program::new(&c, &[a, a, b, b]);
         let names: Vec<&str> = prog.temps.iter().map(|t| t.name.as_str()).collect();
         assert_eq!(names, ["w", "w_2"]);
+    }
+
+    #[test]
+    fn numbered_names_are_prefix_and_decimal_digits() {
+        for n in [0, 7, 10, 99, 1203, usize::MAX] {
+            assert_eq!(numbered("t", n), format!("t{n}"));
+        }
+        assert_eq!(numbered("w_", 42), "w_42");
     }
 
     #[test]

@@ -323,6 +323,15 @@ impl Ctx {
     /// pass sums through unchanged (a rotation's unit entry), and flattening
     /// them level after level would also copy O(n) terms per level.
     pub fn sum(&mut self, terms: &[Expr]) -> Expr {
+        // Two distinct terms that are neither numbers, nor nested sums, nor
+        // numeric multiples: the general rules below give exactly this sum.
+        if let &[a, b] = terms
+            && a != b
+            && self.is_plain_term(a)
+            && self.is_plain_term(b)
+        {
+            return self.intern_key(Key::Add(&[a.min(b), a.max(b)]));
+        }
         let mut constant = 0.0;
         let mut collected: Collected<f64> = SmallVec::with_capacity(terms.len());
         let mut nested: Collected<f64> = SmallVec::new();
@@ -358,6 +367,17 @@ impl Ctx {
             0 => self.zero(),
             1 => out[0],
             _ => self.intern_key(Key::Add(&out)),
+        }
+    }
+
+    /// Is `t` a term that [`Ctx::sum`] keeps as it is, coefficient 1: not a
+    /// number, not a product with a coefficient, not a sum it may flatten?
+    fn is_plain_term(&self, t: Expr) -> bool {
+        match self.node(t) {
+            Node::Num(_) => false,
+            Node::Mul(fs) => !matches!(self.node(fs[0]), Node::Num(_)),
+            Node::Add(inner) => inner.len() > FLATTEN_MAX || self.whole.contains(&t),
+            _ => true,
         }
     }
 
@@ -487,6 +507,25 @@ impl Ctx {
 
     /// n-ary product with flattening and collection of equal bases.
     pub fn product(&mut self, factors: &[Expr]) -> Expr {
+        // Two factors the general rules below keep as they are (`a b`,
+        // `a^2`, `c b` for a number `c`), built directly.
+        if let &[a, b] = factors {
+            let (plain_a, plain_b) = (self.is_plain_factor(a), self.is_plain_factor(b));
+            if plain_a && plain_b {
+                return if a == b { self.intern_key(Key::Pow(a, 2)) } else { self.intern_key(Key::Mul(&[a.min(b), a.max(b)])) };
+            }
+            for (n, x, plain) in [(a, b, plain_b), (b, a, plain_a)] {
+                if let (Some(c), true) = (self.as_num(n), plain) {
+                    return if c == 0.0 {
+                        self.zero()
+                    } else if c == 1.0 {
+                        x
+                    } else {
+                        self.intern_key(Key::Mul(&[n, x]))
+                    };
+                }
+            }
+        }
         let mut coeff = 1.0;
         let mut powers: Collected<i32> = SmallVec::new();
         let mut stack: SmallVec<[(Expr, i32); 8]> = factors.iter().rev().map(|&f| (f, 1)).collect();
@@ -525,6 +564,16 @@ impl Ctx {
             return out[0];
         }
         self.intern_key(Key::Mul(&out))
+    }
+
+    /// Is `f` a factor that [`Ctx::product`] keeps as it is, exponent 1:
+    /// not a number, not a product or power it flattens?
+    fn is_plain_factor(&self, f: Expr) -> bool {
+        match self.node(f) {
+            Node::Num(_) => false,
+            Node::Mul(_) | Node::Pow(..) => self.whole.contains(&f),
+            _ => true,
+        }
     }
 
     fn pow_node(&mut self, base: Expr, e: i32) -> Expr {

@@ -14,7 +14,7 @@ pub use cse::{Chunk, CseOptions, OpCounts, Program, Temp, sanitize_ident};
 pub use eval::{Env, Tape};
 pub use expr::{Ctx, Expr, Node, Sym};
 pub use linalg::{M3, V3, snap_unit};
-pub use print::{Factor, Flavor, Func, Infix, Operand, RenderOptions, Rendered, Sign, SymNames, Term, render_entries};
+pub use print::{Factor, Factors, Flavor, Func, Infix, Operand, RenderOptions, Rendered, Sign, SymNames, Term, render_entries};
 
 #[cfg(test)]
 mod proptests;

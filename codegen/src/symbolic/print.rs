@@ -57,6 +57,9 @@ pub struct Factor {
     pub exp: u32,
 }
 
+/// The factors of a numerator or denominator (a few, held inline).
+pub type Factors = smallvec::SmallVec<[Factor; 4]>;
+
 /// `coeff * num[0] * num[1] ... / (den[0] * den[1] ...)` with `coeff > 0`.
 ///
 /// `coeff` is printed when it is not 1 or when `num` is empty (`1 / x`, `3`).
@@ -65,9 +68,9 @@ pub struct Term {
     /// The coefficient's magnitude (> 0; the sign is the term's [`Sign`]).
     pub coeff: f64,
     /// Factors of the numerator.
-    pub num: Vec<Factor>,
+    pub num: Factors,
     /// Factors of the denominator (from negative exponents).
-    pub den: Vec<Factor>,
+    pub den: Factors,
 }
 
 impl Term {
@@ -166,16 +169,16 @@ fn signed_term(ctx: &Ctx, t: Expr, named: &dyn Fn(Expr) -> bool) -> (Sign, Term)
     match ctx.node(t) {
         Node::Num(b) => {
             let c = f64::from_bits(*b);
-            (Sign::of(c), Term { coeff: c.abs(), num: vec![], den: vec![] })
+            (Sign::of(c), Term { coeff: c.abs(), num: Factors::new(), den: Factors::new() })
         }
         Node::Mul(_) | Node::Pow(..) if !named(t) => product_term(ctx, t, named),
-        _ => (Sign::Plus, Term { coeff: 1.0, num: vec![Factor { base: t, exp: 1 }], den: vec![] }),
+        _ => (Sign::Plus, Term { coeff: 1.0, num: smallvec::smallvec![Factor { base: t, exp: 1 }], den: Factors::new() }),
     }
 }
 
 /// Decompose a `Mul` or `Pow` node into sign, coefficient, numerator and denominator.
 fn product_term(ctx: &Ctx, e: Expr, named: &dyn Fn(Expr) -> bool) -> (Sign, Term) {
-    let mut term = Term { coeff: 1.0, num: vec![], den: vec![] };
+    let mut term = Term { coeff: 1.0, num: Factors::new(), den: Factors::new() };
     let mut sign = Sign::Plus;
     let push = |term: &mut Term, f: Expr| match ctx.node(f) {
         Node::Pow(base, k) if !named(f) => {

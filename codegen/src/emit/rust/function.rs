@@ -252,13 +252,18 @@ impl<'a> FnCx<'a> {
                 .collect()
         };
         let leaves = cx.leaves(f, &used)?;
-        let reserved = cx.reserved();
         // Final temporary names: snake_case, unique against the coordinates.
-        let mut namer = Namer::new();
-        for r in &reserved {
-            namer.reserve(r);
-        }
-        let temp_names = program.temps.iter().map(|t| (t.expr, namer.fresh(&t.name))).collect();
+        // CSE names are already unique and avoid the reserved names and the
+        // coordinates (`ModuleCx::cse_options`): when all are snake_case they stay.
+        let temp_names = if program.temps.iter().all(|t| crate::ident::is_snake_case(&t.name)) {
+            program.temps.iter().map(|t| (t.expr, t.name.clone())).collect()
+        } else {
+            let mut namer = Namer::new();
+            for r in &cx.reserved() {
+                namer.reserve(r);
+            }
+            program.temps.iter().map(|t| (t.expr, namer.fresh(&t.name))).collect()
+        };
         Ok(FnCx { cx, f, exprs, used, program, temp_names, leaves })
     }
 
