@@ -330,8 +330,15 @@ impl Ctx {
             && self.is_plain_term(a)
             && self.is_plain_term(b)
         {
-            return self.intern_key(Key::Add(&[a.min(b), a.max(b)]));
+            let s = self.intern_key(Key::Add(&[a.min(b), a.max(b)]));
+            debug_assert_eq!(s, self.sum_by_rules(terms), "two plain terms");
+            return s;
         }
+        self.sum_by_rules(terms)
+    }
+
+    /// [`Ctx::sum`] by its general rules.
+    fn sum_by_rules(&mut self, terms: &[Expr]) -> Expr {
         let mut constant = 0.0;
         let mut collected: Collected<f64> = SmallVec::with_capacity(terms.len());
         let mut nested: Collected<f64> = SmallVec::new();
@@ -375,7 +382,7 @@ impl Ctx {
     fn is_plain_term(&self, t: Expr) -> bool {
         match self.node(t) {
             Node::Num(_) => false,
-            Node::Mul(fs) => !matches!(self.node(fs[0]), Node::Num(_)),
+            Node::Mul(fs) => !matches!(self.node(fs[0]), Node::Num(_)) && self.collects_unchanged(t),
             Node::Add(inner) => inner.len() > FLATTEN_MAX || self.whole.contains(&t),
             _ => true,
         }
@@ -454,13 +461,15 @@ impl Ctx {
     /// numeric (a [`Ctx::split_coefficient`] rest): what `mul(num(c), rest)`
     /// gives, built directly (`rest`'s factors are already collected).
     fn term(&mut self, c: f64, rest: Expr) -> Expr {
+        let coeff = self.num(c);
+        if !c.is_finite() || !self.collects_unchanged(rest) {
+            return self.mul(coeff, rest);
+        }
         if c == 1.0 {
-            debug_assert_eq!(rest, self.mul(Expr(1), rest), "a rest in normal form");
+            debug_assert_eq!(rest, self.mul(coeff, rest), "a rest in normal form");
             return rest;
         }
-        let coeff = self.num(c);
         let t = match self.node(rest) {
-            _ if !c.is_finite() => return self.mul(coeff, rest),
             Node::Mul(fs) if !self.whole.contains(&rest) => {
                 let factors: SmallVec<[Expr; 8]> = std::iter::once(coeff).chain(fs.iter().copied()).collect();
                 self.intern_key(Key::Mul(&factors))
@@ -469,6 +478,19 @@ impl Ctx {
         };
         debug_assert_eq!(t, self.mul(coeff, rest), "a rest in normal form");
         t
+    }
+
+    /// Does [`Ctx::product`] collect the factors of `e` (a node in normal
+    /// form) into the same factors in the same order today? Not when a factor
+    /// is a power marked [`Ctx::whole`]: it may have been marked after `e`
+    /// was built (then `e` is ordered by its base, a product now by itself).
+    fn collects_unchanged(&self, e: Expr) -> bool {
+        match self.node(e) {
+            Node::Mul(fs) if !self.whole.contains(&e) => {
+                fs.iter().all(|f| !(matches!(self.node(*f), Node::Pow(..)) && self.whole.contains(f)))
+            }
+            _ => true,
+        }
     }
 
     /// `c * rest` with `c` numeric: the coefficient of a term.
@@ -509,23 +531,38 @@ impl Ctx {
     pub fn product(&mut self, factors: &[Expr]) -> Expr {
         // Two factors the general rules below keep as they are (`a b`,
         // `a^2`, `c b` for a number `c`), built directly.
-        if let &[a, b] = factors {
-            let (plain_a, plain_b) = (self.is_plain_factor(a), self.is_plain_factor(b));
-            if plain_a && plain_b {
-                return if a == b { self.intern_key(Key::Pow(a, 2)) } else { self.intern_key(Key::Mul(&[a.min(b), a.max(b)])) };
-            }
-            for (n, x, plain) in [(a, b, plain_b), (b, a, plain_a)] {
-                if let (Some(c), true) = (self.as_num(n), plain) {
-                    return if c == 0.0 {
-                        self.zero()
-                    } else if c == 1.0 {
-                        x
-                    } else {
-                        self.intern_key(Key::Mul(&[n, x]))
-                    };
-                }
+        if let &[a, b] = factors
+            && let Some(p) = self.product_of_two(a, b)
+        {
+            debug_assert_eq!(p, self.product_by_rules(factors), "two plain factors");
+            return p;
+        }
+        self.product_by_rules(factors)
+    }
+
+    /// `a b` when the general rules keep both as they are (`a b`, `a^2`,
+    /// `c b` for a number `c`), built directly; `None` otherwise.
+    fn product_of_two(&mut self, a: Expr, b: Expr) -> Option<Expr> {
+        let (plain_a, plain_b) = (self.is_plain_factor(a), self.is_plain_factor(b));
+        if plain_a && plain_b {
+            return Some(if a == b { self.intern_key(Key::Pow(a, 2)) } else { self.intern_key(Key::Mul(&[a.min(b), a.max(b)])) });
+        }
+        for (n, x, plain) in [(a, b, plain_b), (b, a, plain_a)] {
+            if let (Some(c), true) = (self.as_num(n), plain) {
+                return Some(if c == 0.0 {
+                    self.zero()
+                } else if c == 1.0 {
+                    x
+                } else {
+                    self.intern_key(Key::Mul(&[n, x]))
+                });
             }
         }
+        None
+    }
+
+    /// [`Ctx::product`] by its general rules.
+    fn product_by_rules(&mut self, factors: &[Expr]) -> Expr {
         let mut coeff = 1.0;
         let mut powers: Collected<i32> = SmallVec::new();
         let mut stack: SmallVec<[(Expr, i32); 8]> = factors.iter().rev().map(|&f| (f, 1)).collect();

@@ -332,8 +332,13 @@ impl<'a> FnCx<'a> {
     /// Arguments and body of a function with all its `let`s inline.
     fn straight_body(&self, tail: Option<usize>) -> Result<(Vec<TokenStream>, TokenStream, TokenStream), EmitError> {
         let n = self.program.temps.len();
-        let used_here: BTreeSet<Sym> =
-            self.temp_leaves(0..n).into_iter().chain(self.direct_leaves(self.exprs.to_vec())).collect();
+        // Every symbol the outputs reach is printed by some `let` or output
+        // when all temporaries are in this body.
+        let used_here: BTreeSet<Sym> = if self.program.outputs == self.exprs {
+            self.used.clone()
+        } else {
+            self.temp_leaves(0..n).into_iter().chain(self.direct_leaves(self.exprs.to_vec())).collect()
+        };
         let (args, mut stmts) = self.cx.prologue(self.f.args, &used_here, &used_here);
         for i in (0..n).filter(|&i| Some(i) != tail) {
             stmts.push(self.let_statement(i)?);
