@@ -172,6 +172,8 @@ pub struct Ctx {
     names: HashMap<Expr, String>,
     /// Products that later products keep as one factor ([`Ctx::whole`]).
     whole: rustc_hash::FxHashSet<Expr>,
+    /// Is a power among them (see [`Ctx::collects_unchanged`])?
+    whole_powers: bool,
 }
 
 impl Ctx {
@@ -235,6 +237,7 @@ impl Ctx {
     pub fn whole(&mut self, e: Expr) -> Expr {
         if matches!(self.node(e), Node::Mul(_) | Node::Pow(..) | Node::Add(_)) {
             self.whole.insert(e);
+            self.whole_powers |= matches!(self.node(e), Node::Pow(..));
         }
         e
     }
@@ -461,7 +464,7 @@ impl Ctx {
     /// numeric (a [`Ctx::split_coefficient`] rest): what `mul(num(c), rest)`
     /// gives, built directly (`rest`'s factors are already collected).
     fn term(&mut self, c: f64, rest: Expr) -> Expr {
-        let coeff = self.num(c);
+        let coeff = if c == 1.0 { self.one() } else { self.num(c) };
         if !c.is_finite() || !self.collects_unchanged(rest) {
             return self.mul(coeff, rest);
         }
@@ -486,6 +489,7 @@ impl Ctx {
     /// was built (then `e` is ordered by its base, a product now by itself).
     fn collects_unchanged(&self, e: Expr) -> bool {
         match self.node(e) {
+            _ if !self.whole_powers => true,
             Node::Mul(fs) if !self.whole.contains(&e) => {
                 fs.iter().all(|f| !(matches!(self.node(*f), Node::Pow(..)) && self.whole.contains(f)))
             }
