@@ -552,17 +552,46 @@ impl Ctx {
             return Some(if a == b { self.intern_key(Key::Pow(a, 2)) } else { self.intern_key(Key::Mul(&[a.min(b), a.max(b)])) });
         }
         for (n, x, plain) in [(a, b, plain_b), (b, a, plain_a)] {
-            if let (Some(c), true) = (self.as_num(n), plain) {
-                return Some(if c == 0.0 {
-                    self.zero()
-                } else if c == 1.0 {
-                    x
-                } else {
-                    self.intern_key(Key::Mul(&[n, x]))
-                });
+            match (self.as_num(n), plain) {
+                (Some(c), true) => {
+                    return Some(if c == 0.0 {
+                        self.zero()
+                    } else if c == 1.0 {
+                        x
+                    } else {
+                        self.intern_key(Key::Mul(&[n, x]))
+                    });
+                }
+                (Some(c), false) => return self.scaled_product(c, x),
+                _ => {}
             }
         }
         None
+    }
+
+    /// `c x` for a number `c` and a product `x` whose factors the general
+    /// rules collect unchanged: `x`'s factors with the coefficient `c`
+    /// times `x`'s; `None` for any other `x`.
+    fn scaled_product(&mut self, c: f64, x: Expr) -> Option<Expr> {
+        let Node::Mul(fs) = self.node(x) else { return None };
+        if self.whole.contains(&x) || !self.collects_unchanged(x) {
+            return None;
+        }
+        let (inner, rest) = match self.as_num(fs[0]) {
+            Some(c0) => (c0, &fs[1..]),
+            None => (1.0, &fs[..]),
+        };
+        let coeff = c * inner;
+        if coeff == 0.0 || !coeff.is_finite() {
+            return Some(self.zero());
+        }
+        let rest: SmallVec<[Expr; 8]> = rest.into();
+        if coeff == 1.0 {
+            return Some(if rest.len() == 1 { rest[0] } else { self.intern_key(Key::Mul(&rest)) });
+        }
+        let k = self.num(coeff);
+        let factors: SmallVec<[Expr; 8]> = std::iter::once(k).chain(rest).collect();
+        Some(self.intern_key(Key::Mul(&factors)))
     }
 
     /// [`Ctx::product`] by its general rules.
