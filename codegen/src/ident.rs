@@ -93,7 +93,11 @@ pub fn to_snake_case(raw: &str, fallback: &str) -> String {
 /// the names CSE gives temporaries.
 pub fn sanitize_ident(raw: &str) -> String {
     let kept = |c: u8| c.is_ascii_alphanumeric() || c == b'_';
-    if raw.bytes().all(kept) && raw.bytes().any(|c| c != b'_') && !raw.starts_with(|c: char| c.is_ascii_digit()) && !is_keyword(raw) {
+    if raw.bytes().all(kept)
+        && raw.bytes().any(|c| c != b'_')
+        && !raw.starts_with(|c: char| c.is_ascii_digit())
+        && !is_keyword(raw)
+    {
         return raw.to_owned();
     }
     let mut s: String = raw.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }).collect();

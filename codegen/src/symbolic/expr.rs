@@ -549,7 +549,11 @@ impl Ctx {
     fn product_of_two(&mut self, a: Expr, b: Expr) -> Option<Expr> {
         let (plain_a, plain_b) = (self.is_plain_factor(a), self.is_plain_factor(b));
         if plain_a && plain_b {
-            return Some(if a == b { self.intern_key(Key::Pow(a, 2)) } else { self.intern_key(Key::Mul(&[a.min(b), a.max(b)])) });
+            return Some(if a == b {
+                self.intern_key(Key::Pow(a, 2))
+            } else {
+                self.intern_key(Key::Mul(&[a.min(b), a.max(b)]))
+            });
         }
         for (n, x, plain) in [(a, b, plain_b), (b, a, plain_a)] {
             match (self.as_num(n), plain) {

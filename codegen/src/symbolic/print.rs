@@ -172,7 +172,9 @@ fn signed_term(ctx: &Ctx, t: Expr, named: &dyn Fn(Expr) -> bool) -> (Sign, Term)
             (Sign::of(c), Term { coeff: c.abs(), num: Factors::new(), den: Factors::new() })
         }
         Node::Mul(_) | Node::Pow(..) if !named(t) => product_term(ctx, t, named),
-        _ => (Sign::Plus, Term { coeff: 1.0, num: smallvec::smallvec![Factor { base: t, exp: 1 }], den: Factors::new() }),
+        _ => {
+            (Sign::Plus, Term { coeff: 1.0, num: smallvec::smallvec![Factor { base: t, exp: 1 }], den: Factors::new() })
+        }
     }
 }
 

@@ -323,7 +323,11 @@ proptest! {
         let neg = c.neg(shared);
         let f = c.sum(&[e, neg, s]);
         let g = c.div(f, shared);
-        let opts = if tight { CseOptions { max_inline_ops: 3, max_inline_depth: 2, ..CseOptions::default() } } else { CseOptions::default() };
+        let opts = if tight {
+            CseOptions { max_inline_ops: 3, max_inline_depth: 2, ..CseOptions::default() }
+        } else {
+            CseOptions::default()
+        };
         let prog = Program::with_options(&c, &[e, f, g, neg, sq], &opts);
         prop_assert_eq!(prog.op_counts(&c), prog.op_counts_by_infix(&c));
     }
