@@ -368,7 +368,7 @@ impl Ctx {
         if constant != 0.0 {
             out.push(self.num(constant));
         }
-        for (rest, c) in collected {
+        for &(rest, c) in collected.iter() {
             if c != 0.0 {
                 out.push(self.term(c, rest));
             }
@@ -686,7 +686,7 @@ impl Ctx {
         if coeff != 1.0 {
             factors.push(self.num(coeff));
         }
-        for (b, k) in powers {
+        for &(b, k) in powers.iter() {
             if k != 0 {
                 factors.push(self.pow_node(b, k));
             }
