@@ -7,7 +7,7 @@
 //! - CSE: [`sanitize_ident`] (temporary names from node names);
 //! - the emitters: [`snake_ident`], [`camel_ident`], [`Namer::fresh`].
 
-use std::collections::HashSet;
+use rustc_hash::FxHashSet as HashSet;
 
 /// Strict and reserved keywords of Rust 2024, and `_`: none of them can name
 /// a variable, field, function or module.
@@ -20,7 +20,7 @@ pub const KEYWORDS: &[&str] = &[
 
 /// `s` is a Rust keyword (or `_`).
 pub fn is_keyword(s: &str) -> bool {
-    KEYWORDS.contains(&s)
+    s.len() <= 8 && KEYWORDS.contains(&s)
 }
 
 /// `[a-z_][a-z0-9_]*`, and not a Rust keyword (model names become Rust identifiers).
@@ -92,6 +92,14 @@ pub fn to_snake_case(raw: &str, fallback: &str) -> String {
 /// `raw` made a valid Rust identifier, case kept (`omega bus.x` -> `omega_bus_x`):
 /// the names CSE gives temporaries.
 pub fn sanitize_ident(raw: &str) -> String {
+    let kept = |c: u8| c.is_ascii_alphanumeric() || c == b'_';
+    if raw.bytes().all(kept)
+        && raw.bytes().any(|c| c != b'_')
+        && !raw.starts_with(|c: char| c.is_ascii_digit())
+        && !is_keyword(raw)
+    {
+        return raw.to_owned();
+    }
     let mut s: String = raw.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }).collect();
     if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) {
         s.insert(0, '_');
@@ -108,6 +116,9 @@ pub fn sanitize_ident(raw: &str) -> String {
 /// `name` as a snake_case identifier: lowercase ASCII letters, digits and
 /// single underscores, not starting with a digit, not a keyword.
 pub fn snake_ident(name: &str) -> String {
+    if is_snake_case(name) {
+        return name.to_owned();
+    }
     let mut out = String::with_capacity(name.len());
     for ch in name.chars() {
         let c = if ch.is_ascii_alphanumeric() { ch.to_ascii_lowercase() } else { '_' };
@@ -166,11 +177,19 @@ impl Namer {
 
     /// `name` as it is, made unique with a `_2`, `_3`, ... suffix.
     pub fn take(&mut self, name: &str) -> String {
-        let mut candidate = name.to_string();
+        self.take_owned(name.to_string())
+    }
+
+    fn take_owned(&mut self, name: String) -> String {
+        if !self.used.contains(&name) {
+            self.used.insert(name.clone());
+            return name;
+        }
         let mut k = 2;
+        let mut candidate = format!("{name}_{k}");
         while self.used.contains(&candidate) {
-            candidate = format!("{name}_{k}");
             k += 1;
+            candidate = format!("{name}_{k}");
         }
         self.used.insert(candidate.clone());
         candidate
@@ -178,7 +197,7 @@ impl Namer {
 
     /// A new snake_case identifier from `hint` ([`snake_ident`]), made unique as by [`Namer::take`].
     pub fn fresh(&mut self, hint: &str) -> String {
-        self.take(&snake_ident(hint))
+        self.take_owned(snake_ident(hint))
     }
 }
 

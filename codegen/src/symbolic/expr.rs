@@ -19,15 +19,52 @@
 //! - subtraction is `a + (-1) b`, negation `(-1) x`, division `a b^-1`;
 //! - `Pow` has an integer exponent other than 0 and 1 and a non-numeric base.
 
-use std::collections::BTreeMap;
+use std::hash::{Hash, Hasher};
 
 use rustc_hash::FxHashMap as HashMap;
+use smallvec::SmallVec;
 
 /// Largest nested sum that [`Ctx::sum`] may flatten into its parent.
 pub const FLATTEN_MAX: usize = 8;
 
 /// Terms of a sum as `(coefficient, rest)`.
-type Terms = Vec<(f64, Expr)>;
+type Terms = SmallVec<[(f64, Expr); 8]>;
+
+/// `(rest, coefficient)` of the terms of a sum being built, or `(base,
+/// exponent)` of the factors of a product, ascending by the node.
+type Collected<T> = SmallVec<[(Expr, T); 8]>;
+
+/// Sort `(node, value)` pairs by node (stably) and add the values of equal
+/// nodes in the order given, starting from `zero`: what accumulating them
+/// one by one in an ordered map gives, bit for bit.
+fn accumulate<T: Copy + std::ops::Add<Output = T>>(pairs: &mut Collected<T>, zero: T) {
+    accumulate_with(pairs, zero, |a, b| a + b);
+}
+
+/// [`accumulate`] with `add` in place of `+` (the first value of a key is `add(zero, x)`).
+fn accumulate_with<T: Copy>(pairs: &mut Collected<T>, zero: T, add: impl Fn(T, T) -> T) {
+    if pairs.len() == 1 {
+        pairs[0].1 = add(zero, pairs[0].1);
+        return;
+    }
+    pairs.sort_by_key(|p| p.0);
+    let mut kept = 0;
+    for i in 0..pairs.len() {
+        let (e, x) = pairs[i];
+        if kept > 0 && pairs[kept - 1].0 == e {
+            pairs[kept - 1].1 = add(pairs[kept - 1].1, x);
+        } else {
+            pairs[kept] = (e, add(zero, x));
+            kept += 1;
+        }
+    }
+    pairs.truncate(kept);
+}
+
+/// The value of `key` in `pairs` (ascending by node), if present.
+fn lookup<T: Copy>(pairs: &[(Expr, T)], key: Expr) -> Option<T> {
+    pairs.binary_search_by_key(&key, |p| p.0).ok().map(|i| pairs[i].1)
+}
 
 /// `a + b`, snapped to an exact 0 when the two nearly cancel (relative 1e-15).
 fn merge(a: f64, b: f64) -> f64 {
@@ -82,16 +119,67 @@ pub enum Node {
     Sqrt(Expr),
 }
 
+/// A node as the hash-consing index sees it: [`Node`] with its children
+/// borrowed, so that a lookup builds nothing.
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+enum Key<'a> {
+    Num(u64),
+    Sym(Sym),
+    Add(&'a [Expr]),
+    Mul(&'a [Expr]),
+    Pow(Expr, i32),
+    Sin(Expr),
+    Cos(Expr),
+    Sqrt(Expr),
+}
+
+impl Key<'_> {
+    fn of(node: &Node) -> Key<'_> {
+        match node {
+            Node::Num(b) => Key::Num(*b),
+            Node::Sym(s) => Key::Sym(*s),
+            Node::Add(xs) => Key::Add(xs),
+            Node::Mul(xs) => Key::Mul(xs),
+            Node::Pow(x, k) => Key::Pow(*x, *k),
+            Node::Sin(x) => Key::Sin(*x),
+            Node::Cos(x) => Key::Cos(*x),
+            Node::Sqrt(x) => Key::Sqrt(*x),
+        }
+    }
+
+    fn to_node(self) -> Node {
+        match self {
+            Key::Num(b) => Node::Num(b),
+            Key::Sym(s) => Node::Sym(s),
+            Key::Add(xs) => Node::Add(xs.into()),
+            Key::Mul(xs) => Node::Mul(xs.into()),
+            Key::Pow(x, k) => Node::Pow(x, k),
+            Key::Sin(x) => Node::Sin(x),
+            Key::Cos(x) => Node::Cos(x),
+            Key::Sqrt(x) => Node::Sqrt(x),
+        }
+    }
+
+    fn hash(&self) -> u64 {
+        let mut h = rustc_hash::FxHasher::default();
+        Hash::hash(self, &mut h);
+        h.finish()
+    }
+}
+
 /// The arena of expression nodes.
 #[derive(Default, Clone)]
 pub struct Ctx {
     nodes: Vec<Node>,
-    index: HashMap<Node, Expr>,
+    /// Every node's id, found by its [`Key`] (each node is stored once, in `nodes`).
+    index: hashbrown::HashTable<Expr>,
     /// Readable names for intermediates (`omega_bus_x`), first name wins;
     /// the emitters use them for the `let`s of shared nodes.
     names: HashMap<Expr, String>,
     /// Products that later products keep as one factor ([`Ctx::whole`]).
     whole: rustc_hash::FxHashSet<Expr>,
+    /// Is a power among them (see [`Ctx::collects_unchanged`])?
+    whole_powers: bool,
 }
 
 impl Ctx {
@@ -120,12 +208,20 @@ impl Ctx {
     }
 
     fn intern(&mut self, node: Node) -> Expr {
-        if let Some(&e) = self.index.get(&node) {
+        self.intern_key(Key::of(&node))
+    }
+
+    /// The id of the node `key` describes, added to the arena if new.
+    fn intern_key(&mut self, key: Key<'_>) -> Expr {
+        let hash = key.hash();
+        let nodes = &self.nodes;
+        if let Some(&e) = self.index.find(hash, |&e| Key::of(&nodes[e.index()]) == key) {
             return e;
         }
         let e = Expr(self.nodes.len() as u32);
-        self.nodes.push(node.clone());
-        self.index.insert(node, e);
+        self.nodes.push(key.to_node());
+        let nodes = &self.nodes;
+        self.index.insert_unique(hash, e, |&x| Key::of(&nodes[x.index()]).hash());
         e
     }
 
@@ -147,6 +243,7 @@ impl Ctx {
     pub fn whole(&mut self, e: Expr) -> Expr {
         if matches!(self.node(e), Node::Mul(_) | Node::Pow(..) | Node::Add(_)) {
             self.whole.insert(e);
+            self.whole_powers |= matches!(self.node(e), Node::Pow(..));
         }
         e
     }
@@ -252,9 +349,25 @@ impl Ctx {
     /// pass sums through unchanged (a rotation's unit entry), and flattening
     /// them level after level would also copy O(n) terms per level.
     pub fn sum(&mut self, terms: &[Expr]) -> Expr {
+        // Two distinct terms that are neither numbers, nor nested sums, nor
+        // numeric multiples: the general rules below give exactly this sum.
+        if let &[a, b] = terms
+            && a != b
+            && self.is_plain_term(a)
+            && self.is_plain_term(b)
+        {
+            let s = self.intern_key(Key::Add(&[a.min(b), a.max(b)]));
+            debug_assert_eq!(s, self.sum_by_rules(terms), "two plain terms");
+            return s;
+        }
+        self.sum_by_rules(terms)
+    }
+
+    /// [`Ctx::sum`] by its general rules.
+    fn sum_by_rules(&mut self, terms: &[Expr]) -> Expr {
         let mut constant = 0.0;
-        let mut collected: BTreeMap<Expr, f64> = BTreeMap::new();
-        let mut nested: BTreeMap<Expr, f64> = BTreeMap::new();
+        let mut collected: Collected<f64> = SmallVec::with_capacity(terms.len());
+        let mut nested: Collected<f64> = SmallVec::new();
         for &t in terms {
             match self.node(t) {
                 Node::Num(bits) => constant = merge(constant, f64::from_bits(*bits)),
@@ -262,63 +375,83 @@ impl Ctx {
                     let (c, rest) = self.split_coefficient(t);
                     match self.node(rest) {
                         Node::Add(inner) if inner.len() <= FLATTEN_MAX && !self.whole.contains(&rest) => {
-                            *nested.entry(rest).or_insert(0.0) += c
+                            nested.push((rest, c))
                         }
-                        _ => {
-                            let a = collected.entry(rest).or_insert(0.0);
-                            *a = merge(*a, c);
-                        }
+                        _ => collected.push((rest, c)),
                     }
                 }
             }
         }
-        self.flatten_nested(nested, &mut collected, &mut constant);
-        let mut out = Vec::with_capacity(collected.len() + 1);
+        // Equal terms' coefficients that nearly cancel snap to 0 (`merge`).
+        accumulate_with(&mut collected, 0.0, merge);
+        if !nested.is_empty() {
+            accumulate(&mut nested, 0.0);
+            self.flatten_nested(&nested, &mut collected, &mut constant);
+        }
+        let mut out: SmallVec<[Expr; 8]> = SmallVec::with_capacity(collected.len() + 1);
         if constant != 0.0 {
             out.push(self.num(constant));
         }
-        for (rest, c) in collected {
+        for &(rest, c) in collected.iter() {
             if c != 0.0 {
-                let coeff = self.num(c);
-                out.push(self.mul(coeff, rest));
+                out.push(self.term(c, rest));
             }
         }
         match out.len() {
             0 => self.zero(),
             1 => out[0],
-            _ => self.intern(Node::Add(out.into_boxed_slice())),
+            _ => self.intern_key(Key::Add(&out)),
+        }
+    }
+
+    /// Is `t` a term that [`Ctx::sum`] keeps as it is, coefficient 1: not a
+    /// number, not a product with a coefficient, not a sum it may flatten?
+    fn is_plain_term(&self, t: Expr) -> bool {
+        match self.node(t) {
+            Node::Num(_) => false,
+            Node::Mul(fs) => !matches!(self.node(fs[0]), Node::Num(_)) && self.collects_unchanged(t),
+            Node::Add(inner) => inner.len() > FLATTEN_MAX || self.whole.contains(&t),
+            _ => true,
         }
     }
 
     /// Add the nested sums `nested` (node -> coefficient) to `collected`:
     /// flattened where [`Ctx::distributes`] says so, else as one term each.
-    fn flatten_nested(&mut self, nested: BTreeMap<Expr, f64>, collected: &mut BTreeMap<Expr, f64>, constant: &mut f64) {
-        let inners: Vec<(f64, Expr, Terms)> = nested
-            .into_iter()
-            .map(|(s, c)| (c, s, self.children(s).to_vec().into_iter().map(|t| self.split_coefficient(t)).collect()))
-            .collect();
-        let mut elsewhere: BTreeMap<Expr, usize> = BTreeMap::new();
-        for (_, _, inner) in &inners {
-            for (_, rest) in inner {
-                *elsewhere.entry(*rest).or_insert(0) += 1;
+    fn flatten_nested(&mut self, nested: &[(Expr, f64)], collected: &mut Collected<f64>, constant: &mut f64) {
+        // The split terms of every nested sum, one after the other: `spans[k]` are sum k's.
+        let mut split: Terms = SmallVec::new();
+        let mut spans: SmallVec<[std::ops::Range<usize>; 4]> = SmallVec::new();
+        for &(s, _) in nested {
+            let start = split.len();
+            for i in 0..self.children(s).len() {
+                let t = self.children(s)[i];
+                let term = self.split_coefficient(t);
+                split.push(term);
             }
+            spans.push(start..split.len());
         }
-        let flatten: Vec<bool> = inners.iter().map(|(c, _, inner)| self.distributes(*c, inner, collected, &elsewhere, *constant)).collect();
-        for ((c, s, inner), flat) in inners.into_iter().zip(flatten) {
+        let mut elsewhere: Collected<usize> = split.iter().map(|&(_, rest)| (rest, 1)).collect();
+        accumulate(&mut elsewhere, 0);
+        let flatten: SmallVec<[bool; 4]> = nested
+            .iter()
+            .zip(&spans)
+            .map(|(&(_, c), span)| self.distributes(c, &split[span.clone()], collected, &elsewhere, *constant))
+            .collect();
+        // Updates of `collected` in order, applied per node below: (node, value, merged?).
+        let mut updates: SmallVec<[(Expr, f64, bool); 16]> = SmallVec::new();
+        for ((&(s, c), span), flat) in nested.iter().zip(spans).zip(flatten) {
             if !flat {
-                *collected.entry(s).or_insert(0.0) += c;
+                updates.push((s, c, false));
                 continue;
             }
-            for (ci, rest) in inner {
+            for &(ci, rest) in &split[span] {
                 match self.as_num(rest) {
                     Some(x) => *constant = merge(*constant, c * ci * x),
-                    None => {
-                        let a = collected.entry(rest).or_insert(0.0);
-                        *a = merge(*a, c * ci);
-                    }
+                    None => updates.push((rest, c * ci, true)),
                 }
             }
         }
+        apply_updates(collected, updates);
     }
 
     /// Is flattening `c (sum of inner)` into a sum of `collected` terms (plus
@@ -331,24 +464,61 @@ impl Ctx {
         &self,
         c: f64,
         inner: &[(f64, Expr)],
-        collected: &BTreeMap<Expr, f64>,
-        elsewhere: &BTreeMap<Expr, usize>,
+        collected: &[(Expr, f64)],
+        elsewhere: &[(Expr, usize)],
         constant: f64,
     ) -> bool {
         let (mut m, mut z) = (0, 0);
         for (ci, rest) in inner {
             let num = self.as_num(*rest);
-            let existing = if num.is_some() { (constant != 0.0).then_some(constant) } else { collected.get(rest).copied() };
+            let existing = if num.is_some() { (constant != 0.0).then_some(constant) } else { lookup(collected, *rest) };
             if let Some(a) = existing {
                 m += 1;
                 if merge(a, c * ci * num.unwrap_or(1.0)) == 0.0 {
                     z += 1;
                 }
-            } else if num.is_none() && elsewhere.get(rest).copied().unwrap_or(0) > 1 {
+            } else if num.is_none() && lookup(elsewhere, *rest).unwrap_or(0) > 1 {
                 m += 1;
             }
         }
         m >= 1 && m + z + 1 >= inner.len()
+    }
+
+    /// The term `c rest` of a sum, for a `rest` in normal form and not
+    /// numeric (a [`Ctx::split_coefficient`] rest): what `mul(num(c), rest)`
+    /// gives, built directly (`rest`'s factors are already collected).
+    fn term(&mut self, c: f64, rest: Expr) -> Expr {
+        let coeff = if c == 1.0 { self.one() } else { self.num(c) };
+        if !c.is_finite() || !self.collects_unchanged(rest) {
+            return self.mul(coeff, rest);
+        }
+        if c == 1.0 {
+            debug_assert_eq!(rest, self.mul(coeff, rest), "a rest in normal form");
+            return rest;
+        }
+        let t = match self.node(rest) {
+            Node::Mul(fs) if !self.whole.contains(&rest) => {
+                let factors: SmallVec<[Expr; 8]> = std::iter::once(coeff).chain(fs.iter().copied()).collect();
+                self.intern_key(Key::Mul(&factors))
+            }
+            _ => self.intern_key(Key::Mul(&[coeff, rest])),
+        };
+        debug_assert_eq!(t, self.mul(coeff, rest), "a rest in normal form");
+        t
+    }
+
+    /// Does [`Ctx::product`] collect the factors of `e` (a node in normal
+    /// form) into the same factors in the same order today? Not when a factor
+    /// is a power marked [`Ctx::whole`]: it may have been marked after `e`
+    /// was built (then `e` is ordered by its base, a product now by itself).
+    fn collects_unchanged(&self, e: Expr) -> bool {
+        match self.node(e) {
+            _ if !self.whole_powers => true,
+            Node::Mul(fs) if !self.whole.contains(&e) => {
+                fs.iter().all(|f| !(matches!(self.node(*f), Node::Pow(..)) && self.whole.contains(f)))
+            }
+            _ => true,
+        }
     }
 
     /// `c * rest` with `c` numeric: the coefficient of a term.
@@ -357,9 +527,11 @@ impl Ctx {
             && let Node::Num(bits) = self.node(factors[0])
         {
             let c = f64::from_bits(*bits);
-            let rest: Vec<Expr> = factors[1..].to_vec();
-            let rest = if rest.len() == 1 { rest[0] } else { self.intern(Node::Mul(rest.into_boxed_slice())) };
-            return (c, rest);
+            if factors.len() == 2 {
+                return (c, factors[1]);
+            }
+            let rest: SmallVec<[Expr; 8]> = factors[1..].into();
+            return (c, self.intern_key(Key::Mul(&rest)));
         }
         (1.0, t)
     }
@@ -385,22 +557,96 @@ impl Ctx {
 
     /// n-ary product with flattening and collection of equal bases.
     pub fn product(&mut self, factors: &[Expr]) -> Expr {
+        // Two factors the general rules below keep as they are (`a b`,
+        // `a^2`, `c b` for a number `c`), built directly.
+        if let &[a, b] = factors
+            && let Some(p) = self.product_of_two(a, b)
+        {
+            debug_assert_eq!(p, self.product_by_rules(factors), "two plain factors");
+            return p;
+        }
+        self.product_by_rules(factors)
+    }
+
+    /// `a b` when the general rules keep both as they are (`a b`, `a^2`,
+    /// `c b` for a number `c`), built directly; `None` otherwise.
+    fn product_of_two(&mut self, a: Expr, b: Expr) -> Option<Expr> {
+        let (plain_a, plain_b) = (self.is_plain_factor(a), self.is_plain_factor(b));
+        if plain_a && plain_b {
+            return Some(if a == b {
+                self.intern_key(Key::Pow(a, 2))
+            } else {
+                self.intern_key(Key::Mul(&[a.min(b), a.max(b)]))
+            });
+        }
+        for (n, x, plain) in [(a, b, plain_b), (b, a, plain_a)] {
+            match (self.as_num(n), plain) {
+                (Some(c), true) => {
+                    return Some(if c == 0.0 {
+                        self.zero()
+                    } else if c == 1.0 {
+                        x
+                    } else {
+                        self.intern_key(Key::Mul(&[n, x]))
+                    });
+                }
+                (Some(c), false) => return self.scaled_product(c, x),
+                _ => {}
+            }
+        }
+        None
+    }
+
+    /// `c x` for a number `c` and a product `x` whose factors the general
+    /// rules collect unchanged: `x`'s factors with the coefficient `c`
+    /// times `x`'s; `None` for any other `x`.
+    fn scaled_product(&mut self, c: f64, x: Expr) -> Option<Expr> {
+        let Node::Mul(fs) = self.node(x) else { return None };
+        if self.whole.contains(&x) || !self.collects_unchanged(x) {
+            return None;
+        }
+        let (inner, rest) = match self.as_num(fs[0]) {
+            Some(c0) => (c0, &fs[1..]),
+            None => (1.0, &fs[..]),
+        };
+        let coeff = c * inner;
+        if coeff == 0.0 || !coeff.is_finite() {
+            return Some(self.zero());
+        }
+        let rest: SmallVec<[Expr; 8]> = rest.into();
+        if coeff == 1.0 {
+            return Some(if rest.len() == 1 { rest[0] } else { self.intern_key(Key::Mul(&rest)) });
+        }
+        let k = self.num(coeff);
+        let factors: SmallVec<[Expr; 8]> = std::iter::once(k).chain(rest).collect();
+        Some(self.intern_key(Key::Mul(&factors)))
+    }
+
+    /// [`Ctx::product`] by its general rules.
+    fn product_by_rules(&mut self, factors: &[Expr]) -> Expr {
         let mut coeff = 1.0;
-        let mut powers: BTreeMap<Expr, i32> = BTreeMap::new();
-        let mut stack: Vec<(Expr, i32)> = factors.iter().rev().map(|&f| (f, 1)).collect();
+        let mut powers: Collected<i32> = SmallVec::new();
+        let mut stack: SmallVec<[(Expr, i32); 8]> = factors.iter().rev().map(|&f| (f, 1)).collect();
         while let Some((f, e)) = stack.pop() {
             match self.node(f) {
-                Node::Num(bits) => coeff *= f64::from_bits(*bits).powi(e),
+                // `x.powi(1)` is `x`, bit for bit.
+                Node::Num(bits) => coeff *= if e == 1 { f64::from_bits(*bits) } else { f64::from_bits(*bits).powi(e) },
                 Node::Mul(inner) if !self.whole.contains(&f) => stack.extend(inner.iter().rev().map(|&g| (g, e))),
-                Node::Pow(base, k) if !self.whole.contains(&f) => *powers.entry(*base).or_insert(0) += k * e,
-                _ => *powers.entry(f).or_insert(0) += e,
+                Node::Pow(base, k) if !self.whole.contains(&f) => powers.push((*base, k * e)),
+                _ => powers.push((f, e)),
             }
         }
         if coeff == 0.0 || !coeff.is_finite() {
             return self.zero();
         }
-        let mut out = Vec::with_capacity(powers.len() + 1);
-        for (base, e) in powers {
+        accumulate(&mut powers, 0);
+        self.product_node(coeff, &powers)
+    }
+
+    /// `coeff * prod(base^e)` of collected powers (ascending by base), in normal form.
+    fn product_node(&mut self, coeff: f64, powers: &[(Expr, i32)]) -> Expr {
+        let mut out: SmallVec<[Expr; 8]> = SmallVec::with_capacity(powers.len() + 1);
+        for &(base, e) in powers {
             if e != 0 {
                 out.push(self.pow_node(base, e));
             }
@@ -409,12 +655,23 @@ impl Ctx {
             return self.num(coeff);
         }
         if coeff != 1.0 {
-            out.insert(0, self.num(coeff));
+            let c = self.num(coeff);
+            out.insert(0, c);
         }
         if out.len() == 1 {
             return out[0];
         }
-        self.intern(Node::Mul(out.into_boxed_slice()))
+        self.intern_key(Key::Mul(&out))
+    }
+
+    /// Is `f` a factor that [`Ctx::product`] keeps as it is, exponent 1:
+    /// not a number, not a product or power it flattens?
+    fn is_plain_factor(&self, f: Expr) -> bool {
+        match self.node(f) {
+            Node::Num(_) => false,
+            Node::Mul(_) | Node::Pow(..) => self.whole.contains(&f),
+            _ => true,
+        }
     }
 
     fn pow_node(&mut self, base: Expr, e: i32) -> Expr {
@@ -423,10 +680,10 @@ impl Ctx {
 
     /// Integer power; distributes over products (`(2 a)^-1 = 0.5 a^-1`).
     pub fn powi(&mut self, a: Expr, e: i32) -> Expr {
-        match (self.node(a).clone(), e) {
+        match (self.as_num(a), e) {
             (_, 0) => self.one(),
             (_, 1) => a,
-            (Node::Num(bits), _) => self.num(f64::from_bits(bits).powi(e)),
+            (Some(x), _) => self.num(x.powi(e)),
             _ => self.product_pow(a, e),
         }
     }
@@ -434,29 +691,26 @@ impl Ctx {
     fn product_pow(&mut self, a: Expr, e: i32) -> Expr {
         // Collect as a one-factor product raised to e: reuses the Mul rules.
         let mut coeff = 1.0;
-        let mut powers: BTreeMap<Expr, i32> = BTreeMap::new();
-        match self.node(a).clone() {
+        let mut powers: Collected<i32> = SmallVec::new();
+        match self.node(a) {
             Node::Mul(fs) => {
                 for f in fs.iter() {
-                    match self.node(*f).clone() {
-                        Node::Num(bits) => coeff *= f64::from_bits(bits).powi(e),
-                        Node::Pow(b, k) => *powers.entry(b).or_insert(0) += k * e,
-                        _ => *powers.entry(*f).or_insert(0) += e,
+                    match self.node(*f) {
+                        Node::Num(bits) => coeff *= f64::from_bits(*bits).powi(e),
+                        Node::Pow(b, k) => powers.push((*b, k * e)),
+                        _ => powers.push((*f, e)),
                     }
                 }
             }
-            Node::Pow(b, k) => {
-                powers.insert(b, k * e);
-            }
-            _ => {
-                powers.insert(a, e);
-            }
+            Node::Pow(b, k) => powers.push((*b, k * e)),
+            _ => powers.push((a, e)),
         }
-        let mut factors = Vec::with_capacity(powers.len() + 1);
+        accumulate(&mut powers, 0);
+        let mut factors: SmallVec<[Expr; 8]> = SmallVec::with_capacity(powers.len() + 1);
         if coeff != 1.0 {
             factors.push(self.num(coeff));
         }
-        for (b, k) in powers {
+        for &(b, k) in powers.iter() {
             if k != 0 {
                 factors.push(self.pow_node(b, k));
             }
@@ -516,10 +770,17 @@ impl Ctx {
     pub fn reachable(&self, roots: &[Expr]) -> Vec<Expr> {
         let mut seen = vec![false; self.nodes.len()];
         let mut stack: Vec<Expr> = roots.to_vec();
+        let mut found = Vec::new();
         while let Some(e) = stack.pop() {
             if !std::mem::replace(&mut seen[e.index()], true) {
+                found.push(e);
                 stack.extend_from_slice(self.children(e));
             }
+        }
+        // Sorting what was found is cheaper than scanning a large arena.
+        if found.len() * (found.len().max(2).ilog2() as usize) < self.nodes.len() {
+            found.sort_unstable();
+            return found;
         }
         seen.iter().enumerate().filter(|(_, s)| **s).map(|(i, _)| Expr(i as u32)).collect()
     }
@@ -533,4 +794,37 @@ impl Ctx {
     pub fn depends_on(&self, e: Expr, s: Sym) -> bool {
         self.reachable(&[e]).iter().any(|&n| self.node(n) == &Node::Sym(s))
     }
+}
+
+/// Apply `updates` (node, value, merged?) to `collected` (ascending by node),
+/// each node's in the order given: `+=` the value, or, when merged, add it
+/// with [`merge`]'s snapping; a node not yet present starts at 0.
+fn apply_updates(collected: &mut Collected<f64>, mut updates: SmallVec<[(Expr, f64, bool); 16]>) {
+    updates.sort_by_key(|u| u.0);
+    let old = std::mem::take(collected);
+    let mut old = old.into_iter().peekable();
+    let mut updates = updates.into_iter().peekable();
+    while let Some(&(e, _, _)) = updates.peek() {
+        while let Some(&(o, c)) = old.peek()
+            && o < e
+        {
+            collected.push((o, c));
+            old.next();
+        }
+        let mut value = match old.peek() {
+            Some(&(o, c)) if o == e => {
+                old.next();
+                c
+            }
+            _ => 0.0,
+        };
+        while let Some(&(u, x, merged)) = updates.peek()
+            && u == e
+        {
+            value = if merged { merge(value, x) } else { value + x };
+            updates.next();
+        }
+        collected.push((e, value));
+    }
+    collected.extend(old);
 }

@@ -240,22 +240,30 @@ impl<'a> FnCx<'a> {
         program: &'a Program,
     ) -> Result<FnCx<'a>, EmitError> {
         let ctx = &cx.d.ctx;
-        let used: BTreeSet<Sym> = ctx
-            .reachable(exprs)
-            .into_iter()
-            .filter_map(|e| match ctx.node(e) {
-                Node::Sym(s) => Some(*s),
-                _ => None,
-            })
-            .collect();
+        let used: BTreeSet<Sym> = if program.outputs == exprs {
+            program.symbols().iter().copied().collect()
+        } else {
+            ctx.reachable(exprs)
+                .into_iter()
+                .filter_map(|e| match ctx.node(e) {
+                    Node::Sym(s) => Some(*s),
+                    _ => None,
+                })
+                .collect()
+        };
         let leaves = cx.leaves(f, &used)?;
-        let reserved = cx.reserved();
         // Final temporary names: snake_case, unique against the coordinates.
-        let mut namer = Namer::new();
-        for r in &reserved {
-            namer.reserve(r);
-        }
-        let temp_names = program.temps.iter().map(|t| (t.expr, namer.fresh(&t.name))).collect();
+        // CSE names are already unique and avoid the reserved names and the
+        // coordinates (`ModuleCx::cse_options`): when all are snake_case they stay.
+        let temp_names = if program.temps.iter().all(|t| crate::ident::is_snake_case(&t.name)) {
+            program.temps.iter().map(|t| (t.expr, t.name.clone())).collect()
+        } else {
+            let mut namer = Namer::new();
+            for r in &cx.reserved() {
+                namer.reserve(r);
+            }
+            program.temps.iter().map(|t| (t.expr, namer.fresh(&t.name))).collect()
+        };
         Ok(FnCx { cx, f, exprs, used, program, temp_names, leaves })
     }
 
@@ -324,8 +332,13 @@ impl<'a> FnCx<'a> {
     /// Arguments and body of a function with all its `let`s inline.
     fn straight_body(&self, tail: Option<usize>) -> Result<(Vec<TokenStream>, TokenStream, TokenStream), EmitError> {
         let n = self.program.temps.len();
-        let used_here: BTreeSet<Sym> =
-            self.temp_leaves(0..n).into_iter().chain(self.direct_leaves(self.exprs.to_vec())).collect();
+        // Every symbol the outputs reach is printed by some `let` or output
+        // when all temporaries are in this body.
+        let used_here: BTreeSet<Sym> = if self.program.outputs == self.exprs {
+            self.used.clone()
+        } else {
+            self.temp_leaves(0..n).into_iter().chain(self.direct_leaves(self.exprs.to_vec())).collect()
+        };
         let (args, mut stmts) = self.cx.prologue(self.f.args, &used_here, &used_here);
         for i in (0..n).filter(|&i| Some(i) != tail) {
             stmts.push(self.let_statement(i)?);
