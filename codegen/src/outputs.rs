@@ -382,7 +382,12 @@ impl<'d> Outputs<'d> {
             return Rc::clone(c);
         }
         let ctx = &self.derived.ctx;
-        let program = Program::with_options(ctx, &self.exprs(f), &self.cse);
+        // A square matrix (the mass matrix) has its rows and columns parents
+        // first: walked last entry first, a depth-first schedule follows the
+        // tree leaves to root (CRBA's order) and uses each composite where it is made.
+        let square = matches!(self.shape_and_body(f).0, Shape::Matrix(r, c) if r == c && r > 1);
+        let cse = CseOptions { last_output_first: square, ..self.cse.clone() };
+        let program = Program::with_options(ctx, &self.exprs(f), &cse);
         let ops = program.op_counts(ctx);
         let c = Rc::new(Compiled { program, ops });
         self.compiled.borrow_mut().insert(f, Rc::clone(&c));

@@ -264,8 +264,12 @@ impl Ctx {
         (out[i][k], out[j][k]) = rot(self, b[i][k], b[j][k]);
         (out[k][i], out[k][j]) = if symmetric { (out[i][k], out[j][k]) } else { rot(self, b[k][i], b[k][j]) };
         let e = self.sub(b[i][i], b[j][j]);
-        // symmetric: f = 2 q, so f cs = q (2 cs) and f s^2 = q (2 s^2)
-        let (fcs, fss) = if symmetric {
+        // symmetric: f = 2 q, so f cs = q (2 cs) and f s^2 = q (2 s^2);
+        // a constant q takes the 2 itself (one multiplication, not two)
+        let (fcs, fss) = if let (true, Some(q)) = (symmetric, self.as_num(b[i][j])) {
+            let q2 = self.num(2.0 * q);
+            (self.mul(q2, p.cs), self.mul(q2, p.ss))
+        } else if symmetric {
             (self.mul(b[i][j], p.s2), self.mul(b[i][j], p.t2))
         } else {
             let f = self.add(b[i][j], b[j][i]);

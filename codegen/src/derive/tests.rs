@@ -322,3 +322,30 @@ fn recursive_and_direct_forward_dynamics_agree() {
         }
     }
 }
+
+#[test]
+fn plane_rotation_congruence_of_a_constant_inertia_is_exact() {
+    // E^T S E for E a rotation about z (the cheap path) and S numeric with
+    // every product of inertia nonzero (the constant entries take the 2 of
+    // 2 cs and 2 s^2 themselves), against the product evaluated numerically.
+    let mut ctx = crate::symbolic::Ctx::new();
+    let q0 = ctx.sym(crate::symbolic::Sym::Q(0));
+    let (c, s) = (ctx.cos(q0), ctx.sin(q0));
+    let (one, zero, ns) = (ctx.one(), ctx.zero(), ctx.neg(s));
+    let e = [[c, s, zero], [ns, c, zero], [zero, zero, one]];
+    let sv = [[0.7, 0.11, -0.05], [0.11, 0.4, 0.03], [-0.05, 0.03, 0.9]];
+    let sym = sv.map(|row| row.map(|x| ctx.num(x)));
+    let et = ctx.transpose(&e);
+    let out = ctx.congruence(&et, &sym);
+    let flat: Vec<_> = out.iter().flatten().copied().collect();
+    let angle = 0.7f64;
+    let got = Tape::new(&ctx, &flat).eval(&Env { q: &[angle], ..Default::default() });
+    let (cv, sn) = (angle.cos(), angle.sin());
+    let en = [[cv, sn, 0.0], [-sn, cv, 0.0], [0.0, 0.0, 1.0]];
+    for r in 0..3 {
+        for col in 0..3 {
+            let want: f64 = (0..3).flat_map(|a| (0..3).map(move |b| (a, b))).map(|(a, b)| en[a][r] * sv[a][b] * en[b][col]).sum();
+            assert!((got[3 * r + col] - want).abs() < 1e-14, "({r}, {col}): {} vs {want}", got[3 * r + col]);
+        }
+    }
+}

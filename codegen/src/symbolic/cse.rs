@@ -42,6 +42,14 @@ pub struct CseOptions {
     pub reserved: Vec<String>,
     /// Prefix of numbered temporaries (`t0`, `t1`, ...; `w` for "where" clauses).
     pub temp_prefix: String,
+    /// Order the temporaries as a depth-first walk from the outputs (in
+    /// output order) first needs them, instead of by ascending node id: each
+    /// is computed just before its first use, which keeps fewer values alive
+    /// at once in compiled code (see [`Program::output_ready`]).
+    pub depth_first: bool,
+    /// With [`CseOptions::depth_first`], walk from the last output to the
+    /// first (the order they are written in stays).
+    pub last_output_first: bool,
 }
 
 impl Default for CseOptions {
@@ -54,6 +62,8 @@ impl Default for CseOptions {
                 .map(String::from)
                 .to_vec(),
             temp_prefix: "t".to_owned(),
+            depth_first: false,
+            last_output_first: false,
         }
     }
 }
@@ -215,14 +225,19 @@ impl Program {
         }
 
         // Names, in topological order.
+        let mut order: Vec<Expr> = order.into_iter().filter(|e| named.contains(e)).collect();
+        if opts.depth_first {
+            let visit: Vec<Expr> = match opts.last_output_first {
+                true => outputs.iter().rev().copied().collect(),
+                false => outputs.to_vec(),
+            };
+            order = depth_first_order(ctx, &visit, &named);
+        }
         let mut taken: HashSet<String> = opts.reserved.iter().cloned().collect();
         let mut counter = 0usize;
         let mut temps = Vec::new();
         let mut temp_index = HashMap::default();
         for &e in &order {
-            if !named.contains(&e) {
-                continue;
-            }
             let base = match (ctx.name_of(e), ctx.node(e)) {
                 (Some(n), _) => Some(sanitize_ident(n)),
                 (None, Node::Sin(x)) | (None, Node::Cos(x)) => match ctx.node(*x) {
@@ -247,6 +262,24 @@ impl Program {
             temps.push(Temp { name, expr: e });
         }
         Program { temps, outputs: outputs.to_vec(), temp_index }
+    }
+
+    /// For each output, how many temporaries must be computed before it can
+    /// be written: one past the last temporary its printed form reads (0
+    /// when it reads none). An emitter may write output `k` right after
+    /// temporary `output_ready()[k] - 1` instead of at the end.
+    pub fn output_ready(&self, ctx: &Ctx) -> Vec<usize> {
+        self.outputs
+            .iter()
+            .map(|&o| match self.temp_of(o) {
+                Some(j) => j + 1,
+                None => {
+                    let mut last = 0;
+                    self.named_children(ctx, o, &mut |j| last = last.max(j + 1));
+                    last
+                }
+            })
+            .collect()
     }
 
     /// Index of the temporary holding `e`, if `e` is named.
@@ -469,6 +502,57 @@ impl Program {
     }
 }
 
+/// The nodes of `named` in the order a depth-first walk from `outputs` (in
+/// order; the named nodes each node reads oldest first) finishes them:
+/// children before parents, each node just before the first one that reads
+/// it. Iterative, as
+/// chains of thousands of temporaries are common. Sines and cosines of
+/// leaves come first, in ascending id: compiled, they are calls, which
+/// clobber every floating-point register, so they are cheapest where
+/// nothing else is alive yet.
+fn depth_first_order(ctx: &Ctx, outputs: &[Expr], named: &HashSet<Expr>) -> Vec<Expr> {
+    let mut order: Vec<Expr> = named
+        .iter()
+        .copied()
+        .filter(|&e| matches!(ctx.node(e), Node::Sin(x) | Node::Cos(x) if matches!(ctx.node(*x), Node::Sym(_))))
+        .collect();
+    order.sort_unstable();
+    let mut placed: HashSet<Expr> = order.iter().copied().collect();
+    // (node, its named children already pushed)
+    let mut stack: Vec<(Expr, bool)> = Vec::new();
+    let mut kids = Vec::new();
+    for &o in outputs {
+        stack.push((o, false));
+        while let Some((e, expanded)) = stack.pop() {
+            if placed.contains(&e) {
+                continue;
+            }
+            if expanded {
+                placed.insert(e);
+                if named.contains(&e) {
+                    order.push(e);
+                }
+                continue;
+            }
+            stack.push((e, true));
+            // The named nodes the printed form of `e` reads, oldest first.
+            kids.clear();
+            let mut inline: Vec<Expr> = ctx.children(e).to_vec();
+            while let Some(c) = inline.pop() {
+                if named.contains(&c) {
+                    kids.push(c);
+                } else {
+                    inline.extend_from_slice(ctx.children(c));
+                }
+            }
+            kids.sort_unstable();
+            kids.dedup();
+            stack.extend(kids.iter().rev().filter(|c| !placed.contains(*c)).map(|&c| (c, false)));
+        }
+    }
+    order
+}
+
 fn unique(base: &str, taken: &mut HashSet<String>) -> String {
     if taken.insert(base.to_owned()) {
         return base.to_owned();
@@ -581,6 +665,46 @@ mod tests {
         assert_eq!(p.temps.len(), 1);
         assert_eq!(p.op_counts(&c), OpCounts { mul: 2, div: 1, ..Default::default() });
         assert_eq!(p.to_text(&c, &print::default_text_name), "t0 = 1/p[0]\nout[0] = t0*p[1]\nout[1] = t0*p[2]\n");
+    }
+
+    #[test]
+    fn depth_first_schedule_computes_each_temporary_just_before_its_first_use() {
+        let mut c = Ctx::new();
+        let [a, b] = [0, 1].map(|i| c.sym(Sym::V(i)));
+        let x = c.add(a, b); // lower id, read by the second output
+        let y = c.mul(a, b); // read by the first output
+        let (sx, cx) = (c.sin(x), c.cos(x));
+        let (sy, cy) = (c.sin(y), c.cos(y));
+        let late = c.add(sx, cx);
+        let early = c.add(sy, cy);
+        let text = |depth_first: bool, last_output_first: bool| {
+            let opts = CseOptions { depth_first, last_output_first, ..CseOptions::default() };
+            let prog = Program::with_options(&c, &[early, late], &opts);
+            let vals = prog.eval(&c, &Env { v: &[0.3, -1.1], ..Default::default() });
+            assert_eq!(vals, [(-0.33f64).sin() + (-0.33f64).cos(), (-0.8f64).sin() + (-0.8f64).cos()]);
+            (prog.to_text(&c, &print::default_text_name), prog.output_ready(&c))
+        };
+        let ascending = "t0 = v[0] + v[1]\nt1 = v[0]*v[1]\nout[0] = sin(t1) + cos(t1)\nout[1] = sin(t0) + cos(t0)\n";
+        assert_eq!(text(false, false), (ascending.to_owned(), vec![2, 1]));
+        let first_use = "t0 = v[0]*v[1]\nt1 = v[0] + v[1]\nout[0] = sin(t0) + cos(t0)\nout[1] = sin(t1) + cos(t1)\n";
+        assert_eq!(text(true, false), (first_use.to_owned(), vec![1, 2]));
+        // Walked from the last output: its temporary first, the outputs still in their order.
+        assert_eq!(text(true, true), (ascending.to_owned(), vec![2, 1]));
+    }
+
+    #[test]
+    fn output_ready_is_one_past_the_last_temporary_an_output_reads() {
+        let mut c = Ctx::new();
+        let [a, b] = [0, 1].map(|i| c.sym(Sym::V(i)));
+        let x = c.add(a, b);
+        let y = c.mul(x, a);
+        let z = c.sin(y);
+        let w = c.cos(y);
+        let (u, leaf) = (c.add(z, w), c.mul(a, b));
+        // x, y named (two uses each); u reads y; leaf reads no temporary; y itself is temporary 1.
+        let prog = Program::new(&c, &[u, leaf, y, x]);
+        assert_eq!(prog.temps.len(), 2);
+        assert_eq!(prog.output_ready(&c), [2, 0, 2, 1]);
     }
 
     #[test]

@@ -263,6 +263,11 @@ proptest! {
         prop_assert!(close(got[0], want, mag), "program {} vs naive {want}\n{}", got[0], prog.to_text(&c, &print::default_text_name));
         prop_assert!(close(got[1], tape2, mag * (1.0 + mag)));
         prop_assert_eq!(got[0], got[2]);
+        // The depth-first schedule computes the same values (each temporary after the ones it reads).
+        let opts = CseOptions { depth_first: true, ..CseOptions::default() };
+        let dfs = Program::with_options(&c, &[e, f, e], &opts);
+        prop_assert_eq!(dfs.temps.len(), prog.temps.len());
+        prop_assert_eq!(dfs.eval(&c, &env), got);
         if let Ok(poly) = Poly::from_expr(&c, e, &CanonOptions::default()) {
             let poly_mag = mag + poly.eval_magnitude(&env);
             prop_assert!(close(poly.eval(&env), want, poly_mag), "poly {} vs naive {want}", poly.eval(&env));

@@ -53,3 +53,27 @@ fn every_bundled_model_emits_parsable_deterministic_rust() {
         }
     }
 }
+
+/// The body of `fn name(` in `text`, up to the next item.
+fn body_of<'t>(text: &'t str, name: &str) -> &'t str {
+    let start = text.find(&format!("fn {name}(")).unwrap_or_else(|| panic!("no fn {name}"));
+    let rest = &text[start..];
+    let end = rest[1..].find("\n    fn ").or_else(|| rest[1..].find("\n    pub fn ")).map_or(rest.len(), |e| e + 1);
+    &rest[..end]
+}
+
+#[test]
+fn outputs_are_written_as_soon_as_their_temporaries_are() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../models/satellite_three_link_arm.toml");
+    let model = eomgen::model::load_file(&path).unwrap_or_else(|e| panic!("{e}"));
+    let d = eomgen::derive::derive(&model);
+    // Straight bodies, and bodies split into parts the entry calls in turn.
+    for (max, later) in [(100_000, "let "), (4, ".mass_matrix_part")] {
+        let opts = EmitOptions { max_statements_per_fn: max, ..EmitOptions::default() };
+        let text = emit(&d, &opts).unwrap();
+        let body = body_of(&text, "mass_matrix");
+        let first_out = body.find("out[").expect("mass_matrix writes out");
+        let last_later = body.rfind(later).unwrap_or_else(|| panic!("no {later:?} in mass_matrix"));
+        assert!(first_out < last_later, "max {max}: every output is written after the last {later:?}:\n{body}");
+    }
+}

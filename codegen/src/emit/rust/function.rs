@@ -100,7 +100,7 @@ impl ModuleCx<'_> {
     /// Options of the CSE runs of this module's functions: temporaries avoid
     /// the reserved names and the coordinates.
     pub(super) fn cse_options(&self) -> CseOptions {
-        CseOptions { reserved: self.reserved(), ..CseOptions::default() }
+        CseOptions { reserved: self.reserved(), depth_first: true, ..CseOptions::default() }
     }
 
     fn idents(&self, a: Arg) -> &[String] {
@@ -154,10 +154,18 @@ impl ModuleCx<'_> {
         let fx = FnCx::new(self, f, exprs, &compiled.program)?;
         let chunks = fx.chunks();
         let tail = if chunks.is_empty() { fx.tail_temp() } else { None };
-        let (arg_tokens, mut body, helpers) =
-            if chunks.is_empty() { fx.straight_body(tail)? } else { fx.chunked_body(&chunks)? };
         let (ret_ty, result) = fx.result(tail)?;
-        body.extend(result);
+        let assigns = match &result {
+            Ending::Filled(_, assigns) => assigns.as_slice(),
+            Ending::Tail(_) => &[],
+        };
+        let (arg_tokens, body, helpers) =
+            if chunks.is_empty() { fx.straight_body(tail, assigns)? } else { fx.chunked_body(&chunks, assigns)? };
+        let body = match result {
+            Ending::Tail(value) => quote!(#body #value),
+            Ending::Filled(zero, assigns) if assigns.is_empty() => quote!(#body #zero),
+            Ending::Filled(zero, _) => quote!(let mut out = #zero; #body out),
+        };
         let ops = compiled.ops;
         let name = ident(f.name);
         let doc = doc_lines(f.doc);
@@ -321,21 +329,38 @@ impl<'a> FnCx<'a> {
         }
     }
 
-    /// Arguments and body of a function with all its `let`s inline.
-    fn straight_body(&self, tail: Option<usize>) -> Result<(Vec<TokenStream>, TokenStream, TokenStream), EmitError> {
+    /// Arguments and body of a function with all its `let`s inline, each
+    /// output written as soon as its temporaries are (`assigns`, by readiness).
+    fn straight_body<'s>(
+        &'s self,
+        tail: Option<usize>,
+        assigns: &[Assign<'s>],
+    ) -> Result<(Vec<TokenStream>, TokenStream, TokenStream), EmitError> {
         let n = self.program.temps.len();
         let used_here: BTreeSet<Sym> =
             self.temp_leaves(0..n).into_iter().chain(self.direct_leaves(self.exprs.to_vec())).collect();
         let (args, mut stmts) = self.cx.prologue(self.f.args, &used_here, &used_here);
-        for i in (0..n).filter(|&i| Some(i) != tail) {
-            stmts.push(self.let_statement(i)?);
+        let mut pending = assigns.iter().peekable();
+        for i in 0..n {
+            while let Some(a) = pending.next_if(|a| a.ready <= i) {
+                stmts.push(a.stmt.clone());
+            }
+            if Some(i) != tail {
+                stmts.push(self.let_statement(i)?);
+            }
         }
+        stmts.extend(pending.map(|a| a.stmt.clone()));
         Ok((args, self.cx.defer(&stmts), TokenStream::new()))
     }
 
     /// Arguments, body and helper parts of a function split into `chunks`.
-    /// The entry passes whole arrays on and destructures only what its outputs read.
-    fn chunked_body(&self, chunks: &[Chunk]) -> Result<(Vec<TokenStream>, TokenStream, TokenStream), EmitError> {
+    /// The entry passes whole arrays on and destructures only what its
+    /// outputs read; it writes each output after the part that completes it.
+    fn chunked_body<'s>(
+        &'s self,
+        chunks: &[Chunk],
+        assigns: &[Assign<'s>],
+    ) -> Result<(Vec<TokenStream>, TokenStream, TokenStream), EmitError> {
         let needed_later = self.needed_later(chunks);
         let mut helpers = TokenStream::new();
         let mut parts = Vec::new();
@@ -349,9 +374,14 @@ impl<'a> FnCx<'a> {
             parts.push((format!("{}_part{}", self.f.name, k + 1), args, chunk, exports));
         }
         let (args, mut stmts) = self.cx.prologue(self.f.args, &self.used, &self.direct_leaves(self.exprs.to_vec()));
+        let mut pending = assigns.iter().peekable();
         for (part, part_args, chunk, exports) in &parts {
+            while let Some(a) = pending.next_if(|a| a.ready <= chunk.temps.start) {
+                stmts.push(a.stmt.clone());
+            }
             stmts.push(self.call(part, part_args, &chunk.inputs, exports));
         }
+        stmts.extend(pending.map(|a| a.stmt.clone()));
         Ok((args, self.cx.defer(&stmts), helpers))
     }
 
@@ -416,8 +446,8 @@ impl<'a> FnCx<'a> {
         Ok((helper, args))
     }
 
-    /// The return type and the tail of the body that produces the result.
-    fn result(&self, tail: Option<usize>) -> Result<(TokenStream, TokenStream), EmitError> {
+    /// The return type and how the body produces the result.
+    fn result(&self, tail: Option<usize>) -> Result<(TokenStream, Ending<'_>), EmitError> {
         let printer = self.printer();
         let ctx = &self.cx.d.ctx;
         Ok(match &self.f.shape {
@@ -426,26 +456,24 @@ impl<'a> FnCx<'a> {
                     Some(i) => printer.expr(&self.program.rhs(ctx, i))?,
                     None => printer.operand_expr(self.exprs[0])?,
                 };
-                (quote!(f64), tokens(&value)?)
+                (quote!(f64), Ending::Tail(tokens(&value)?))
             }
             &Shape::Vector(n) => {
                 let len = Literal::usize_unsuffixed(n);
-                let zero = quote!([0.0; #len]);
                 let assigns = self.assignments(|k| index(out(), &[k]))?;
-                (quote!([f64; #len]), fill(zero, assigns))
+                (quote!([f64; #len]), Ending::Filled(quote!([0.0; #len]), assigns))
             }
             &Shape::Matrix(rows, cols) => {
                 let (rows_l, cols_l) = (Literal::usize_unsuffixed(rows), Literal::usize_unsuffixed(cols));
-                let zero = quote!([[0.0; #cols_l]; #rows_l]);
                 let assigns = self.assignments(|k| index(out(), &[k / cols, k % cols]))?;
-                (quote!([[f64; #cols_l]; #rows_l]), fill(zero, assigns))
+                (quote!([[f64; #cols_l]; #rows_l]), Ending::Filled(quote!([[0.0; #cols_l]; #rows_l]), assigns))
             }
             Shape::Matrices(blocks) => self.matrices_result(blocks)?,
         })
     }
 
     /// A tuple of matrices: `out.b[r][c] = ..` for every nonzero entry of block `b`.
-    fn matrices_result(&self, blocks: &[(usize, usize)]) -> Result<(TokenStream, TokenStream), EmitError> {
+    fn matrices_result(&self, blocks: &[(usize, usize)]) -> Result<(TokenStream, Ending<'_>), EmitError> {
         let starts: Vec<usize> = blocks.iter().scan(0, |at, (r, c)| Some(std::mem::replace(at, *at + r * c))).collect();
         let types = blocks.iter().map(|&(r, c)| {
             let (r, c) = (Literal::usize_unsuffixed(r), Literal::usize_unsuffixed(c));
@@ -460,19 +488,36 @@ impl<'a> FnCx<'a> {
             let (local, cols) = (k - starts[b], blocks[b].1);
             index(Code::Field(Box::new(out()), Cow::Owned(b.to_string())), &[local / cols, local % cols])
         })?;
-        Ok((quote!((#(#types),*)), fill(quote!((#(#zeros),*)), assigns)))
+        Ok((quote!((#(#types),*)), Ending::Filled(quote!((#(#zeros),*)), assigns)))
     }
 
-    /// `place(k) = output k;` for every output that is not zero (a marker statement).
-    fn assignments(&self, place: impl Fn(usize) -> Code<'static>) -> Result<TokenStream, EmitError> {
+    /// `place(k) = output k;` for every output that is not zero, ordered by
+    /// when it can be written ([`Program::output_ready`]; stable, so outputs
+    /// ready at the same point keep their order).
+    fn assignments(&self, place: impl Fn(usize) -> Code<'static>) -> Result<Vec<Assign<'_>>, EmitError> {
         let printer = self.printer();
         let zero = self.cx.d.ctx.zero();
+        let ready = self.program.output_ready(&self.cx.d.ctx);
         let mut assigns = Vec::new();
         for (k, &e) in self.exprs.iter().enumerate().filter(|(_, e)| **e != zero) {
-            assigns.push(Stmt::Assign(place(k), printer.operand_expr(e)?));
+            assigns.push(Assign { ready: ready[k], stmt: Stmt::Assign(place(k), printer.operand_expr(e)?) });
         }
-        Ok(self.cx.defer(&assigns))
+        assigns.sort_by_key(|a| a.ready);
+        Ok(assigns)
     }
+}
+
+/// How a function's body ends: a scalar tail expression, or the zero value
+/// of its array type that the output assignments fill.
+enum Ending<'a> {
+    Tail(TokenStream),
+    Filled(TokenStream, Vec<Assign<'a>>),
+}
+
+/// `out[..] = value;` and how many temporaries must precede it.
+struct Assign<'a> {
+    ready: usize,
+    stmt: Stmt<'a>,
 }
 
 fn out() -> Code<'static> {
@@ -489,9 +534,4 @@ fn tokens(code: &Code<'_>) -> Result<TokenStream, EmitError> {
     let mut text = String::new();
     code.write_flat(&mut text);
     TokenStream::from_str(&text).map_err(|e| EmitError::Syntax(format!("`{text}`: {e}")))
-}
-
-/// `zero` when nothing is assigned, else `let mut out = zero; assigns out`.
-fn fill(zero: TokenStream, assigns: TokenStream) -> TokenStream {
-    if assigns.is_empty() { zero } else { quote!(let mut out = #zero; #assigns out) }
 }
