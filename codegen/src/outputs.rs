@@ -384,9 +384,13 @@ impl<'d> Outputs<'d> {
         let ctx = &self.derived.ctx;
         // A square matrix (the mass matrix) has its rows and columns parents
         // first: walked last entry first, a depth-first schedule follows the
-        // tree leaves to root (CRBA's order) and uses each composite where it is made.
-        let square = matches!(self.shape_and_body(f).0, Shape::Matrix(r, c) if r == c && r > 1);
-        let cse = CseOptions { last_output_first: square, ..self.cse.clone() };
+        // tree leaves to root (CRBA's order) and uses each composite where it
+        // is made. The derivatives keep the ascending order: split into dozens
+        // of parts that stay calls, they measured 4-8 % more instructions depth first.
+        let shape = self.shape_and_body(f).0;
+        let square = matches!(shape, Shape::Matrix(r, c) if r == c && r > 1);
+        let depth_first = self.cse.depth_first && !matches!(shape, Shape::Matrices(_));
+        let cse = CseOptions { depth_first, last_output_first: square, ..self.cse.clone() };
         let program = Program::with_options(ctx, &self.exprs(f), &cse);
         let ops = program.op_counts(ctx);
         let c = Rc::new(Compiled { program, ops });
