@@ -327,15 +327,7 @@ fn write_list(out: &mut String, (open, close): (char, char), items: &[Code<'_>],
 fn call_args<'a>(p: &mut Layout<'a>, args: &'a [Code<'_>]) {
     p.cbox(INDENT);
     p.zerobreak();
-    for (k, a) in args.iter().enumerate() {
-        a.lay_out(p);
-        if k + 1 == args.len() {
-            p.trailing_comma();
-        } else {
-            p.word(",");
-            p.space();
-        }
-    }
+    elements(p, args);
     p.shift(-INDENT);
     p.end();
 }
