@@ -393,8 +393,17 @@ impl Ctx {
     /// 30 for `cross_force(v, rbi_mul(b, v))`, and far fewer where `h` is
     /// sparse or `I` diagonal (`w x I w` of equal moments cancels; 32 ops
     /// instead of 48 for a link with its centre of mass on an axis).
+    ///
+    /// With at most one non-zero component of `w` (a body turning about one
+    /// axis, or not at all) the direct form is kept: most cross products
+    /// vanish in both, and the Jacobi form's whole products would keep its
+    /// terms from merging with those of `I a` (gantry_telescope: 13 more ops).
     pub fn rbi_gyroscopic(&mut self, b: &Rbi, v: SV) -> SV {
         let (w, u) = split(v);
+        if w.iter().filter(|&&x| !self.is_zero(x)).count() <= 1 {
+            let iv = self.rbi_mul(b, v);
+            return self.cross_force(v, iv);
+        }
         let wu = self.cross(w, u);
         let wu = wu.map(|x| self.whole(x));
         let iw = self.mat_vec(&b.i, w);
