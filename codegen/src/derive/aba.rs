@@ -6,6 +6,7 @@
 //! products that recur (`c`, `D^-1 U^T`, `D^-1 u`, product entries of `I^A`)
 //! are kept whole, so each costs one multiplication where it is used.
 
+use super::blocks::Blocks6;
 use super::ltdl::Ltdl;
 use super::motion::Motion;
 use super::spatial::{SM, SV};
@@ -15,7 +16,7 @@ use crate::symbolic::{Ctx, Expr, Node};
 /// and for a joint with a parent `P = D^-1 U^T` and `D^-1 u`.
 struct Projection {
     u_cols: Vec<SV>,
-    d: Option<Ltdl>,
+    d: Option<Pivot>,
     u_resid: Vec<Expr>,
     solved: Option<Solved>,
 }
@@ -58,7 +59,7 @@ pub fn aba(ctx: &mut Ctx, motion: &Motion, tau: &[Expr], f_ext: &[SV]) -> Vec<Ex
             })
             .collect();
         let name = format!("aba_{}_", link.joint);
-        let d = (k > 0).then(|| Ltdl::factor(ctx, &d_mat, &name));
+        let d = (k > 0).then(|| Pivot::factor(ctx, &d_mat, link.parent.is_none(), &name));
         let mut solved = None;
         if let Some(p) = link.parent {
             let (ia, pa) = match &d {
@@ -130,11 +131,32 @@ fn outward(ctx: &mut Ctx, motion: &Motion, proj: &[Option<Projection>], bias_acc
     nu_dot
 }
 
+/// A joint's factored `D = S^T I^A S`: by 3x3 blocks for a free root joint
+/// (its solve is on the critical path of the whole outward pass), `L^T D L`
+/// otherwise.
+enum Pivot {
+    Ltdl(Ltdl),
+    Blocks(Blocks6),
+}
+
+impl Pivot {
+    fn factor(ctx: &mut Ctx, d: &[Vec<Expr>], root: bool, tag: &str) -> Pivot {
+        if root && d.len() == 6 { Pivot::Blocks(Blocks6::factor(ctx, d, tag)) } else { Pivot::Ltdl(Ltdl::factor(ctx, d, tag)) }
+    }
+
+    fn solve(&self, ctx: &mut Ctx, b: &[Expr]) -> Vec<Expr> {
+        match self {
+            Pivot::Ltdl(f) => f.solve(ctx, b),
+            Pivot::Blocks(f) => f.solve(ctx, b),
+        }
+    }
+}
+
 /// One joint's `S`, `U = I^A S`, factored `D = S^T U` and `u = tau - S^T p^A`.
 struct Projected<'a> {
     s: &'a [SV],
     u_cols: &'a [SV],
-    d: &'a Ltdl,
+    d: &'a Pivot,
     u_resid: &'a [Expr],
 }
 

@@ -13,6 +13,7 @@
 //!   ([`DeriveOptions::direct`]), for display and as a cross-check.
 
 pub mod aba;
+mod blocks;
 pub mod bodies;
 mod coords;
 pub mod crba;
