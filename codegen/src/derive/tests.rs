@@ -413,3 +413,27 @@ fn plane_rotation_congruence_of_a_constant_inertia_is_exact() {
         }
     }
 }
+
+#[test]
+fn six_by_six_solve_by_blocks_inverts_the_matrix() {
+    // Blocks6 (Schur complement, adjugate inverses) on numbers, for random
+    // symmetric positive-definite 6x6 matrices A^T A + 1 with a full coupling
+    // block: D x = b must hold for the x it returns.
+    let mut c = crate::symbolic::Ctx::new();
+    let mut rng = Lcg(23);
+    for _ in 0..20 {
+        let a: Vec<[f64; 6]> = (0..6).map(|_| [0; 6].map(|_| rng.next() - 0.5)).collect();
+        let d: Vec<Vec<f64>> = (0..6)
+            .map(|i| (0..6).map(|j| (0..6).map(|k| a[k][i] * a[k][j]).sum::<f64>() + if i == j { 1.0 } else { 0.0 }).collect())
+            .collect();
+        let b: Vec<f64> = (0..6).map(|_| rng.next() - 0.5).collect();
+        let ds: Vec<Vec<_>> = d.iter().map(|row| row.iter().map(|&x| c.num(x)).collect()).collect();
+        let bs: Vec<_> = b.iter().map(|&x| c.num(x)).collect();
+        let f = blocks::Blocks6::factor(&mut c, &ds, "t_");
+        let x: Vec<f64> = f.solve(&mut c, &bs).iter().map(|&e| c.as_num(e).expect("numeric")).collect();
+        for i in 0..6 {
+            let dx: f64 = (0..6).map(|j| d[i][j] * x[j]).sum();
+            assert!(close(dx, b[i], 1e-12), "row {i}: (D x) = {dx}, b = {}", b[i]);
+        }
+    }
+}

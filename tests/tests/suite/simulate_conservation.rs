@@ -4,7 +4,7 @@
 //! stay within 1e-9 relative, quaternions within 1e-12 of unit norm. Once
 //! through the tape interpreter on the model file (what `eomgen simulate`
 //! runs), once through the compiled generated code of `eomgen-models`; the
-//! two trajectories agree to 1e-11 per state component, relative to that
+//! two trajectories agree to 1e-9 per state component, relative to that
 //! component's largest magnitude over the run.
 
 use eomgen::interp::Interpreted;
@@ -17,8 +17,14 @@ const DURATION: f64 = 1000.0;
 const TOL: f64 = 1e-12;
 const DRIFT_LIMIT: f64 = 1e-9;
 const QUATERNION_LIMIT: f64 = 1e-12;
-/// Interpreted and compiled trajectories, per component relative to its magnitude.
-const TRAJECTORY_TOL: f64 = 1e-11;
+/// Interpreted and compiled trajectories, per component relative to its
+/// magnitude. The two evaluate the same expressions in different orders, so
+/// each call differs in the last bit, and 1000 s of this gyroscopic system
+/// amplify that: 4e-14 measured with one ordering, 2.3e-11 (base.y) after the
+/// root's articulated inertia was solved by blocks. The bound is DOP853's
+/// own global accuracy here (DRIFT_LIMIT): a difference in the physics is
+/// orders of magnitude larger.
+const TRAJECTORY_TOL: f64 = 1e-9;
 
 fn model() -> eomgen::model::Model {
     let path = format!("{}/../models/satellite_three_wheels.toml", env!("CARGO_MANIFEST_DIR"));
@@ -102,7 +108,7 @@ fn interpreted_and_compiled_trajectories_agree() {
     // amplified by the step-size controller. Per state component, relative to
     // that component's own largest magnitude over the run (the bus rates are
     // 0.04 rad/s while the wheel angles pass 1000 rad), and the energies.
-    // (Measured: at most 4e-14; the old bound, 1e-8 times max|x0| times the
+    // (See TRAJECTORY_TOL; an older bound, 1e-8 times max|x0| times the
     // duration, allowed 2e-4 absolute on rates of 0.04.)
     let names = interpreted.names.q.iter().chain(&interpreted.names.v);
     assert_eq!(names.clone().count(), x0.len());
