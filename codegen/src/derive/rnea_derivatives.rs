@@ -280,7 +280,7 @@ fn forward_pass(
         // f_i = I_i a_i + v_i x* I_i v_i - f_ext_i
         let ia = ctx.rbi_mul(&link.inertia, acc[i]);
         let iv = ctx.rbi_mul(&link.inertia, link.vel);
-        let gyro = ctx.cross_force(link.vel, iv);
+        let gyro = ctx.rbi_gyroscopic(&link.inertia, link.vel);
         let f = ctx.sv_add(ia, gyro);
         let f = match f_ext {
             Some(fe) => ctx.sv_sub(f, fe[i]),
