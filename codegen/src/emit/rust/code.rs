@@ -244,7 +244,7 @@ impl<'c> Code<'c> {
 
     /// The expression on one line, unary minus written as `neg`: with `"-"`
     /// the layout of a box that fits (every break its blank space).
-    fn write_line(&self, out: &mut String, neg: &str) {
+    pub(super) fn write_line(&self, out: &mut String, neg: &str) {
         match self {
             Code::Word(s) => out.push_str(s),
             Code::Param(name) => {
@@ -343,6 +343,16 @@ pub(super) enum Stmt<'a> {
     Assign(Code<'a>, Code<'a>),
     /// `value` ending the block (no `;`).
     Tail(Code<'a>),
+    /// A statement already written on one line that fits
+    /// ([`fits_line`]), without indentation and newline.
+    Line(String),
+}
+
+/// Whether a statement written on one line (with its `;`) fits at
+/// [`BODY_INDENT`](super::function::BODY_INDENT): then it is printed as it is,
+/// as [`write_stmts`] would.
+pub(super) fn fits_line(line: &str, indent: usize) -> bool {
+    line.len() <= Layout::line_space(indent)
 }
 
 impl Stmt<'_> {
@@ -396,6 +406,8 @@ impl Stmt<'_> {
                 value.lay_out(p);
                 p.end();
             }
+            // Never reached from `write_stmts` (a `Line` fits).
+            Stmt::Line(text) => p.word(text),
         }
         p.hardbreak();
     }
@@ -422,6 +434,10 @@ impl Stmt<'_> {
             }
             Stmt::Tail(value) => {
                 value.write_line(out, "-");
+                return;
+            }
+            Stmt::Line(text) => {
+                out.push_str(text);
                 return;
             }
         }

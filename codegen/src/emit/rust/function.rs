@@ -14,7 +14,7 @@ use proc_macro2::{Ident, Literal, TokenStream};
 use quote::quote;
 
 use super::FunctionStats;
-use super::code::{Code, Stmt, write_stmts};
+use super::code::{Code, Stmt, fits_line, write_stmts};
 use super::docs::{doc_line, doc_lines, ops_doc};
 use super::printer::{Printer, ident};
 use crate::derive::Derived;
@@ -286,10 +286,20 @@ impl<'a> FnCx<'a> {
         }
     }
 
-    /// `let name = rhs;` of temporary `i`.
+    /// `let name = rhs;` of temporary `i`: written as text when it fits
+    /// on its line (most do), else as a tree for the line breaker.
     fn let_statement(&self, i: usize) -> Result<Stmt<'_>, EmitError> {
-        let rhs = self.printer().expr(&self.program.rhs(&self.cx.d.ctx, i))?;
-        Ok(Stmt::Let(self.name_of(i), rhs))
+        let (name, rhs) = (self.name_of(i), self.program.rhs(&self.cx.d.ctx, i));
+        let mut line = String::with_capacity(2 * BODY_INDENT + name.len() + 64);
+        line.push_str("let ");
+        line.push_str(name);
+        line.push_str(" = ");
+        self.printer().expr_line(&rhs, &mut line)?;
+        line.push(';');
+        if fits_line(&line, BODY_INDENT) {
+            return Ok(Stmt::Line(line));
+        }
+        Ok(Stmt::Let(name, self.printer().expr(&rhs)?))
     }
 
     fn name_of(&self, i: usize) -> &str {
@@ -513,7 +523,15 @@ impl<'a> FnCx<'a> {
         let ready = self.program.output_ready(&self.cx.d.ctx);
         let mut assigns = Vec::new();
         for (k, &e) in self.exprs.iter().enumerate().filter(|(_, e)| **e != zero) {
-            assigns.push(Assign { ready: ready[k], stmt: Stmt::Assign(place(k), printer.operand_expr(e)?) });
+            let place = place(k);
+            let mut line = String::with_capacity(2 * BODY_INDENT + 64);
+            place.write_line(&mut line, "-");
+            line.push_str(" = ");
+            printer.operand_line(e, &mut line)?;
+            line.push(';');
+            let stmt =
+                if fits_line(&line, BODY_INDENT) { Stmt::Line(line) } else { Stmt::Assign(place, printer.operand_expr(e)?) };
+            assigns.push(Assign { ready: ready[k], stmt });
         }
         assigns.sort_by_key(|a| a.ready);
         Ok(assigns)

@@ -56,8 +56,9 @@ enum Pos {
     Base,
 }
 
-/// Prints the [`Infix`] descriptions of one program as flat runs of
-/// operands and operators (see [`code`](super::code)), appended to a run.
+/// Prints the [`Infix`] descriptions of one program term by term into a
+/// [`Sink`]: a run of tokens parsed into [`Code`] (for statements that need
+/// line breaking), or the one-line text directly.
 pub(super) struct Printer<'a> {
     pub(super) ctx: &'a Ctx,
     pub(super) program: &'a Program,
@@ -70,188 +71,349 @@ pub(super) struct Printer<'a> {
     pub(super) no_std: bool,
 }
 
-type Run<'a> = Vec<Tok<'a>>;
-
 impl<'a> Printer<'a> {
     /// The right-hand side of a statement or an output: `d` grouped as `syn` parses it.
     pub(super) fn expr(&self, d: &Infix) -> Result<Code<'a>, EmitError> {
-        let mut run = Vec::new();
+        let mut run = Run::new(self.function);
         self.infix(d, Pos::Top, &mut run)?;
-        parse(run.into_iter(), self.function)
+        run.finish()
     }
 
     /// An operand as a whole right-hand side.
     pub(super) fn operand_expr(&self, e: Expr) -> Result<Code<'a>, EmitError> {
-        let mut run = Vec::new();
+        let mut run = Run::new(self.function);
         self.operand(e, Pos::Top, &mut run)?;
-        parse(run.into_iter(), self.function)
+        run.finish()
     }
 
-    fn leaf(&self, s: Sym, run: &mut Run<'a>) -> Result<(), EmitError> {
-        let code = self.leaves.get(&s).cloned().ok_or_else(|| EmitError::UnexpectedSymbol {
+    /// [`Printer::expr`] on one line, appended to `out`: the text
+    /// `Code::write_line` gives for it, without building the tree.
+    pub(super) fn expr_line(&self, d: &Infix, out: &mut String) -> Result<(), EmitError> {
+        self.infix(d, Pos::Top, &mut Line::new(out))
+    }
+
+    /// [`Printer::operand_expr`] on one line, appended to `out`.
+    pub(super) fn operand_line(&self, e: Expr, out: &mut String) -> Result<(), EmitError> {
+        self.operand(e, Pos::Top, &mut Line::new(out))
+    }
+
+    fn leaf<S: Sink<'a>>(&self, s: Sym, sink: &mut S) -> Result<(), EmitError> {
+        let code = self.leaves.get(&s).ok_or_else(|| EmitError::UnexpectedSymbol {
             function: self.function.to_string(),
             symbol: format!("{s:?}"),
         })?;
-        run.push(Tok::Operand(code));
+        sink.code(code);
         Ok(())
     }
 
-    fn num(&self, x: f64, pos: Pos, run: &mut Run<'a>) -> Result<(), EmitError> {
+    fn num<S: Sink<'a>>(&self, x: f64, pos: Pos, sink: &mut S) -> Result<(), EmitError> {
         let lit = Code::Word(Cow::Owned(float_text(x, self.function)?));
         match (x < 0.0, pos) {
-            (false, _) => run.push(Tok::Operand(lit)),
-            (true, Pos::Top) => run.extend([Tok::Minus, Tok::Operand(lit)]),
-            (true, _) => run.push(Tok::Operand(Code::Paren(Box::new(Code::Neg(Box::new(lit)))))),
+            (false, _) => sink.operand(lit),
+            (true, Pos::Top) => {
+                sink.op(Tok::Minus);
+                sink.operand(lit);
+            }
+            (true, _) => sink.operand(Code::Paren(Box::new(Code::Neg(Box::new(lit))))),
         }
         Ok(())
     }
 
-    /// The run from `start` on, parsed, as one operand: `(..)` when `paren`.
-    fn group(&self, start: usize, paren: bool, run: &mut Run<'a>) -> Result<Code<'a>, EmitError> {
-        let inner = parse(run.drain(start..), self.function)?;
-        Ok(if paren { Code::Paren(Box::new(inner)) } else { inner })
-    }
-
-    /// An operand that must be one expression (a receiver or an argument).
-    fn atom(&self, e: Expr, pos: Pos, run: &mut Run<'a>) -> Result<Code<'a>, EmitError> {
-        let start = run.len();
-        self.operand(e, pos, run)?;
-        self.group(start, false, run)
-    }
-
-    fn operand(&self, e: Expr, pos: Pos, run: &mut Run<'a>) -> Result<(), EmitError> {
+    fn operand<S: Sink<'a>>(&self, e: Expr, pos: Pos, sink: &mut S) -> Result<(), EmitError> {
         match self.program.operand(self.ctx, e) {
-            Operand::Num(x) => self.num(x, pos, run),
-            Operand::Sym(s) => self.leaf(s, run),
+            Operand::Num(x) => self.num(x, pos, sink),
+            Operand::Sym(s) => self.leaf(s, sink),
             Operand::Named(e) => {
                 let name = self
                     .temp_names
                     .get(&e)
                     .ok_or_else(|| EmitError::Syntax(format!("temporary {e:?} of `{}` has no name", self.function)))?;
-                run.push(Tok::Operand(Code::Word(Cow::Borrowed(name))));
+                sink.operand(Code::Word(Cow::Borrowed(name)));
                 Ok(())
             }
-            Operand::Inline(d) => self.infix(&d, pos, run),
+            Operand::Inline(d) => self.infix(&d, pos, sink),
         }
     }
 
-    fn infix(&self, d: &Infix, pos: Pos, run: &mut Run<'a>) -> Result<(), EmitError> {
+    fn infix<S: Sink<'a>>(&self, d: &Infix, pos: Pos, sink: &mut S) -> Result<(), EmitError> {
         match d {
-            Infix::Num(x) => self.num(*x, pos, run)?,
-            Infix::Sym(s) => self.leaf(*s, run)?,
+            Infix::Num(x) => self.num(*x, pos, sink)?,
+            Infix::Sym(s) => self.leaf(*s, sink)?,
             Infix::Sum(terms) => {
-                let start = run.len();
+                let start = (pos != Pos::Top).then(|| sink.open(&Group::Paren));
                 for (i, (sign, t)) in terms.iter().enumerate() {
                     match (i, sign) {
                         (0, Sign::Plus) => {}
-                        (_, Sign::Plus) => run.push(Tok::Plus),
-                        (_, Sign::Minus) => run.push(Tok::Minus),
+                        (_, Sign::Plus) => sink.op(Tok::Plus),
+                        (_, Sign::Minus) => sink.op(Tok::Minus),
                     }
-                    self.term(t, run)?;
+                    self.term(t, sink)?;
                 }
-                if pos != Pos::Top {
-                    let c = self.group(start, true, run)?;
-                    run.push(Tok::Operand(c));
+                if let Some(start) = start {
+                    sink.close(start, Group::Paren)?;
                 }
             }
             Infix::Product(sign, t) => {
-                let start = run.len();
-                if sign.is_minus() {
-                    run.push(Tok::Minus);
-                }
-                self.term(t, run)?;
                 let wrap = match pos {
                     Pos::Top => false,
                     Pos::Factor => sign.is_minus() || !t.den.is_empty(),
                     Pos::Base => true,
                 };
-                if wrap {
-                    let c = self.group(start, true, run)?;
-                    run.push(Tok::Operand(c));
+                let start = wrap.then(|| sink.open(&Group::Paren));
+                if sign.is_minus() {
+                    sink.op(Tok::Minus);
+                }
+                self.term(t, sink)?;
+                if let Some(start) = start {
+                    sink.close(start, Group::Paren)?;
                 }
             }
-            Infix::Call(f, x) if self.no_std => {
-                let arg = self.atom(*x, Pos::Top, run)?;
-                let func = match f {
-                    Func::Sin => "eomgen_runtime::libm::sin",
-                    Func::Cos => "eomgen_runtime::libm::cos",
-                    Func::Sqrt => "eomgen_runtime::libm::sqrt",
-                };
-                run.push(Tok::Operand(Code::Call(func, vec![arg])));
-            }
-            Infix::Call(f, x) => {
-                let recv = self.atom(*x, Pos::Base, run)?;
-                let method = match f {
-                    Func::Sin => "sin",
-                    Func::Cos => "cos",
-                    Func::Sqrt => "sqrt",
-                };
-                run.push(Tok::Operand(Code::Method(Box::new(recv), method, Vec::new())));
-            }
+            Infix::Call(f, x) => self.call(*f, *x, sink)?,
         }
         Ok(())
+    }
+
+    /// `sin(x)`, `cos(x)`, `sqrt(x)`: `x.sin()` (no_std: `eomgen_runtime::libm::sin(x)`).
+    fn call<S: Sink<'a>>(&self, f: Func, x: Expr, sink: &mut S) -> Result<(), EmitError> {
+        let group = if self.no_std {
+            Group::Call(match f {
+                Func::Sin => "eomgen_runtime::libm::sin",
+                Func::Cos => "eomgen_runtime::libm::cos",
+                Func::Sqrt => "eomgen_runtime::libm::sqrt",
+            })
+        } else {
+            Group::Method(match f {
+                Func::Sin => "sin",
+                Func::Cos => "cos",
+                Func::Sqrt => "sqrt",
+            })
+        };
+        self.grouped(x, group, sink)
+    }
+
+    /// Operand `e` as the one expression of `group` (a receiver, an argument).
+    fn grouped<S: Sink<'a>>(&self, e: Expr, group: Group<'a>, sink: &mut S) -> Result<(), EmitError> {
+        let pos = if matches!(group, Group::Call(_) | Group::CallWith(..)) { Pos::Top } else { Pos::Base };
+        let start = sink.open(&group);
+        self.operand(e, pos, sink)?;
+        sink.close(start, group)
     }
 
     /// `b`, `b * b`, `b.powi(k)` (no_std: `libm::pow(b, k)`).
-    fn factor(&self, f: &Factor, pos: Pos, run: &mut Run<'a>) -> Result<(), EmitError> {
+    fn factor<S: Sink<'a>>(&self, f: &Factor, pos: Pos, sink: &mut S) -> Result<(), EmitError> {
         match f.exp {
-            1 => self.operand(f.base, pos, run)?,
-            2 => {
-                let b = self.atom(f.base, Pos::Base, run)?;
-                run.extend([Tok::Operand(b.clone()), Tok::Star, Tok::Operand(b)]);
-            }
+            1 => self.operand(f.base, pos, sink),
+            2 => self.grouped(f.base, Group::Square, sink),
             k if self.no_std => {
-                let b = self.atom(f.base, Pos::Top, run)?;
-                let k = Code::Word(Cow::Owned(float_text(f64::from(k), self.function)?));
-                run.push(Tok::Operand(Code::Call("eomgen_runtime::libm::pow", vec![b, k])));
+                let k = float_text(f64::from(k), self.function)?;
+                self.grouped(f.base, Group::CallWith("eomgen_runtime::libm::pow", Cow::Owned(k)), sink)
             }
             k => {
-                let b = self.atom(f.base, Pos::Base, run)?;
-                let k = Code::Word(Cow::Owned(i32::try_from(k).unwrap_or(i32::MAX).to_string()));
-                run.push(Tok::Operand(Code::Method(Box::new(b), "powi", vec![k])));
+                let k = i32::try_from(k).unwrap_or(i32::MAX).to_string();
+                self.grouped(f.base, Group::MethodWith("powi", Cow::Owned(k)), sink)
             }
         }
-        Ok(())
     }
 
-    fn factors(&self, coeff: Option<f64>, fs: &[Factor], run: &mut Run<'a>) -> Result<(), EmitError> {
+    fn factors<S: Sink<'a>>(&self, coeff: Option<f64>, fs: &[Factor], sink: &mut S) -> Result<(), EmitError> {
         let mut first = true;
         if let Some(c) = coeff {
-            self.num(c, Pos::Top, run)?;
+            self.num(c, Pos::Top, sink)?;
             first = false;
         }
         for f in fs {
             if !first {
-                run.push(Tok::Star);
+                sink.op(Tok::Star);
             }
             first = false;
-            self.factor(f, Pos::Factor, run)?;
+            self.factor(f, Pos::Factor, sink)?;
         }
         Ok(())
     }
 
     /// `c * a * b / (d * e)` with `c > 0` (the sign is the caller's).
-    fn term(&self, t: &Term, run: &mut Run<'a>) -> Result<(), EmitError> {
+    fn term<S: Sink<'a>>(&self, t: &Term, sink: &mut S) -> Result<(), EmitError> {
         let coeff = t.shows_coeff().then_some(t.coeff);
-        self.factors(coeff, &t.num, run)?;
+        self.factors(coeff, &t.num, sink)?;
         match t.den.as_slice() {
             [] => {}
             [single] if single.exp == 1 => {
-                run.push(Tok::Slash);
-                self.operand(single.base, Pos::Base, run)?;
+                sink.op(Tok::Slash);
+                self.operand(single.base, Pos::Base, sink)?;
             }
             [single] if single.exp > 2 => {
-                run.push(Tok::Slash);
-                self.factor(single, Pos::Base, run)?;
+                sink.op(Tok::Slash);
+                self.factor(single, Pos::Base, sink)?;
             }
             many => {
-                run.push(Tok::Slash);
-                let start = run.len();
-                self.factors(None, many, run)?;
-                let c = self.group(start, true, run)?;
-                run.push(Tok::Operand(c));
+                sink.op(Tok::Slash);
+                let start = sink.open(&Group::Paren);
+                self.factors(None, many, sink)?;
+                sink.close(start, Group::Paren)?;
             }
         }
+        Ok(())
+    }
+}
+
+/// What a stretch of the output between [`Sink::open`] and [`Sink::close`]
+/// becomes: one operand made of the expression printed in it.
+#[derive(Clone, Debug, PartialEq)]
+enum Group<'a> {
+    /// `(x)`.
+    Paren,
+    /// `x * x`.
+    Square,
+    /// `x.method()`.
+    Method(&'static str),
+    /// `x.method(arg)`.
+    MethodWith(&'static str, Cow<'a, str>),
+    /// `path(x)`.
+    Call(&'static str),
+    /// `path(x, arg)`.
+    CallWith(&'static str, Cow<'a, str>),
+}
+
+/// Where the printer writes: operands, operators and groups, in order.
+trait Sink<'a> {
+    fn operand(&mut self, c: Code<'a>);
+    /// A leaf's expression (borrowed: the text sink only reads it).
+    fn code(&mut self, c: &Code<'a>);
+    fn op(&mut self, t: Tok<'a>);
+    /// Starts `group`; the position to pass to [`Sink::close`].
+    fn open(&mut self, group: &Group<'a>) -> usize;
+    /// Ends the group opened at `start`.
+    fn close(&mut self, start: usize, group: Group<'a>) -> Result<(), EmitError>;
+}
+
+/// A flat run of tokens, grouped by [`parse`] into the tree `syn` builds.
+struct Run<'a> {
+    toks: Vec<Tok<'a>>,
+    function: &'a str,
+}
+
+impl<'a> Run<'a> {
+    fn new(function: &'a str) -> Run<'a> {
+        Run { toks: Vec::new(), function }
+    }
+
+    fn finish(self) -> Result<Code<'a>, EmitError> {
+        parse(self.toks.into_iter(), self.function)
+    }
+}
+
+impl<'a> Sink<'a> for Run<'a> {
+    fn operand(&mut self, c: Code<'a>) {
+        self.toks.push(Tok::Operand(c));
+    }
+
+    fn code(&mut self, c: &Code<'a>) {
+        self.toks.push(Tok::Operand(c.clone()));
+    }
+
+    fn op(&mut self, t: Tok<'a>) {
+        self.toks.push(t);
+    }
+
+    fn open(&mut self, _: &Group<'a>) -> usize {
+        self.toks.len()
+    }
+
+    fn close(&mut self, start: usize, group: Group<'a>) -> Result<(), EmitError> {
+        let inner = parse(self.toks.drain(start..), self.function)?;
+        let word = |w: Cow<'a, str>| Code::Word(w);
+        let code = match group {
+            Group::Paren => Code::Paren(Box::new(inner)),
+            Group::Square => {
+                self.toks.extend([Tok::Operand(inner.clone()), Tok::Star]);
+                inner
+            }
+            Group::Method(m) => Code::Method(Box::new(inner), m, Vec::new()),
+            Group::MethodWith(m, arg) => Code::Method(Box::new(inner), m, vec![word(arg)]),
+            Group::Call(path) => Code::Call(path, vec![inner]),
+            Group::CallWith(path, arg) => Code::Call(path, vec![inner, word(arg)]),
+        };
+        self.toks.push(Tok::Operand(code));
+        Ok(())
+    }
+}
+
+/// The expression on one line, as [`Code::write_line`] writes the tree
+/// [`Run`] would build: operators spaced, unary minus attached.
+struct Line<'o> {
+    out: &'o mut String,
+    /// Whether an operand was just written (a `-` now is binary).
+    after_operand: bool,
+}
+
+impl<'o> Line<'o> {
+    fn new(out: &'o mut String) -> Line<'o> {
+        Line { out, after_operand: false }
+    }
+}
+
+impl<'a> Sink<'a> for Line<'_> {
+    fn operand(&mut self, c: Code<'a>) {
+        self.code(&c);
+    }
+
+    fn code(&mut self, c: &Code<'a>) {
+        c.write_line(self.out, "-");
+        self.after_operand = true;
+    }
+
+    fn op(&mut self, t: Tok<'a>) {
+        self.out.push_str(match (t, self.after_operand) {
+            (Tok::Minus, false) => "-",
+            (Tok::Minus, true) => " - ",
+            (Tok::Plus, _) => " + ",
+            (Tok::Star, _) => " * ",
+            (Tok::Slash, _) => " / ",
+            (Tok::Operand(_), _) => "",
+        });
+        self.after_operand = false;
+    }
+
+    fn open(&mut self, group: &Group<'a>) -> usize {
+        match *group {
+            Group::Paren => self.out.push('('),
+            Group::Call(path) | Group::CallWith(path, _) => {
+                self.out.push_str(path);
+                self.out.push('(');
+            }
+            Group::Square | Group::Method(_) | Group::MethodWith(..) => {}
+        }
+        self.after_operand = false;
+        self.out.len()
+    }
+
+    fn close(&mut self, start: usize, group: Group<'a>) -> Result<(), EmitError> {
+        match group {
+            Group::Paren | Group::Call(_) => self.out.push(')'),
+            Group::CallWith(_, arg) => {
+                self.out.push_str(", ");
+                self.out.push_str(&arg);
+                self.out.push(')');
+            }
+            Group::Square => {
+                let base = self.out[start..].to_owned();
+                self.out.push_str(" * ");
+                self.out.push_str(&base);
+            }
+            Group::Method(m) => {
+                self.out.push('.');
+                self.out.push_str(m);
+                self.out.push_str("()");
+            }
+            Group::MethodWith(m, arg) => {
+                self.out.push('.');
+                self.out.push_str(m);
+                self.out.push('(');
+                self.out.push_str(&arg);
+                self.out.push(')');
+            }
+        }
+        self.after_operand = true;
         Ok(())
     }
 }
