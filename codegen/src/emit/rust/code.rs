@@ -56,7 +56,7 @@ pub(super) enum Code<'a> {
     Paren(Box<Code<'a>>),
     Binary(Box<Code<'a>>, Op, Box<Code<'a>>),
     /// `receiver.method(args)`.
-    Method(Box<Code<'a>>, &'a str, Vec<Code<'a>>),
+    Method(Box<Code<'a>>, Cow<'a, str>, Vec<Code<'a>>),
     /// `path(args)`.
     Call(&'static str, Vec<Code<'a>>),
     /// `base[index]`.
@@ -66,6 +66,8 @@ pub(super) enum Code<'a> {
     /// `[a, b, c]` of names (never one of `prettyplease`'s "simple" arrays
     /// of integer literals).
     Array(Vec<Code<'a>>),
+    /// `(a, b)`: two or more elements.
+    Tuple(Vec<Code<'a>>),
 }
 
 /// One element of a flat run: an operand or an operator (`-` is unary at
@@ -172,6 +174,16 @@ impl<'c> Code<'c> {
                 p.word("&");
                 x.lay_out(p);
             }
+            Code::Tuple(elems) => {
+                // `prettyplease`'s `expr_tuple`.
+                p.word("(");
+                p.cbox(INDENT);
+                p.zerobreak();
+                elements(p, elems);
+                p.shift(-INDENT);
+                p.end();
+                p.word(")");
+            }
             Code::Array(elems) if elems.is_empty() => p.word("[]"),
             Code::Array(elems) => {
                 // `prettyplease`'s `expr_array` of elements that are not simple.
@@ -238,6 +250,7 @@ impl<'c> Code<'c> {
 
     /// One-line text that tokenizes to this expression (`-` spaced off, so
     /// `- 2.0` stays a negation of a literal, as `quote!` wrote it).
+    #[cfg(test)]
     pub(super) fn write_flat(&self, out: &mut String) {
         self.write_line(out, "- ");
     }
@@ -293,6 +306,7 @@ impl<'c> Code<'c> {
                 x.write_line(out, neg);
             }
             Code::Array(elems) => write_list(out, ('[', ']'), elems, neg),
+            Code::Tuple(elems) => write_list(out, ('(', ')'), elems, neg),
         }
     }
 }
@@ -348,9 +362,8 @@ pub(super) enum Stmt<'a> {
     Line(String),
 }
 
-/// Whether a statement written on one line (with its `;`) fits at
-/// [`BODY_INDENT`](super::function::BODY_INDENT): then it is printed as it is,
-/// as [`write_stmts`] would.
+/// Whether a statement written on one line (with its `;`) fits at column
+/// `indent`: then [`write_stmts`] prints it as it is.
 pub(super) fn fits_line(line: &str, indent: usize) -> bool {
     line.len() <= Layout::line_space(indent)
 }
@@ -498,8 +511,8 @@ mod tests {
                 1 => Code::Param(self.pick()),
                 2 => Code::Word(Cow::Borrowed(["2.0", "0.5", "1e-20", "9.81"][self.below(4) as usize])),
                 3 | 4 => Code::Paren(Box::new(parse(self.run(depth - 1).into_iter(), "t").unwrap())),
-                5 => Code::Method(Box::new(self.atom(depth - 1)), ["sin", "cos", "sqrt"][self.below(3) as usize], vec![]),
-                6 => Code::Method(Box::new(self.atom(depth - 1)), "powi", vec![Code::Word(Cow::Borrowed("3"))]),
+                5 => Code::Method(Box::new(self.atom(depth - 1)), ["sin", "cos", "sqrt"][self.below(3) as usize].into(), vec![]),
+                6 => Code::Method(Box::new(self.atom(depth - 1)), "powi".into(), vec![Code::Word(Cow::Borrowed("3"))]),
                 _ => {
                     let arg = parse(self.run(depth - 1).into_iter(), "t").unwrap();
                     Code::Call("eomgen_runtime::libm::pow", vec![arg, Code::Word(Cow::Borrowed("3.0"))])
@@ -600,7 +613,7 @@ mod tests {
             if g.below(4) > 0 {
                 args.push(Code::Ref(Box::new(elems(&named[..1 + g.below(len as u64) as usize]))));
             }
-            let call = Code::Method(Box::new(Code::Word(Cow::Borrowed("self"))), "fn_with_a_long_name_part12", args);
+            let call = Code::Method(Box::new(Code::Word(Cow::Borrowed("self"))), "fn_with_a_long_name_part12".into(), args);
             let mut call_text = String::new();
             call.write_flat(&mut call_text);
             let stmts = vec![

@@ -6,7 +6,6 @@ use std::borrow::Cow;
 use std::cell::RefCell;
 use std::collections::BTreeSet;
 use std::ops::Range;
-use std::str::FromStr;
 
 use rustc_hash::FxHashMap as HashMap;
 
@@ -14,8 +13,9 @@ use proc_macro2::{Ident, Literal, TokenStream};
 use quote::quote;
 
 use super::FunctionStats;
-use super::code::{Code, Stmt, fits_line, write_stmts};
-use super::docs::{doc_line, doc_lines, ops_doc};
+use super::code::{Code, Stmt, fits_line};
+use super::docs::{doc_texts, ops_doc_texts};
+use super::item::{ITEM_INDENT, Method, Ty};
 use super::printer::{Printer, ident};
 use crate::derive::Derived;
 use crate::emit::{EmitError, EmitOptions};
@@ -40,20 +40,20 @@ pub(super) struct ModuleCx<'a> {
     no_std: bool,
     /// See [`EmitOptions::max_statements_per_fn`].
     max_statements: usize,
-    /// Runs of statements written as text: the tokens hold a marker
-    /// statement in their place ([`ModuleCx::defer`]).
+    /// Methods written as text: the tokens hold a marker item in their
+    /// place ([`ModuleCx::item`]).
     pub(super) texts: RefCell<Vec<String>>,
 }
 
-/// Indentation of a statement of a method body (`impl T {` > `fn` > body),
-/// where every run of text statements stands.
-pub(super) const BODY_INDENT: usize = 8;
+/// Indentation of a statement of a method body (`impl T {` > `fn` > body).
+const BODY_INDENT: usize = ITEM_INDENT + 4;
 
-/// The macro name of the marker statement `__eomgen_text!(k);` standing for
-/// the `k`-th run of text statements until the module text is assembled.
-pub(super) const TEXT_MARKER: &str = "__eomgen_text";
+/// The macro name of the marker item `__eomgen_item!(k);` standing for
+/// the `k`-th method written as text until the module text is assembled.
+pub(super) const TEXT_MARKER: &str = "__eomgen_item";
 
-/// A function's tokens, the helper parts it calls (inherent methods) and its statistics.
+/// A function's tokens (a marker item), the helper parts it calls
+/// (inherent methods, markers too) and its statistics.
 pub(super) struct Emitted {
     pub(super) tokens: TokenStream,
     pub(super) helpers: TokenStream,
@@ -84,15 +84,11 @@ impl ModuleCx<'_> {
         ModuleCx { d, param_fields, param_names, q_idents, v_idents, u_idents, a_idents, no_std, max_statements, texts }
     }
 
-    /// The marker statement standing for `stmts`, written now as text
-    /// (nothing when there are none).
-    fn defer(&self, stmts: &[Stmt<'_>]) -> TokenStream {
-        if stmts.is_empty() {
-            return TokenStream::new();
-        }
+    /// The marker item standing for `method`, written now as text.
+    fn item(&self, method: &Method<'_>) -> TokenStream {
         let mut texts = self.texts.borrow_mut();
         let k = Literal::usize_unsuffixed(texts.len());
-        texts.push(write_stmts(stmts, BODY_INDENT, String::new()));
+        texts.push(method.text());
         let marker = ident(TEXT_MARKER);
         quote!(#marker!(#k);)
     }
@@ -154,35 +150,32 @@ impl ModuleCx<'_> {
         let fx = FnCx::new(self, f, exprs, &compiled.program)?;
         let chunks = fx.chunks();
         let tail = if chunks.is_empty() { fx.tail_temp() } else { None };
-        let (ret_ty, result) = fx.result(tail)?;
+        let (ret, result) = fx.result(tail)?;
         let assigns = match &result {
             Ending::Filled(_, assigns) => assigns.as_slice(),
             Ending::Tail(_) => &[],
         };
-        let (arg_tokens, body, helpers) =
+        let (args, mut body, helpers) =
             if chunks.is_empty() { fx.straight_body(tail, assigns)? } else { fx.chunked_body(&chunks, assigns)? };
-        let body = match result {
-            Ending::Tail(value) => quote!(#body #value),
-            Ending::Filled(zero, assigns) if assigns.is_empty() => quote!(#body #zero),
-            Ending::Filled(zero, _) => quote!(let mut out = #zero; #body out),
-        };
-        let ops = compiled.ops;
-        let name = ident(f.name);
-        let doc = doc_lines(f.doc);
-        let ops_doc = ops_doc(&ops);
-        let inline = if ops.total() <= 40 { quote!(#[inline]) } else { TokenStream::new() };
-        let vis = if public { quote!(pub) } else { TokenStream::new() };
-        // The derivatives return tuples of fixed-size matrices.
-        let tuple = matches!(f.shape, Shape::Matrices(_)).then(|| quote!(#[allow(clippy::type_complexity)]));
-        let tokens = quote! {
-            #doc
-            #ops_doc
-            #inline
-            #tuple
-            #vis fn #name(&self, #(#arg_tokens),*) -> #ret_ty {
-                #body
+        match result {
+            Ending::Tail(value) => body.push(value),
+            Ending::Filled(zero, assigns) if assigns.is_empty() => body.push(Stmt::Tail(zero)),
+            Ending::Filled(zero, _) => {
+                body.insert(0, Stmt::Let("mut out", zero));
+                body.push(Stmt::Tail(out()));
             }
-        };
+        }
+        let ops = compiled.ops;
+        let mut attrs = Vec::new();
+        if ops.total() <= 40 {
+            attrs.push("#[inline]");
+        }
+        // The derivatives return tuples of fixed-size matrices.
+        if matches!(f.shape, Shape::Matrices(_)) {
+            attrs.push("#[allow(clippy::type_complexity)]");
+        }
+        let docs = doc_texts(f.doc).chain(ops_doc_texts(&ops)).collect();
+        let tokens = self.item(&Method { docs, attrs, public, name: f.name, args, ret, body });
         let stats = FunctionStats { name: f.name, ops, temporaries: fx.program.temps.len() };
         Ok(Emitted { tokens, helpers, stats })
     }
@@ -195,7 +188,7 @@ impl ModuleCx<'_> {
         args: &[Arg],
         arg_used: &BTreeSet<Sym>,
         destructured: &BTreeSet<Sym>,
-    ) -> (Vec<TokenStream>, Vec<Stmt<'_>>) {
+    ) -> (Vec<String>, Vec<Stmt<'_>>) {
         let m = &self.d.model;
         let mut body = Vec::new();
         let mut arg_tokens = Vec::new();
@@ -204,9 +197,8 @@ impl ModuleCx<'_> {
             let name = a.name();
             let passed = (0..n).any(|i| arg_used.contains(&a.sym(i)));
             let read = (0..n).any(|i| destructured.contains(&a.sym(i)));
-            let arg = ident(&if passed || read { name.to_string() } else { format!("_{name}") });
-            let len = Literal::usize_unsuffixed(n);
-            arg_tokens.push(quote!(#arg: &[f64; #len]));
+            let unused = if passed || read { "" } else { "_" };
+            arg_tokens.push(format!("{unused}{name}: &[f64; {n}]"));
             if read {
                 body.push(self.destructure(a, destructured));
             }
@@ -353,7 +345,7 @@ impl<'a> FnCx<'a> {
         &'s self,
         tail: Option<usize>,
         assigns: &[Assign<'s>],
-    ) -> Result<(Vec<TokenStream>, TokenStream, TokenStream), EmitError> {
+    ) -> Result<(Vec<String>, Vec<Stmt<'s>>, TokenStream), EmitError> {
         let n = self.program.temps.len();
         // Every symbol the outputs reach is printed by some `let` or output
         // when all temporaries are in this body.
@@ -373,7 +365,7 @@ impl<'a> FnCx<'a> {
             }
         }
         stmts.extend(pending.map(|a| a.stmt.clone()));
-        Ok((args, self.cx.defer(&stmts), TokenStream::new()))
+        Ok((args, stmts, TokenStream::new()))
     }
 
     /// Arguments, body and helper parts of a function split into `chunks`.
@@ -383,7 +375,7 @@ impl<'a> FnCx<'a> {
         &'s self,
         chunks: &[Chunk],
         assigns: &[Assign<'s>],
-    ) -> Result<(Vec<TokenStream>, TokenStream, TokenStream), EmitError> {
+    ) -> Result<(Vec<String>, Vec<Stmt<'s>>, TokenStream), EmitError> {
         let needed_later = self.needed_later(chunks);
         let mut helpers = TokenStream::new();
         let mut parts = Vec::new();
@@ -398,23 +390,23 @@ impl<'a> FnCx<'a> {
         }
         let (args, mut stmts) = self.cx.prologue(self.f.args, &self.used, &self.direct_leaves(self.exprs.to_vec()));
         let mut pending = assigns.iter().peekable();
-        for (part, part_args, chunk, exports) in &parts {
+        for (part, part_args, chunk, exports) in parts {
             while let Some(a) = pending.next_if(|a| a.ready <= chunk.temps.start) {
                 stmts.push(a.stmt.clone());
             }
-            stmts.push(self.call(part, part_args, &chunk.inputs, exports));
+            stmts.push(self.call(part, &part_args, &chunk.inputs, &exports));
         }
         stmts.extend(pending.map(|a| a.stmt.clone()));
-        Ok((args, self.cx.defer(&stmts), helpers))
+        Ok((args, stmts, helpers))
     }
 
     /// `let [exports] = self.part(args, &[inputs]);`.
-    fn call<'s>(&'s self, part: &'s str, args: &[Arg], inputs: &[usize], exports: &[usize]) -> Stmt<'s> {
+    fn call(&self, part: String, args: &[Arg], inputs: &[usize], exports: &[usize]) -> Stmt<'_> {
         let mut call_args: Vec<Code> = args.iter().map(|a| Code::Word(Cow::Borrowed(a.name()))).collect();
         if !inputs.is_empty() {
             call_args.push(Code::Ref(Box::new(self.names_array(inputs))));
         }
-        let call = Code::Method(Box::new(Code::Word(Cow::Borrowed("self"))), part, call_args);
+        let call = Code::Method(Box::new(Code::Word(Cow::Borrowed("self"))), Cow::Owned(part), call_args);
         Stmt::LetArray(exports.iter().map(|&j| self.name_of(j)).collect(), call)
     }
 
@@ -446,10 +438,9 @@ impl<'a> FnCx<'a> {
         let args: Vec<Arg> =
             self.f.args.iter().copied().filter(|a| leaves.iter().any(|s| Arg::of(*s) == Some(*a))).collect();
         let (mut sig, mut stmts) = self.cx.prologue(&args, &leaves, &leaves);
-        let part = ident(&format!("{}_part{}", self.f.name, k + 1));
+        let part = format!("{}_part{}", self.f.name, k + 1);
         if !chunk.inputs.is_empty() {
-            let n = Literal::usize_unsuffixed(chunk.inputs.len());
-            sig.push(quote!(inputs: &[f64; #n]));
+            sig.push(format!("inputs: &[f64; {}]", chunk.inputs.len()));
             let names = chunk.inputs.iter().map(|&j| self.name_of(j)).collect();
             stmts.push(Stmt::LetArray(names, Code::Word(Cow::Borrowed("*inputs"))));
         }
@@ -457,61 +448,63 @@ impl<'a> FnCx<'a> {
             stmts.push(self.let_statement(i)?);
         }
         stmts.push(Stmt::Tail(self.names_array(exports)));
-        let body = self.cx.defer(&stmts);
-        let ne = Literal::usize_unsuffixed(exports.len());
-        let doc = doc_line(&format!("Part {} of `{}`: temporaries it computes that later parts use.", k + 1, self.f.name));
-        let helper = quote! {
-            #doc
-            fn #part(&self, #(#sig),*) -> [f64; #ne] {
-                #body
-            }
-        };
-        Ok((helper, args))
+        let docs = vec![format!("Part {} of `{}`: temporaries it computes that later parts use.", k + 1, self.f.name)];
+        let ret = Ty::Plain(format!("[f64; {}]", exports.len()));
+        let method = Method { docs, attrs: Vec::new(), public: false, name: &part, args: sig, ret, body: stmts };
+        Ok((self.cx.item(&method), args))
     }
 
     /// The return type and how the body produces the result.
-    fn result(&self, tail: Option<usize>) -> Result<(TokenStream, Ending<'_>), EmitError> {
+    fn result(&self, tail: Option<usize>) -> Result<(Ty, Ending<'_>), EmitError> {
         let printer = self.printer();
         let ctx = &self.cx.d.ctx;
         Ok(match &self.f.shape {
             Shape::Scalar => {
-                let value = match tail {
-                    Some(i) => printer.expr(&self.program.rhs(ctx, i))?,
-                    None => printer.operand_expr(self.exprs[0])?,
+                let mut line = String::with_capacity(2 * BODY_INDENT + 64);
+                let rhs = tail.map(|i| self.program.rhs(ctx, i));
+                match &rhs {
+                    Some(d) => printer.expr_line(d, &mut line)?,
+                    None => printer.operand_line(self.exprs[0], &mut line)?,
+                }
+                let value = if fits_line(&line, BODY_INDENT) {
+                    Stmt::Line(line)
+                } else {
+                    Stmt::Tail(match &rhs {
+                        Some(d) => printer.expr(d)?,
+                        None => printer.operand_expr(self.exprs[0])?,
+                    })
                 };
-                (quote!(f64), Ending::Tail(tokens(&value)?))
+                (Ty::Plain("f64".to_string()), Ending::Tail(value))
             }
             &Shape::Vector(n) => {
-                let len = Literal::usize_unsuffixed(n);
                 let assigns = self.assignments(|k| index(out(), &[k]))?;
-                (quote!([f64; #len]), Ending::Filled(quote!([0.0; #len]), assigns))
+                (Ty::Plain(format!("[f64; {n}]")), Ending::Filled(word(format!("[0.0; {n}]")), assigns))
             }
             &Shape::Matrix(rows, cols) => {
-                let (rows_l, cols_l) = (Literal::usize_unsuffixed(rows), Literal::usize_unsuffixed(cols));
                 let assigns = self.assignments(|k| index(out(), &[k / cols, k % cols]))?;
-                (quote!([[f64; #cols_l]; #rows_l]), Ending::Filled(quote!([[0.0; #cols_l]; #rows_l]), assigns))
+                let zero = word(format!("[[0.0; {cols}]; {rows}]"));
+                (Ty::Plain(format!("[[f64; {cols}]; {rows}]")), Ending::Filled(zero, assigns))
             }
             Shape::Matrices(blocks) => self.matrices_result(blocks)?,
         })
     }
 
     /// A tuple of matrices: `out.b[r][c] = ..` for every nonzero entry of block `b`.
-    fn matrices_result(&self, blocks: &[(usize, usize)]) -> Result<(TokenStream, Ending<'_>), EmitError> {
+    fn matrices_result(&self, blocks: &[(usize, usize)]) -> Result<(Ty, Ending<'_>), EmitError> {
         let starts: Vec<usize> = blocks.iter().scan(0, |at, (r, c)| Some(std::mem::replace(at, *at + r * c))).collect();
-        let types = blocks.iter().map(|&(r, c)| {
-            let (r, c) = (Literal::usize_unsuffixed(r), Literal::usize_unsuffixed(c));
-            quote!([[f64; #c]; #r])
-        });
-        let zeros = blocks.iter().map(|&(r, c)| {
-            let (r, c) = (Literal::usize_unsuffixed(r), Literal::usize_unsuffixed(c));
-            quote!([[0.0; #c]; #r])
-        });
+        let types = blocks.iter().map(|&(r, c)| format!("[[f64; {c}]; {r}]")).collect();
+        let zeros: Vec<Code> = blocks.iter().map(|&(r, c)| word(format!("[[0.0; {c}]; {r}]"))).collect();
+        // One element in parentheses is not a tuple (`syn` parses `(x)` as a parenthesized expression).
+        let zero = match <[Code; 1]>::try_from(zeros) {
+            Ok([one]) => Code::Paren(Box::new(one)),
+            Err(zeros) => Code::Tuple(zeros),
+        };
         let assigns = self.assignments(|k| {
             let b = starts.iter().rposition(|&s| s <= k).unwrap_or(0);
             let (local, cols) = (k - starts[b], blocks[b].1);
             index(Code::Field(Box::new(out()), Cow::Owned(b.to_string())), &[local / cols, local % cols])
         })?;
-        Ok((quote!((#(#types),*)), Ending::Filled(quote!((#(#zeros),*)), assigns)))
+        Ok((Ty::Tuple(types), Ending::Filled(zero, assigns)))
     }
 
     /// `place(k) = output k;` for every output that is not zero, ordered by
@@ -541,8 +534,8 @@ impl<'a> FnCx<'a> {
 /// How a function's body ends: a scalar tail expression, or the zero value
 /// of its array type that the output assignments fill.
 enum Ending<'a> {
-    Tail(TokenStream),
-    Filled(TokenStream, Vec<Assign<'a>>),
+    Tail(Stmt<'a>),
+    Filled(Code<'static>, Vec<Assign<'a>>),
 }
 
 /// `out[..] = value;` and how many temporaries must precede it.
@@ -560,9 +553,6 @@ fn index(base: Code<'static>, at: &[usize]) -> Code<'static> {
     at.iter().fold(base, |b, i| Code::Index(Box::new(b), Cow::Owned(i.to_string())))
 }
 
-/// An expression as tokens, for the parts still assembled by `quote!`.
-fn tokens(code: &Code<'_>) -> Result<TokenStream, EmitError> {
-    let mut text = String::new();
-    code.write_flat(&mut text);
-    TokenStream::from_str(&text).map_err(|e| EmitError::Syntax(format!("`{text}`: {e}")))
+fn word(text: String) -> Code<'static> {
+    Code::Word(Cow::Owned(text))
 }

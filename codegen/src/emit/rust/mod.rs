@@ -30,6 +30,7 @@ mod code;
 mod docs;
 mod function;
 mod header;
+mod item;
 mod layout;
 mod module;
 mod printer;
@@ -107,16 +108,17 @@ pub fn emit_with_stats(d: &Derived, opts: &EmitOptions) -> Result<(String, Vec<F
         #derivatives
     };
     let parsed: syn::File = syn::parse2(file).map_err(|e| EmitError::Syntax(e.to_string()))?;
-    // Items are spaced before the statements go in: no statement line ends
-    // an item or starts one, and the skeleton is a small part of the text.
-    let body = fill_texts(&module::space_items(&prettyplease::unparse(&parsed)), &cx.texts.borrow())?;
+    // The methods go in before the items are spaced: their lines are
+    // statements, `///` lines and signatures, and of these only the closing
+    // `}` of a method starts or ends an item, as it should.
+    let body = module::space_items(&fill_texts(&prettyplease::unparse(&parsed), &cx.texts.borrow())?);
     Ok((format!("{}{body}", header::header(d, opts, &methods.stats, with_trait)), methods.stats))
 }
 
-/// `text` with every marker statement `__eomgen_text!(k);` replaced by the
-/// `k`-th run of statements (written at [`function::BODY_INDENT`]).
-fn fill_texts(text: &str, runs: &[String]) -> Result<String, EmitError> {
-    let mut out = String::with_capacity(text.len() + runs.iter().map(String::len).sum::<usize>());
+/// `text` with every marker item `__eomgen_item!(k);` replaced by the
+/// `k`-th method written as text (at [`item::ITEM_INDENT`]).
+fn fill_texts(text: &str, items: &[String]) -> Result<String, EmitError> {
+    let mut out = String::with_capacity(text.len() + items.iter().map(String::len).sum::<usize>());
     let mut filled = 0;
     for line in text.split_inclusive('\n') {
         let body = line.trim_start_matches(' ');
@@ -125,19 +127,19 @@ fn fill_texts(text: &str, runs: &[String]) -> Result<String, EmitError> {
             .and_then(|r| r.strip_prefix("!("))
             .and_then(|r| r.trim_end().strip_suffix(");"))
             .and_then(|k| k.parse::<usize>().ok());
-        match k.and_then(|k| runs.get(k)) {
-            Some(_) if line.len() - body.len() != function::BODY_INDENT => {
-                return Err(EmitError::Syntax(format!("statements at column {}", line.len() - body.len())));
+        match k.and_then(|k| items.get(k)) {
+            Some(_) if line.len() - body.len() != item::ITEM_INDENT => {
+                return Err(EmitError::Syntax(format!("method at column {}", line.len() - body.len())));
             }
-            Some(run) => {
-                out.push_str(run);
+            Some(text) => {
+                out.push_str(text);
                 filled += 1;
             }
             None => out.push_str(line),
         }
     }
-    if filled != runs.len() {
-        return Err(EmitError::Syntax(format!("{filled} of {} statement runs placed", runs.len())));
+    if filled != items.len() {
+        return Err(EmitError::Syntax(format!("{filled} of {} methods placed", items.len())));
     }
     Ok(out)
 }

@@ -328,8 +328,8 @@ impl<'a> Sink<'a> for Run<'a> {
                 self.toks.extend([Tok::Operand(inner.clone()), Tok::Star]);
                 inner
             }
-            Group::Method(m) => Code::Method(Box::new(inner), m, Vec::new()),
-            Group::MethodWith(m, arg) => Code::Method(Box::new(inner), m, vec![word(arg)]),
+            Group::Method(m) => Code::Method(Box::new(inner), m.into(), Vec::new()),
+            Group::MethodWith(m, arg) => Code::Method(Box::new(inner), m.into(), vec![word(arg)]),
             Group::Call(path) => Code::Call(path, vec![inner]),
             Group::CallWith(path, arg) => Code::Call(path, vec![inner, word(arg)]),
         };
