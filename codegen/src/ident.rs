@@ -20,7 +20,8 @@ pub const KEYWORDS: &[&str] = &[
 
 /// `s` is a Rust keyword (or `_`).
 pub fn is_keyword(s: &str) -> bool {
-    s.len() <= 8 && KEYWORDS.contains(&s)
+    // No keyword has a digit: most generated names (`t12`, `m_3_4`) skip the list.
+    s.len() <= 8 && !s.bytes().any(|b| b.is_ascii_digit()) && KEYWORDS.contains(&s)
 }
 
 /// `[a-z_][a-z0-9_]*`, and not a Rust keyword (model names become Rust identifiers).
@@ -33,8 +34,11 @@ pub fn is_identifier(s: &str) -> bool {
 
 /// snake_case: `[a-z][a-z0-9]*(_[a-z0-9]+)*`, not a keyword (so its CamelCase is a clean type name).
 pub fn is_snake_case(s: &str) -> bool {
+    // Words between single `_`s, none empty: no `__` and no `_` at the end.
     s.starts_with(|c: char| c.is_ascii_lowercase())
-        && s.split('_').all(|w| !w.is_empty() && w.chars().all(|c| matches!(c, 'a'..='z' | '0'..='9')))
+        && s.bytes().all(|c| matches!(c, b'a'..=b'z' | b'0'..=b'9' | b'_'))
+        && !s.ends_with('_')
+        && !s.contains("__")
         && !is_keyword(s)
 }
 

@@ -108,10 +108,9 @@ pub fn emit_with_stats(d: &Derived, opts: &EmitOptions) -> Result<(String, Vec<F
         #derivatives
     };
     let parsed: syn::File = syn::parse2(file).map_err(|e| EmitError::Syntax(e.to_string()))?;
-    // The methods go in before the items are spaced: their lines are
-    // statements, `///` lines and signatures, and of these only the closing
-    // `}` of a method starts or ends an item, as it should.
-    let body = module::space_items(&fill_texts(&prettyplease::unparse(&parsed), &cx.texts.borrow())?);
+    // Items are spaced before the methods go in (their markers count as
+    // items): the skeleton is a small part of the text.
+    let body = fill_texts(&module::space_items(&prettyplease::unparse(&parsed)), &cx.texts.borrow())?;
     Ok((format!("{}{body}", header::header(d, opts, &methods.stats, with_trait)), methods.stats))
 }
 

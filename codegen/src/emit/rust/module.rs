@@ -8,7 +8,7 @@ use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
 use super::docs::{doc_line, doc_lines};
-use super::function::ModuleCx;
+use super::function::{ModuleCx, TEXT_MARKER};
 use super::printer::{float_tokens, ident};
 use super::{FunctionStats, allowed_lints};
 use crate::emit::EmitError;
@@ -282,17 +282,19 @@ fn str_array(names: &[String]) -> TokenStream {
 /// A blank line between consecutive items (prettyplease packs them): after
 /// a closing brace that ends an item, before the next item's docs,
 /// attributes or keyword. Function bodies are straight-line, so a `}` alone on
-/// a line always ends an item, a struct or an impl.
+/// a line always ends an item, a struct or an impl. A marker item
+/// ([`TEXT_MARKER`]) stands for a method: it starts and ends an item.
 pub(super) fn space_items(text: &str) -> String {
     let mut out = String::with_capacity(text.len() + text.len() / 20);
     let mut lines = text.lines().peekable();
+    let is_marker = |l: &str| l.trim_start().starts_with(TEXT_MARKER);
     while let Some(line) = lines.next() {
         out.push_str(line);
         out.push('\n');
-        let closes = line.trim() == "}";
+        let closes = line.trim() == "}" || is_marker(line);
         let next_starts_item = lines.peek().is_some_and(|n| {
             let n = n.trim_start();
-            ["///", "#[", "pub ", "fn ", "impl", "const ", "type "].iter().any(|k| n.starts_with(k))
+            ["///", "#[", "pub ", "fn ", "impl", "const ", "type ", TEXT_MARKER].iter().any(|k| n.starts_with(k))
         });
         let field_ends = line.trim_end().ends_with(',') || line.trim_end().ends_with(';');
         if (closes || (field_ends && is_item_line(line))) && next_starts_item {
