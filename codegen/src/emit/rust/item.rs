@@ -123,3 +123,63 @@ fn ty<'a>(p: &mut Layout<'a>, ty: &'a Ty) {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::borrow::Cow;
+
+    use super::*;
+    use crate::emit::rust::code::Code;
+
+    /// What `prettyplease` makes of `item` inside an impl block, without
+    /// the `impl T {` and `}` lines.
+    fn prettyplease_item(item: &str) -> String {
+        let file = syn::parse_file(&format!("impl T {{ {item} }}")).expect("parses");
+        let text = prettyplease::unparse(&file);
+        let lines: Vec<&str> = text.lines().collect();
+        lines[1..lines.len() - 1].iter().map(|l| format!("{l}\n")).collect()
+    }
+
+    /// Methods with short and long names, few and many arguments, plain and
+    /// tuple return types: the text is `prettyplease`'s, whether or not the
+    /// signature breaks.
+    #[test]
+    fn methods_lay_out_as_prettyplease_prints_them() {
+        let names = ["f", "forward_dynamics", "inverse_dynamics_derivatives_part12"];
+        let arg_sets: [&[&str]; 3] =
+            [&[], &["q: &[f64; 7]", "_v: &[f64; 6]"], &["q: &[f64; 10]", "v: &[f64; 9]", "u: &[f64; 3]", "inputs: &[f64; 252]"]];
+        let rets = [
+            Ty::Plain("f64".into()),
+            Ty::Plain("[[f64; 9]; 24]".into()),
+            Ty::Tuple(vec!["[[f64; 18]; 18]".into(), "[[f64; 3]; 18]".into()]),
+            Ty::Tuple(vec!["[[f64; 19]; 19]".into(), "[[f64; 19]; 19]".into(), "[[f64; 13]; 19]".into()]),
+        ];
+        let mut broken = 0;
+        for (k, name) in names.iter().enumerate() {
+            for args in arg_sets {
+                for ret in &rets {
+                    let public = k % 2 == 0;
+                    let body = vec![Stmt::Tail(Code::Word(Cow::Borrowed("out")))];
+                    let docs = vec!["Docs `with` code.".to_string(), String::new(), "Operations: 3 add.".to_string()];
+                    let attrs = if args.is_empty() { vec!["#[inline]"] } else { Vec::new() };
+                    let args = args.iter().map(|a| a.to_string()).collect();
+                    let m = Method { docs, attrs, public, name, args, ret: ret.clone(), body };
+                    let ret_text = match ret {
+                        Ty::Plain(t) => t.clone(),
+                        Ty::Tuple(ts) => format!("({})", ts.join(", ")),
+                    };
+                    let source = format!(
+                        "/// Docs `with` code.\n///\n/// Operations: 3 add.\n{} {} fn {name}(&self, {}) -> {ret_text} {{ out }}",
+                        m.attrs.join(" "),
+                        if public { "pub" } else { "" },
+                        m.args.join(", "),
+                    );
+                    let ours = m.text();
+                    assert_eq!(ours, prettyplease_item(&source), "{source}");
+                    broken += usize::from(ours.lines().any(|l| l.trim() == "&self,"));
+                }
+            }
+        }
+        assert!(broken > 5, "only {broken} signatures break");
+    }
+}
