@@ -150,16 +150,17 @@ impl ModuleCx<'_> {
         let fx = FnCx::new(self, f, exprs, &compiled.program)?;
         let chunks = fx.chunks();
         let tail = if chunks.is_empty() { fx.tail_temp() } else { None };
-        let (ret, result) = fx.result(tail)?;
-        let assigns = match &result {
-            Ending::Filled(_, assigns) => assigns.as_slice(),
-            Ending::Tail(_) => &[],
+        let (ret, mut result) = fx.result(tail)?;
+        let assigns = match &mut result {
+            Ending::Filled(_, assigns) => std::mem::take(assigns),
+            Ending::Tail(_) => Vec::new(),
         };
+        let filled = !assigns.is_empty();
         let (args, mut body, helpers) =
             if chunks.is_empty() { fx.straight_body(tail, assigns)? } else { fx.chunked_body(&chunks, assigns)? };
         match result {
             Ending::Tail(value) => body.push(value),
-            Ending::Filled(zero, assigns) if assigns.is_empty() => body.push(Stmt::Tail(zero)),
+            Ending::Filled(zero, _) if !filled => body.push(Stmt::Tail(zero)),
             Ending::Filled(zero, _) => {
                 body.insert(0, Stmt::Let("mut out", zero));
                 body.push(Stmt::Tail(out()));
@@ -228,7 +229,7 @@ struct FnCx<'a> {
     /// Symbols the function reads.
     used: BTreeSet<Sym>,
     program: &'a Program,
-    temp_names: HashMap<Expr, String>,
+    temp_names: HashMap<Expr, Cow<'a, str>>,
     leaves: HashMap<Sym, Code<'a>>,
 }
 
@@ -256,13 +257,13 @@ impl<'a> FnCx<'a> {
         // CSE names are already unique and avoid the reserved names and the
         // coordinates (`ModuleCx::cse_options`): when all are snake_case they stay.
         let temp_names = if program.temps.iter().all(|t| crate::ident::is_snake_case(&t.name)) {
-            program.temps.iter().map(|t| (t.expr, t.name.clone())).collect()
+            program.temps.iter().map(|t| (t.expr, Cow::Borrowed(t.name.as_str()))).collect()
         } else {
             let mut namer = Namer::new();
             for r in &cx.reserved() {
                 namer.reserve(r);
             }
-            program.temps.iter().map(|t| (t.expr, namer.fresh(&t.name))).collect()
+            program.temps.iter().map(|t| (t.expr, Cow::Owned(namer.fresh(&t.name)))).collect()
         };
         Ok(FnCx { cx, f, exprs, used, program, temp_names, leaves })
     }
@@ -344,7 +345,7 @@ impl<'a> FnCx<'a> {
     fn straight_body<'s>(
         &'s self,
         tail: Option<usize>,
-        assigns: &[Assign<'s>],
+        assigns: Vec<Assign<'s>>,
     ) -> Result<(Vec<String>, Vec<Stmt<'s>>, TokenStream), EmitError> {
         let n = self.program.temps.len();
         // Every symbol the outputs reach is printed by some `let` or output
@@ -355,16 +356,16 @@ impl<'a> FnCx<'a> {
             self.temp_leaves(0..n).into_iter().chain(self.direct_leaves(self.exprs.to_vec())).collect()
         };
         let (args, mut stmts) = self.cx.prologue(self.f.args, &used_here, &used_here);
-        let mut pending = assigns.iter().peekable();
+        let mut pending = assigns.into_iter().peekable();
         for i in 0..n {
             while let Some(a) = pending.next_if(|a| a.ready <= i) {
-                stmts.push(a.stmt.clone());
+                stmts.push(a.stmt);
             }
             if Some(i) != tail {
                 stmts.push(self.let_statement(i)?);
             }
         }
-        stmts.extend(pending.map(|a| a.stmt.clone()));
+        stmts.extend(pending.map(|a| a.stmt));
         Ok((args, stmts, TokenStream::new()))
     }
 
@@ -374,7 +375,7 @@ impl<'a> FnCx<'a> {
     fn chunked_body<'s>(
         &'s self,
         chunks: &[Chunk],
-        assigns: &[Assign<'s>],
+        assigns: Vec<Assign<'s>>,
     ) -> Result<(Vec<String>, Vec<Stmt<'s>>, TokenStream), EmitError> {
         let needed_later = self.needed_later(chunks);
         let mut helpers = TokenStream::new();
@@ -389,14 +390,14 @@ impl<'a> FnCx<'a> {
             parts.push((format!("{}_part{}", self.f.name, k + 1), args, chunk, exports));
         }
         let (args, mut stmts) = self.cx.prologue(self.f.args, &self.used, &self.direct_leaves(self.exprs.to_vec()));
-        let mut pending = assigns.iter().peekable();
+        let mut pending = assigns.into_iter().peekable();
         for (part, part_args, chunk, exports) in parts {
             while let Some(a) = pending.next_if(|a| a.ready <= chunk.temps.start) {
-                stmts.push(a.stmt.clone());
+                stmts.push(a.stmt);
             }
             stmts.push(self.call(part, &part_args, &chunk.inputs, &exports));
         }
-        stmts.extend(pending.map(|a| a.stmt.clone()));
+        stmts.extend(pending.map(|a| a.stmt));
         Ok((args, stmts, helpers))
     }
 

@@ -63,7 +63,7 @@ pub(super) struct Printer<'a> {
     pub(super) ctx: &'a Ctx,
     pub(super) program: &'a Program,
     /// Final identifiers of the program's temporaries.
-    pub(super) temp_names: &'a HashMap<Expr, String>,
+    pub(super) temp_names: &'a HashMap<Expr, Cow<'a, str>>,
     /// Expression of each free symbol the function may read.
     pub(super) leaves: &'a HashMap<Sym, Code<'a>>,
     pub(super) function: &'a str,
