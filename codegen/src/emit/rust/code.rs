@@ -1,10 +1,12 @@
 //! Expressions and statements of the generated function bodies as a small
 //! syntax tree, and their text.
 //!
-//! The printer ([`super::printer`]) writes an expression as a flat run of
-//! operands and operators, as the `quote!` tokens were; [`parse`] groups it
-//! by Rust's precedence exactly as `syn` did, and [`Stmt::lay_out`] feeds the
-//! tree to the line breaker ([`super::layout`]) with the boxes and breaks
+//! A statement that fits on its line is written by the printer
+//! ([`super::printer`]) straight to text ([`Stmt::Line`]). For the others
+//! the printer writes the expression as a flat run of operands and
+//! operators, as the `quote!` tokens were; [`parse`] groups it by Rust's
+//! precedence exactly as `syn` did, and [`Stmt::lay_out`] feeds the tree to
+//! the line breaker ([`super::layout`]) with the boxes and breaks
 //! `prettyplease` 0.3 uses for each kind of expression (its `expr.rs` and
 //! `stmt.rs`), so the text is the same bytes as before.
 

@@ -3,8 +3,8 @@
 //! itself adapted from rustc's `rustc_ast_pretty/src/pp.rs`; MIT OR
 //! Apache-2.0), with its margin (89 columns), indent (4) and minimum
 //! space (60). `prettyplease` does not export its printer, and the
-//! statements it would print are fed here as the same begin / break /
-//! string / end tokens ([`super::code`]), so the text is the same bytes
+//! statements and method signatures it would print are fed here as the same
+//! begin / break / string / end tokens ([`super::code`], [`super::item`]), so the text is the same bytes
 //! that the `quote` -> `syn` -> `prettyplease` pipeline printed, without
 //! building and parsing a syntax tree per `let`.
 

@@ -3,15 +3,18 @@
 //!
 //! Every method is a straight-line program of [`Program`](crate::symbolic::Program)
 //! (CSE of the DAG): a `let` per named temporary, the outputs written into a
-//! fixed array. The items around them are built with `quote`, parsed by
-//! `syn` (so a bug in the emitter is an [`EmitError`], not a compile error
-//! in the user's crate) and formatted by `prettyplease`. The statements of
-//! the function bodies (destructuring of the arguments, the `let`s, the
-//! calls of split parts and their export arrays, the output assignments:
-//! nearly all of the text) are built as a small syntax tree (`code`) and
-//! laid out by the same line-breaking algorithm with the same boxes
-//! (`layout`), then put in place of a marker statement: the same bytes,
-//! without parsing them. The CSE program of each function is computed once
+//! fixed array. The items around the methods (the parameter struct, the
+//! model type, the impl blocks and their constants, the few delegating
+//! methods) are built with `quote`, parsed by `syn` (so a bug in the
+//! emitter is an [`EmitError`], not a compile error in the user's crate)
+//! and formatted by `prettyplease`. The methods computing programs (nearly
+//! all of the text) are written as text directly: their `///` lines,
+//! attributes and signature (`item`), and the statements of the body, each
+//! printed straight to one line when it fits and otherwise built as a small
+//! syntax tree (`code`) and laid out by the same line-breaking algorithm with
+//! the same boxes (`layout`); each stands in the skeleton as a marker item
+//! until the text is assembled. The bytes are those `prettyplease` prints,
+//! without parsing the methods. The CSE program of each function is computed once
 //! ([`Outputs::compiled`](crate::outputs::Outputs::compiled)), shared with
 //! the choice of the forward-dynamics route.
 //! Output is deterministic: the same model gives the same bytes.
@@ -21,10 +24,11 @@
 //! selection holds every method of the trait; otherwise the selected trait
 //! methods are inherent `pub fn`s with the same signatures.
 //!
-//! Parts: `printer` (expressions as `code`), `code` (expressions and
-//! statements, their boxes and breaks), `layout` (line breaking), `function` (one function from
-//! its table entry), `module` (the items), `header` (the `//` comment),
-//! `docs` (every `///` line).
+//! Parts: `printer` (expressions as one line of text or as `code`), `code`
+//! (expressions and statements, their boxes and breaks), `layout` (line
+//! breaking), `item` (a method as text), `function` (one function from its
+//! table entry), `module` (the items), `header` (the `//` comment), `docs`
+//! (the `///` lines made from text).
 
 mod code;
 mod docs;
