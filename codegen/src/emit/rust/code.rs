@@ -1,10 +1,12 @@
 //! Expressions and statements of the generated function bodies as a small
 //! syntax tree, and their text.
 //!
-//! The printer ([`super::printer`]) writes an expression as a flat run of
-//! operands and operators, as the `quote!` tokens were; [`parse`] groups it
-//! by Rust's precedence exactly as `syn` did, and [`Stmt::lay_out`] feeds the
-//! tree to the line breaker ([`super::layout`]) with the boxes and breaks
+//! A statement that fits on its line is written by the printer
+//! ([`super::printer`]) straight to text ([`Stmt::Line`]). For the others
+//! the printer writes the expression as a flat run of operands and
+//! operators, as the `quote!` tokens were; [`parse`] groups it by Rust's
+//! precedence exactly as `syn` did, and [`Stmt::lay_out`] feeds the tree to
+//! the line breaker ([`super::layout`]) with the boxes and breaks
 //! `prettyplease` 0.3 uses for each kind of expression (its `expr.rs` and
 //! `stmt.rs`), so the text is the same bytes as before.
 
@@ -56,7 +58,7 @@ pub(super) enum Code<'a> {
     Paren(Box<Code<'a>>),
     Binary(Box<Code<'a>>, Op, Box<Code<'a>>),
     /// `receiver.method(args)`.
-    Method(Box<Code<'a>>, &'a str, Vec<Code<'a>>),
+    Method(Box<Code<'a>>, Cow<'a, str>, Vec<Code<'a>>),
     /// `path(args)`.
     Call(&'static str, Vec<Code<'a>>),
     /// `base[index]`.
@@ -66,6 +68,8 @@ pub(super) enum Code<'a> {
     /// `[a, b, c]` of names (never one of `prettyplease`'s "simple" arrays
     /// of integer literals).
     Array(Vec<Code<'a>>),
+    /// `(a, b)`: two or more elements.
+    Tuple(Vec<Code<'a>>),
 }
 
 /// One element of a flat run: an operand or an operator (`-` is unary at
@@ -172,6 +176,16 @@ impl<'c> Code<'c> {
                 p.word("&");
                 x.lay_out(p);
             }
+            Code::Tuple(elems) => {
+                // `prettyplease`'s `expr_tuple`.
+                p.word("(");
+                p.cbox(INDENT);
+                p.zerobreak();
+                elements(p, elems);
+                p.shift(-INDENT);
+                p.end();
+                p.word(")");
+            }
             Code::Array(elems) if elems.is_empty() => p.word("[]"),
             Code::Array(elems) => {
                 // `prettyplease`'s `expr_array` of elements that are not simple.
@@ -238,13 +252,14 @@ impl<'c> Code<'c> {
 
     /// One-line text that tokenizes to this expression (`-` spaced off, so
     /// `- 2.0` stays a negation of a literal, as `quote!` wrote it).
+    #[cfg(test)]
     pub(super) fn write_flat(&self, out: &mut String) {
         self.write_line(out, "- ");
     }
 
     /// The expression on one line, unary minus written as `neg`: with `"-"`
     /// the layout of a box that fits (every break its blank space).
-    fn write_line(&self, out: &mut String, neg: &str) {
+    pub(super) fn write_line(&self, out: &mut String, neg: &str) {
         match self {
             Code::Word(s) => out.push_str(s),
             Code::Param(name) => {
@@ -293,6 +308,7 @@ impl<'c> Code<'c> {
                 x.write_line(out, neg);
             }
             Code::Array(elems) => write_list(out, ('[', ']'), elems, neg),
+            Code::Tuple(elems) => write_list(out, ('(', ')'), elems, neg),
         }
     }
 }
@@ -343,6 +359,15 @@ pub(super) enum Stmt<'a> {
     Assign(Code<'a>, Code<'a>),
     /// `value` ending the block (no `;`).
     Tail(Code<'a>),
+    /// A statement already written on one line that fits
+    /// ([`fits_line`]), without indentation and newline.
+    Line(String),
+}
+
+/// Whether a statement written on one line (with its `;`) fits at column
+/// `indent`: then [`write_stmts`] prints it as it is.
+pub(super) fn fits_line(line: &str, indent: usize) -> bool {
+    line.len() <= Layout::line_space(indent)
 }
 
 impl Stmt<'_> {
@@ -396,6 +421,8 @@ impl Stmt<'_> {
                 value.lay_out(p);
                 p.end();
             }
+            // Never reached from `write_stmts` (a `Line` fits).
+            Stmt::Line(text) => p.word(text),
         }
         p.hardbreak();
     }
@@ -422,6 +449,10 @@ impl Stmt<'_> {
             }
             Stmt::Tail(value) => {
                 value.write_line(out, "-");
+                return;
+            }
+            Stmt::Line(text) => {
+                out.push_str(text);
                 return;
             }
         }
@@ -482,8 +513,8 @@ mod tests {
                 1 => Code::Param(self.pick()),
                 2 => Code::Word(Cow::Borrowed(["2.0", "0.5", "1e-20", "9.81"][self.below(4) as usize])),
                 3 | 4 => Code::Paren(Box::new(parse(self.run(depth - 1).into_iter(), "t").unwrap())),
-                5 => Code::Method(Box::new(self.atom(depth - 1)), ["sin", "cos", "sqrt"][self.below(3) as usize], vec![]),
-                6 => Code::Method(Box::new(self.atom(depth - 1)), "powi", vec![Code::Word(Cow::Borrowed("3"))]),
+                5 => Code::Method(Box::new(self.atom(depth - 1)), ["sin", "cos", "sqrt"][self.below(3) as usize].into(), vec![]),
+                6 => Code::Method(Box::new(self.atom(depth - 1)), "powi".into(), vec![Code::Word(Cow::Borrowed("3"))]),
                 _ => {
                     let arg = parse(self.run(depth - 1).into_iter(), "t").unwrap();
                     Code::Call("eomgen_runtime::libm::pow", vec![arg, Code::Word(Cow::Borrowed("3.0"))])
@@ -584,7 +615,7 @@ mod tests {
             if g.below(4) > 0 {
                 args.push(Code::Ref(Box::new(elems(&named[..1 + g.below(len as u64) as usize]))));
             }
-            let call = Code::Method(Box::new(Code::Word(Cow::Borrowed("self"))), "fn_with_a_long_name_part12", args);
+            let call = Code::Method(Box::new(Code::Word(Cow::Borrowed("self"))), "fn_with_a_long_name_part12".into(), args);
             let mut call_text = String::new();
             call.write_flat(&mut call_text);
             let stmts = vec![

@@ -6,7 +6,6 @@ use std::borrow::Cow;
 use std::cell::RefCell;
 use std::collections::BTreeSet;
 use std::ops::Range;
-use std::str::FromStr;
 
 use rustc_hash::FxHashMap as HashMap;
 
@@ -14,8 +13,9 @@ use proc_macro2::{Ident, Literal, TokenStream};
 use quote::quote;
 
 use super::FunctionStats;
-use super::code::{Code, Stmt, write_stmts};
-use super::docs::{doc_line, doc_lines, ops_doc};
+use super::code::{Code, Stmt, fits_line};
+use super::docs::{doc_texts, ops_doc_texts};
+use super::item::{ITEM_INDENT, Method, Ty};
 use super::printer::{Printer, ident};
 use crate::derive::Derived;
 use crate::emit::{EmitError, EmitOptions};
@@ -40,20 +40,20 @@ pub(super) struct ModuleCx<'a> {
     no_std: bool,
     /// See [`EmitOptions::max_statements_per_fn`].
     max_statements: usize,
-    /// Runs of statements written as text: the tokens hold a marker
-    /// statement in their place ([`ModuleCx::defer`]).
+    /// Methods written as text: the tokens hold a marker item in their
+    /// place ([`ModuleCx::item`]).
     pub(super) texts: RefCell<Vec<String>>,
 }
 
-/// Indentation of a statement of a method body (`impl T {` > `fn` > body),
-/// where every run of text statements stands.
-pub(super) const BODY_INDENT: usize = 8;
+/// Indentation of a statement of a method body (`impl T {` > `fn` > body).
+const BODY_INDENT: usize = ITEM_INDENT + 4;
 
-/// The macro name of the marker statement `__eomgen_text!(k);` standing for
-/// the `k`-th run of text statements until the module text is assembled.
-pub(super) const TEXT_MARKER: &str = "__eomgen_text";
+/// The macro name of the marker item `__eomgen_item!(k);` standing for
+/// the `k`-th method written as text until the module text is assembled.
+pub(super) const TEXT_MARKER: &str = "__eomgen_item";
 
-/// A function's tokens, the helper parts it calls (inherent methods) and its statistics.
+/// A function's tokens (a marker item), the helper parts it calls
+/// (inherent methods, markers too) and its statistics.
 pub(super) struct Emitted {
     pub(super) tokens: TokenStream,
     pub(super) helpers: TokenStream,
@@ -84,15 +84,11 @@ impl ModuleCx<'_> {
         ModuleCx { d, param_fields, param_names, q_idents, v_idents, u_idents, a_idents, no_std, max_statements, texts }
     }
 
-    /// The marker statement standing for `stmts`, written now as text
-    /// (nothing when there are none).
-    fn defer(&self, stmts: &[Stmt<'_>]) -> TokenStream {
-        if stmts.is_empty() {
-            return TokenStream::new();
-        }
+    /// The marker item standing for `method`, written now as text.
+    fn item(&self, method: &Method<'_>) -> TokenStream {
         let mut texts = self.texts.borrow_mut();
         let k = Literal::usize_unsuffixed(texts.len());
-        texts.push(write_stmts(stmts, BODY_INDENT, String::new()));
+        texts.push(method.text());
         let marker = ident(TEXT_MARKER);
         quote!(#marker!(#k);)
     }
@@ -154,35 +150,33 @@ impl ModuleCx<'_> {
         let fx = FnCx::new(self, f, exprs, &compiled.program)?;
         let chunks = fx.chunks();
         let tail = if chunks.is_empty() { fx.tail_temp() } else { None };
-        let (ret_ty, result) = fx.result(tail)?;
-        let assigns = match &result {
-            Ending::Filled(_, assigns) => assigns.as_slice(),
-            Ending::Tail(_) => &[],
+        let (ret, mut result) = fx.result(tail)?;
+        let assigns = match &mut result {
+            Ending::Filled(_, assigns) => std::mem::take(assigns),
+            Ending::Tail(_) => Vec::new(),
         };
-        let (arg_tokens, body, helpers) =
+        let filled = !assigns.is_empty();
+        let (args, mut body, helpers) =
             if chunks.is_empty() { fx.straight_body(tail, assigns)? } else { fx.chunked_body(&chunks, assigns)? };
-        let body = match result {
-            Ending::Tail(value) => quote!(#body #value),
-            Ending::Filled(zero, assigns) if assigns.is_empty() => quote!(#body #zero),
-            Ending::Filled(zero, _) => quote!(let mut out = #zero; #body out),
-        };
-        let ops = compiled.ops;
-        let name = ident(f.name);
-        let doc = doc_lines(f.doc);
-        let ops_doc = ops_doc(&ops);
-        let inline = if ops.total() <= 40 { quote!(#[inline]) } else { TokenStream::new() };
-        let vis = if public { quote!(pub) } else { TokenStream::new() };
-        // The derivatives return tuples of fixed-size matrices.
-        let tuple = matches!(f.shape, Shape::Matrices(_)).then(|| quote!(#[allow(clippy::type_complexity)]));
-        let tokens = quote! {
-            #doc
-            #ops_doc
-            #inline
-            #tuple
-            #vis fn #name(&self, #(#arg_tokens),*) -> #ret_ty {
-                #body
+        match result {
+            Ending::Tail(value) => body.push(value),
+            Ending::Filled(zero, _) if !filled => body.push(Stmt::Tail(zero)),
+            Ending::Filled(zero, _) => {
+                body.insert(0, Stmt::Let("mut out", zero));
+                body.push(Stmt::Tail(out()));
             }
-        };
+        }
+        let ops = compiled.ops;
+        let mut attrs = Vec::new();
+        if ops.total() <= 40 {
+            attrs.push("#[inline]");
+        }
+        // The derivatives return tuples of fixed-size matrices.
+        if matches!(f.shape, Shape::Matrices(_)) {
+            attrs.push("#[allow(clippy::type_complexity)]");
+        }
+        let docs = doc_texts(f.doc).chain(ops_doc_texts(&ops)).collect();
+        let tokens = self.item(&Method { docs, attrs, public, name: f.name, args, ret, body });
         let stats = FunctionStats { name: f.name, ops, temporaries: fx.program.temps.len() };
         Ok(Emitted { tokens, helpers, stats })
     }
@@ -195,7 +189,7 @@ impl ModuleCx<'_> {
         args: &[Arg],
         arg_used: &BTreeSet<Sym>,
         destructured: &BTreeSet<Sym>,
-    ) -> (Vec<TokenStream>, Vec<Stmt<'_>>) {
+    ) -> (Vec<String>, Vec<Stmt<'_>>) {
         let m = &self.d.model;
         let mut body = Vec::new();
         let mut arg_tokens = Vec::new();
@@ -204,9 +198,8 @@ impl ModuleCx<'_> {
             let name = a.name();
             let passed = (0..n).any(|i| arg_used.contains(&a.sym(i)));
             let read = (0..n).any(|i| destructured.contains(&a.sym(i)));
-            let arg = ident(&if passed || read { name.to_string() } else { format!("_{name}") });
-            let len = Literal::usize_unsuffixed(n);
-            arg_tokens.push(quote!(#arg: &[f64; #len]));
+            let unused = if passed || read { "" } else { "_" };
+            arg_tokens.push(format!("{unused}{name}: &[f64; {n}]"));
             if read {
                 body.push(self.destructure(a, destructured));
             }
@@ -236,7 +229,7 @@ struct FnCx<'a> {
     /// Symbols the function reads.
     used: BTreeSet<Sym>,
     program: &'a Program,
-    temp_names: HashMap<Expr, String>,
+    temp_names: HashMap<Expr, Cow<'a, str>>,
     leaves: HashMap<Sym, Code<'a>>,
 }
 
@@ -264,13 +257,13 @@ impl<'a> FnCx<'a> {
         // CSE names are already unique and avoid the reserved names and the
         // coordinates (`ModuleCx::cse_options`): when all are snake_case they stay.
         let temp_names = if program.temps.iter().all(|t| crate::ident::is_snake_case(&t.name)) {
-            program.temps.iter().map(|t| (t.expr, t.name.clone())).collect()
+            program.temps.iter().map(|t| (t.expr, Cow::Borrowed(t.name.as_str()))).collect()
         } else {
             let mut namer = Namer::new();
             for r in &cx.reserved() {
                 namer.reserve(r);
             }
-            program.temps.iter().map(|t| (t.expr, namer.fresh(&t.name))).collect()
+            program.temps.iter().map(|t| (t.expr, Cow::Owned(namer.fresh(&t.name)))).collect()
         };
         Ok(FnCx { cx, f, exprs, used, program, temp_names, leaves })
     }
@@ -286,10 +279,20 @@ impl<'a> FnCx<'a> {
         }
     }
 
-    /// `let name = rhs;` of temporary `i`.
+    /// `let name = rhs;` of temporary `i`: written as text when it fits
+    /// on its line (most do), else as a tree for the line breaker.
     fn let_statement(&self, i: usize) -> Result<Stmt<'_>, EmitError> {
-        let rhs = self.printer().expr(&self.program.rhs(&self.cx.d.ctx, i))?;
-        Ok(Stmt::Let(self.name_of(i), rhs))
+        let (name, rhs) = (self.name_of(i), self.program.rhs(&self.cx.d.ctx, i));
+        let mut line = String::with_capacity(2 * BODY_INDENT + name.len() + 64);
+        line.push_str("let ");
+        line.push_str(name);
+        line.push_str(" = ");
+        self.printer().expr_line(&rhs, &mut line)?;
+        line.push(';');
+        if fits_line(&line, BODY_INDENT) {
+            return Ok(Stmt::Line(line));
+        }
+        Ok(Stmt::Let(name, self.printer().expr(&rhs)?))
     }
 
     fn name_of(&self, i: usize) -> &str {
@@ -342,8 +345,8 @@ impl<'a> FnCx<'a> {
     fn straight_body<'s>(
         &'s self,
         tail: Option<usize>,
-        assigns: &[Assign<'s>],
-    ) -> Result<(Vec<TokenStream>, TokenStream, TokenStream), EmitError> {
+        assigns: Vec<Assign<'s>>,
+    ) -> Result<(Vec<String>, Vec<Stmt<'s>>, TokenStream), EmitError> {
         let n = self.program.temps.len();
         // Every symbol the outputs reach is printed by some `let` or output
         // when all temporaries are in this body.
@@ -353,17 +356,17 @@ impl<'a> FnCx<'a> {
             self.temp_leaves(0..n).into_iter().chain(self.direct_leaves(self.exprs.to_vec())).collect()
         };
         let (args, mut stmts) = self.cx.prologue(self.f.args, &used_here, &used_here);
-        let mut pending = assigns.iter().peekable();
+        let mut pending = assigns.into_iter().peekable();
         for i in 0..n {
             while let Some(a) = pending.next_if(|a| a.ready <= i) {
-                stmts.push(a.stmt.clone());
+                stmts.push(a.stmt);
             }
             if Some(i) != tail {
                 stmts.push(self.let_statement(i)?);
             }
         }
-        stmts.extend(pending.map(|a| a.stmt.clone()));
-        Ok((args, self.cx.defer(&stmts), TokenStream::new()))
+        stmts.extend(pending.map(|a| a.stmt));
+        Ok((args, stmts, TokenStream::new()))
     }
 
     /// Arguments, body and helper parts of a function split into `chunks`.
@@ -372,8 +375,8 @@ impl<'a> FnCx<'a> {
     fn chunked_body<'s>(
         &'s self,
         chunks: &[Chunk],
-        assigns: &[Assign<'s>],
-    ) -> Result<(Vec<TokenStream>, TokenStream, TokenStream), EmitError> {
+        assigns: Vec<Assign<'s>>,
+    ) -> Result<(Vec<String>, Vec<Stmt<'s>>, TokenStream), EmitError> {
         let needed_later = self.needed_later(chunks);
         let mut helpers = TokenStream::new();
         let mut parts = Vec::new();
@@ -387,24 +390,24 @@ impl<'a> FnCx<'a> {
             parts.push((format!("{}_part{}", self.f.name, k + 1), args, chunk, exports));
         }
         let (args, mut stmts) = self.cx.prologue(self.f.args, &self.used, &self.direct_leaves(self.exprs.to_vec()));
-        let mut pending = assigns.iter().peekable();
-        for (part, part_args, chunk, exports) in &parts {
+        let mut pending = assigns.into_iter().peekable();
+        for (part, part_args, chunk, exports) in parts {
             while let Some(a) = pending.next_if(|a| a.ready <= chunk.temps.start) {
-                stmts.push(a.stmt.clone());
+                stmts.push(a.stmt);
             }
-            stmts.push(self.call(part, part_args, &chunk.inputs, exports));
+            stmts.push(self.call(part, &part_args, &chunk.inputs, &exports));
         }
-        stmts.extend(pending.map(|a| a.stmt.clone()));
-        Ok((args, self.cx.defer(&stmts), helpers))
+        stmts.extend(pending.map(|a| a.stmt));
+        Ok((args, stmts, helpers))
     }
 
     /// `let [exports] = self.part(args, &[inputs]);`.
-    fn call<'s>(&'s self, part: &'s str, args: &[Arg], inputs: &[usize], exports: &[usize]) -> Stmt<'s> {
+    fn call(&self, part: String, args: &[Arg], inputs: &[usize], exports: &[usize]) -> Stmt<'_> {
         let mut call_args: Vec<Code> = args.iter().map(|a| Code::Word(Cow::Borrowed(a.name()))).collect();
         if !inputs.is_empty() {
             call_args.push(Code::Ref(Box::new(self.names_array(inputs))));
         }
-        let call = Code::Method(Box::new(Code::Word(Cow::Borrowed("self"))), part, call_args);
+        let call = Code::Method(Box::new(Code::Word(Cow::Borrowed("self"))), Cow::Owned(part), call_args);
         Stmt::LetArray(exports.iter().map(|&j| self.name_of(j)).collect(), call)
     }
 
@@ -436,10 +439,9 @@ impl<'a> FnCx<'a> {
         let args: Vec<Arg> =
             self.f.args.iter().copied().filter(|a| leaves.iter().any(|s| Arg::of(*s) == Some(*a))).collect();
         let (mut sig, mut stmts) = self.cx.prologue(&args, &leaves, &leaves);
-        let part = ident(&format!("{}_part{}", self.f.name, k + 1));
+        let part = format!("{}_part{}", self.f.name, k + 1);
         if !chunk.inputs.is_empty() {
-            let n = Literal::usize_unsuffixed(chunk.inputs.len());
-            sig.push(quote!(inputs: &[f64; #n]));
+            sig.push(format!("inputs: &[f64; {}]", chunk.inputs.len()));
             let names = chunk.inputs.iter().map(|&j| self.name_of(j)).collect();
             stmts.push(Stmt::LetArray(names, Code::Word(Cow::Borrowed("*inputs"))));
         }
@@ -447,61 +449,63 @@ impl<'a> FnCx<'a> {
             stmts.push(self.let_statement(i)?);
         }
         stmts.push(Stmt::Tail(self.names_array(exports)));
-        let body = self.cx.defer(&stmts);
-        let ne = Literal::usize_unsuffixed(exports.len());
-        let doc = doc_line(&format!("Part {} of `{}`: temporaries it computes that later parts use.", k + 1, self.f.name));
-        let helper = quote! {
-            #doc
-            fn #part(&self, #(#sig),*) -> [f64; #ne] {
-                #body
-            }
-        };
-        Ok((helper, args))
+        let docs = vec![format!("Part {} of `{}`: temporaries it computes that later parts use.", k + 1, self.f.name)];
+        let ret = Ty::Plain(format!("[f64; {}]", exports.len()));
+        let method = Method { docs, attrs: Vec::new(), public: false, name: &part, args: sig, ret, body: stmts };
+        Ok((self.cx.item(&method), args))
     }
 
     /// The return type and how the body produces the result.
-    fn result(&self, tail: Option<usize>) -> Result<(TokenStream, Ending<'_>), EmitError> {
+    fn result(&self, tail: Option<usize>) -> Result<(Ty, Ending<'_>), EmitError> {
         let printer = self.printer();
         let ctx = &self.cx.d.ctx;
         Ok(match &self.f.shape {
             Shape::Scalar => {
-                let value = match tail {
-                    Some(i) => printer.expr(&self.program.rhs(ctx, i))?,
-                    None => printer.operand_expr(self.exprs[0])?,
+                let mut line = String::with_capacity(2 * BODY_INDENT + 64);
+                let rhs = tail.map(|i| self.program.rhs(ctx, i));
+                match &rhs {
+                    Some(d) => printer.expr_line(d, &mut line)?,
+                    None => printer.operand_line(self.exprs[0], &mut line)?,
+                }
+                let value = if fits_line(&line, BODY_INDENT) {
+                    Stmt::Line(line)
+                } else {
+                    Stmt::Tail(match &rhs {
+                        Some(d) => printer.expr(d)?,
+                        None => printer.operand_expr(self.exprs[0])?,
+                    })
                 };
-                (quote!(f64), Ending::Tail(tokens(&value)?))
+                (Ty::Plain("f64".to_string()), Ending::Tail(value))
             }
             &Shape::Vector(n) => {
-                let len = Literal::usize_unsuffixed(n);
                 let assigns = self.assignments(|k| index(out(), &[k]))?;
-                (quote!([f64; #len]), Ending::Filled(quote!([0.0; #len]), assigns))
+                (Ty::Plain(format!("[f64; {n}]")), Ending::Filled(word(format!("[0.0; {n}]")), assigns))
             }
             &Shape::Matrix(rows, cols) => {
-                let (rows_l, cols_l) = (Literal::usize_unsuffixed(rows), Literal::usize_unsuffixed(cols));
                 let assigns = self.assignments(|k| index(out(), &[k / cols, k % cols]))?;
-                (quote!([[f64; #cols_l]; #rows_l]), Ending::Filled(quote!([[0.0; #cols_l]; #rows_l]), assigns))
+                let zero = word(format!("[[0.0; {cols}]; {rows}]"));
+                (Ty::Plain(format!("[[f64; {cols}]; {rows}]")), Ending::Filled(zero, assigns))
             }
             Shape::Matrices(blocks) => self.matrices_result(blocks)?,
         })
     }
 
     /// A tuple of matrices: `out.b[r][c] = ..` for every nonzero entry of block `b`.
-    fn matrices_result(&self, blocks: &[(usize, usize)]) -> Result<(TokenStream, Ending<'_>), EmitError> {
+    fn matrices_result(&self, blocks: &[(usize, usize)]) -> Result<(Ty, Ending<'_>), EmitError> {
         let starts: Vec<usize> = blocks.iter().scan(0, |at, (r, c)| Some(std::mem::replace(at, *at + r * c))).collect();
-        let types = blocks.iter().map(|&(r, c)| {
-            let (r, c) = (Literal::usize_unsuffixed(r), Literal::usize_unsuffixed(c));
-            quote!([[f64; #c]; #r])
-        });
-        let zeros = blocks.iter().map(|&(r, c)| {
-            let (r, c) = (Literal::usize_unsuffixed(r), Literal::usize_unsuffixed(c));
-            quote!([[0.0; #c]; #r])
-        });
+        let types = blocks.iter().map(|&(r, c)| format!("[[f64; {c}]; {r}]")).collect();
+        let zeros: Vec<Code> = blocks.iter().map(|&(r, c)| word(format!("[[0.0; {c}]; {r}]"))).collect();
+        // One element in parentheses is not a tuple (`syn` parses `(x)` as a parenthesized expression).
+        let zero = match <[Code; 1]>::try_from(zeros) {
+            Ok([one]) => Code::Paren(Box::new(one)),
+            Err(zeros) => Code::Tuple(zeros),
+        };
         let assigns = self.assignments(|k| {
             let b = starts.iter().rposition(|&s| s <= k).unwrap_or(0);
             let (local, cols) = (k - starts[b], blocks[b].1);
             index(Code::Field(Box::new(out()), Cow::Owned(b.to_string())), &[local / cols, local % cols])
         })?;
-        Ok((quote!((#(#types),*)), Ending::Filled(quote!((#(#zeros),*)), assigns)))
+        Ok((Ty::Tuple(types), Ending::Filled(zero, assigns)))
     }
 
     /// `place(k) = output k;` for every output that is not zero, ordered by
@@ -513,7 +517,15 @@ impl<'a> FnCx<'a> {
         let ready = self.program.output_ready(&self.cx.d.ctx);
         let mut assigns = Vec::new();
         for (k, &e) in self.exprs.iter().enumerate().filter(|(_, e)| **e != zero) {
-            assigns.push(Assign { ready: ready[k], stmt: Stmt::Assign(place(k), printer.operand_expr(e)?) });
+            let place = place(k);
+            let mut line = String::with_capacity(2 * BODY_INDENT + 64);
+            place.write_line(&mut line, "-");
+            line.push_str(" = ");
+            printer.operand_line(e, &mut line)?;
+            line.push(';');
+            let stmt =
+                if fits_line(&line, BODY_INDENT) { Stmt::Line(line) } else { Stmt::Assign(place, printer.operand_expr(e)?) };
+            assigns.push(Assign { ready: ready[k], stmt });
         }
         assigns.sort_by_key(|a| a.ready);
         Ok(assigns)
@@ -523,8 +535,8 @@ impl<'a> FnCx<'a> {
 /// How a function's body ends: a scalar tail expression, or the zero value
 /// of its array type that the output assignments fill.
 enum Ending<'a> {
-    Tail(TokenStream),
-    Filled(TokenStream, Vec<Assign<'a>>),
+    Tail(Stmt<'a>),
+    Filled(Code<'static>, Vec<Assign<'a>>),
 }
 
 /// `out[..] = value;` and how many temporaries must precede it.
@@ -542,9 +554,6 @@ fn index(base: Code<'static>, at: &[usize]) -> Code<'static> {
     at.iter().fold(base, |b, i| Code::Index(Box::new(b), Cow::Owned(i.to_string())))
 }
 
-/// An expression as tokens, for the parts still assembled by `quote!`.
-fn tokens(code: &Code<'_>) -> Result<TokenStream, EmitError> {
-    let mut text = String::new();
-    code.write_flat(&mut text);
-    TokenStream::from_str(&text).map_err(|e| EmitError::Syntax(format!("`{text}`: {e}")))
+fn word(text: String) -> Code<'static> {
+    Code::Word(Cow::Owned(text))
 }

@@ -3,15 +3,18 @@
 //!
 //! Every method is a straight-line program of [`Program`](crate::symbolic::Program)
 //! (CSE of the DAG): a `let` per named temporary, the outputs written into a
-//! fixed array. The items around them are built with `quote`, parsed by
-//! `syn` (so a bug in the emitter is an [`EmitError`], not a compile error
-//! in the user's crate) and formatted by `prettyplease`. The statements of
-//! the function bodies (destructuring of the arguments, the `let`s, the
-//! calls of split parts and their export arrays, the output assignments:
-//! nearly all of the text) are built as a small syntax tree (`code`) and
-//! laid out by the same line-breaking algorithm with the same boxes
-//! (`layout`), then put in place of a marker statement: the same bytes,
-//! without parsing them. The CSE program of each function is computed once
+//! fixed array. The items around the methods (the parameter struct, the
+//! model type, the impl blocks and their constants, the few delegating
+//! methods) are built with `quote`, parsed by `syn` (so a bug in the
+//! emitter is an [`EmitError`], not a compile error in the user's crate)
+//! and formatted by `prettyplease`. The methods computing programs (nearly
+//! all of the text) are written as text directly: their `///` lines,
+//! attributes and signature (`item`), and the statements of the body, each
+//! printed straight to one line when it fits and otherwise built as a small
+//! syntax tree (`code`) and laid out by the same line-breaking algorithm with
+//! the same boxes (`layout`); each stands in the skeleton as a marker item
+//! until the text is assembled. The bytes are those `prettyplease` prints,
+//! without parsing the methods. The CSE program of each function is computed once
 //! ([`Outputs::compiled`](crate::outputs::Outputs::compiled)), shared with
 //! the choice of the forward-dynamics route.
 //! Output is deterministic: the same model gives the same bytes.
@@ -21,15 +24,17 @@
 //! selection holds every method of the trait; otherwise the selected trait
 //! methods are inherent `pub fn`s with the same signatures.
 //!
-//! Parts: `printer` (expressions as `code`), `code` (expressions and
-//! statements, their boxes and breaks), `layout` (line breaking), `function` (one function from
-//! its table entry), `module` (the items), `header` (the `//` comment),
-//! `docs` (every `///` line).
+//! Parts: `printer` (expressions as one line of text or as `code`), `code`
+//! (expressions and statements, their boxes and breaks), `layout` (line
+//! breaking), `item` (a method as text), `function` (one function from its
+//! table entry), `module` (the items), `header` (the `//` comment), `docs`
+//! (the `///` lines made from text).
 
 mod code;
 mod docs;
 mod function;
 mod header;
+mod item;
 mod layout;
 mod module;
 mod printer;
@@ -107,16 +112,16 @@ pub fn emit_with_stats(d: &Derived, opts: &EmitOptions) -> Result<(String, Vec<F
         #derivatives
     };
     let parsed: syn::File = syn::parse2(file).map_err(|e| EmitError::Syntax(e.to_string()))?;
-    // Items are spaced before the statements go in: no statement line ends
-    // an item or starts one, and the skeleton is a small part of the text.
+    // Items are spaced before the methods go in (their markers count as
+    // items): the skeleton is a small part of the text.
     let body = fill_texts(&module::space_items(&prettyplease::unparse(&parsed)), &cx.texts.borrow())?;
     Ok((format!("{}{body}", header::header(d, opts, &methods.stats, with_trait)), methods.stats))
 }
 
-/// `text` with every marker statement `__eomgen_text!(k);` replaced by the
-/// `k`-th run of statements (written at [`function::BODY_INDENT`]).
-fn fill_texts(text: &str, runs: &[String]) -> Result<String, EmitError> {
-    let mut out = String::with_capacity(text.len() + runs.iter().map(String::len).sum::<usize>());
+/// `text` with every marker item `__eomgen_item!(k);` replaced by the
+/// `k`-th method written as text (at [`item::ITEM_INDENT`]).
+fn fill_texts(text: &str, items: &[String]) -> Result<String, EmitError> {
+    let mut out = String::with_capacity(text.len() + items.iter().map(String::len).sum::<usize>());
     let mut filled = 0;
     for line in text.split_inclusive('\n') {
         let body = line.trim_start_matches(' ');
@@ -125,19 +130,19 @@ fn fill_texts(text: &str, runs: &[String]) -> Result<String, EmitError> {
             .and_then(|r| r.strip_prefix("!("))
             .and_then(|r| r.trim_end().strip_suffix(");"))
             .and_then(|k| k.parse::<usize>().ok());
-        match k.and_then(|k| runs.get(k)) {
-            Some(_) if line.len() - body.len() != function::BODY_INDENT => {
-                return Err(EmitError::Syntax(format!("statements at column {}", line.len() - body.len())));
+        match k.and_then(|k| items.get(k)) {
+            Some(_) if line.len() - body.len() != item::ITEM_INDENT => {
+                return Err(EmitError::Syntax(format!("method at column {}", line.len() - body.len())));
             }
-            Some(run) => {
-                out.push_str(run);
+            Some(text) => {
+                out.push_str(text);
                 filled += 1;
             }
             None => out.push_str(line),
         }
     }
-    if filled != runs.len() {
-        return Err(EmitError::Syntax(format!("{filled} of {} statement runs placed", runs.len())));
+    if filled != items.len() {
+        return Err(EmitError::Syntax(format!("{filled} of {} methods placed", items.len())));
     }
     Ok(out)
 }
