@@ -46,6 +46,7 @@
 //!   with the [`DynamicsSystem`] adapter.
 //! - [`rotation`]: DCM, 3-2-1 Euler angles, quaternions, axis-angle (thesis ch. 3).
 //! - [`linalg`]: the Cholesky solve of mass matrices.
+//! - [`math`]: the inlined `sin` and `cos` generated code calls.
 //! - [`orbit`]: orbital elements to and from position and velocity, the LVLH frame.
 //! - `integrate` (feature `std`): RK4, DOPRI5, DOP853.
 //! - `simulate` (feature `std`): simulation driver, trajectories, CSV output.
@@ -118,6 +119,7 @@
 
 pub mod dynamics;
 pub mod linalg;
+pub mod math;
 pub mod orbit;
 pub mod rotation;
 pub mod system;
