@@ -140,8 +140,9 @@ impl Builder {
         self
     }
 
-    /// Generate code for a `#![no_std]` crate: math through `eomgen_runtime::libm`
-    /// instead of the std-only `f64` methods (see [`EmitOptions::no_std`]).
+    /// Generate code for a `#![no_std]` crate: `sqrt` and `powi` through
+    /// `eomgen_runtime::libm` instead of the std-only `f64` methods (see
+    /// [`EmitOptions::no_std`]).
     pub fn no_std(mut self, no_std: bool) -> Self {
         self.no_std = no_std;
         self

@@ -131,8 +131,9 @@ pub mod integrate;
 pub mod simulate;
 
 /// The math library of `no_std` generated code (`EmitOptions::no_std`):
-/// it calls `eomgen_runtime::libm::{sin, cos, sqrt, pow}`, so the crate
-/// including it needs no `libm` dependency of its own.
+/// it calls `eomgen_runtime::libm::{sqrt, pow}` (and, through [`math`],
+/// `sin` and `cos` of large arguments), so the crate including it needs no
+/// `libm` dependency of its own.
 pub use libm;
 
 pub use dynamics::{Dynamics, DynamicsDerivatives, LayoutError, check_layout, check_layout_of, qdot_from_layout};

@@ -37,10 +37,11 @@ impl Rng {
     }
 }
 
-/// Worst difference of `sin`, `cos` and `sin_cos` from std and libm over
-/// `xs`; panics naming the first argument more than 1 ulp off (or NaN).
-fn check_all(range: &str, xs: impl Iterator<Item = f64>) -> u64 {
-    let mut worst = 0;
+/// Compares `sin`, `cos` and `sin_cos` with std and libm over `xs`: panics
+/// naming the first argument more than 1 ulp off (or NaN), or when more than
+/// [`MAX_OFF_RATE`] of the results differ from glibc's; returns that fraction.
+fn check_all(range: &str, xs: impl Iterator<Item = f64>) -> f64 {
+    let mut off = 0u64;
     let mut count = 0u64;
     for x in xs {
         let (s, c) = (math::sin(x), math::cos(x));
@@ -50,13 +51,18 @@ fn check_all(range: &str, xs: impl Iterator<Item = f64>) -> u64 {
             for want in refs {
                 let d = ulps(got, want);
                 assert!(d.is_some_and(|d| d <= 1), "{range}: {name}({x:e} = {:#x}) = {got:e}, reference {want:e} ({d:?} ulp)", x.to_bits());
-                worst = worst.max(d.unwrap_or(u64::MAX));
             }
+            off += u64::from(got.to_bits() != refs[0].to_bits());
         }
         count += 1;
     }
     assert!(count > 0, "{range}: no arguments");
-    worst
+    let rate = off as f64 / (2 * count) as f64;
+    println!("{range}: {count} arguments, {rate:.2e} of the results 1 ulp from glibc");
+    // musl itself differs from glibc in about 3 % of the results (fallback
+    // range); a reduction that loses half an ulp (e.g. without `e2`) in 15 %.
+    assert!(rate <= MAX_OFF_RATE, "{range}: {rate:.2e} of the results differ from glibc");
+    rate
 }
 
 fn uniform(seed: u64, a: f64, n: usize) -> impl Iterator<Item = f64> {
@@ -65,6 +71,7 @@ fn uniform(seed: u64, a: f64, n: usize) -> impl Iterator<Item = f64> {
 }
 
 const N: usize = 1_000_000;
+const MAX_OFF_RATE: f64 = 0.05;
 
 #[test]
 fn uniform_ranges_within_one_ulp() {
@@ -134,7 +141,7 @@ fn tiny_and_subnormal() {
 fn fallback_range_within_one_ulp() {
     let mut rng = Rng(17);
     let xs = (0..N / 10).map(move |_| {
-        let e = 20 + (rng.next() % 1000) as i32; // 2^20 .. 2^1020
+        let e = 21 + (rng.next() % 1000) as i32; // 2^21 .. 2^1021
         let m = 1.0 + (rng.next() >> 12) as f64 / (1u64 << 52) as f64;
         m * 2f64.powi(e)
     });

@@ -23,8 +23,9 @@ pub struct EmitOptions {
     /// of at most this many statements: rustc's debug info nests one scope
     /// per `let`, and a few thousand overflow its stack (and its time grows).
     pub max_statements_per_fn: usize,
-    /// Emit code for `#![no_std]` crates: `sin`, `cos`, `sqrt` and `powi` become
-    /// calls of `eomgen_runtime::libm` (the `f64` methods need `std`). The
+    /// Emit code for `#![no_std]` crates: `sqrt` and `powi` become calls of
+    /// `eomgen_runtime::libm` (the `f64` methods need `std`; `sin` and `cos`
+    /// are `eomgen_runtime::math` calls in both modes). The
     /// crate then depends on `eomgen-runtime` with `default-features = false`.
     pub no_std: bool,
     /// The functions to emit (default: all). See [`crate::outputs`] for the

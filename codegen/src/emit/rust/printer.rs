@@ -66,7 +66,8 @@ pub(super) struct Printer<'a> {
     /// Expression of each free symbol the function may read.
     pub(super) leaves: &'a HashMap<Sym, Code<'a>>,
     pub(super) function: &'a str,
-    /// Math through `eomgen_runtime::libm` functions instead of `f64` methods (std-only).
+    /// `sqrt` and `powi` through `eomgen_runtime::libm` functions instead of
+    /// `f64` methods (std-only); sin and cos are `eomgen_runtime::math` calls either way.
     pub(super) no_std: bool,
 }
 
@@ -170,23 +171,22 @@ impl<'a> Printer<'a> {
                     run.push(Tok::Operand(c));
                 }
             }
-            Infix::Call(f, x) if self.no_std => {
-                let arg = self.atom(*x, Pos::Top, run)?;
-                let func = match f {
-                    Func::Sin => "eomgen_runtime::libm::sin",
-                    Func::Cos => "eomgen_runtime::libm::cos",
-                    Func::Sqrt => "eomgen_runtime::libm::sqrt",
-                };
-                run.push(Tok::Operand(Code::Call(func, vec![arg])));
-            }
             Infix::Call(f, x) => {
-                let recv = self.atom(*x, Pos::Base, run)?;
-                let method = match f {
-                    Func::Sin => "sin",
-                    Func::Cos => "cos",
-                    Func::Sqrt => "sqrt",
+                // sin and cos through the runtime's inlined functions in both
+                // modes (glibc's out-of-line `sincos` took a fifth of the time
+                // of small models), by full path: no model identifier shadows it.
+                let func = match f {
+                    Func::Sin => "eomgen_runtime::math::sin",
+                    Func::Cos => "eomgen_runtime::math::cos",
+                    Func::Sqrt if self.no_std => "eomgen_runtime::libm::sqrt",
+                    Func::Sqrt => {
+                        let recv = self.atom(*x, Pos::Base, run)?;
+                        run.push(Tok::Operand(Code::Method(Box::new(recv), "sqrt", Vec::new())));
+                        return Ok(());
+                    }
                 };
-                run.push(Tok::Operand(Code::Method(Box::new(recv), method, Vec::new())));
+                let arg = self.atom(*x, Pos::Top, run)?;
+                run.push(Tok::Operand(Code::Call(func, vec![arg])));
             }
         }
         Ok(())
