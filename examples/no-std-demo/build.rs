@@ -1,5 +1,6 @@
-// Generates bundled models in no_std mode: `sin`, `cos`, `sqrt` and `powi`
-// become `eomgen_runtime::libm` calls (the `f64` methods need std).
+// Generates bundled models in no_std mode: `sqrt` and `powi` become
+// `eomgen_runtime::libm` calls (the `f64` methods need std); `sin` and `cos`
+// are `eomgen_runtime::math` calls in both modes.
 fn main() -> Result<(), eomgen::Error> {
     eomgen::Builder::new()
         .models([

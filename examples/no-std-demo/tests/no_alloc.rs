@@ -190,7 +190,7 @@ where
 {
     assert_eq!(A::QUATERNIONS, B::QUATERNIONS);
     assert_eq!(A::Q_NAMES, B::Q_NAMES);
-    // libm and the platform's libm differ by an ulp or so per call.
+    // sqrt and powi: libm and the platform's libm differ by an ulp or so per call.
     let close = |what: &str, x: &[f64], y: &[f64]| assert_close(&format!("{label} {what}"), x, y, 1e-12);
     for seed in 0..50 {
         let (q, v, u) = state::<NQ, NV, NU>(A::QUATERNIONS, seed);
@@ -233,15 +233,15 @@ fn no_std_and_std_modules_agree() {
 }
 
 #[test]
-fn no_std_text_calls_libm_not_f64_methods() {
+fn no_std_text_calls_runtime_math_not_f64_methods() {
     let text = include_str!(concat!(env!("OUT_DIR"), "/satellite_three_link_arm.rs"));
     assert!(
-        text.contains("eomgen_runtime::libm::sin("),
-        "no libm::sin call"
+        text.contains("eomgen_runtime::math::sin("),
+        "no math::sin call"
     );
     assert!(
-        text.contains("eomgen_runtime::libm::cos("),
-        "no libm::cos call"
+        text.contains("eomgen_runtime::math::cos("),
+        "no math::cos call"
     );
     for method in [".sin()", ".cos()", ".sqrt()", ".powi("] {
         assert!(
