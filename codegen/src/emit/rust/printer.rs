@@ -173,7 +173,7 @@ impl<'a> Printer<'a> {
             }
             Infix::Call(f, x) => {
                 // sin and cos through the runtime's inlined functions in both
-                // modes (glibc's out-of-line `sincos` took a fifth of the time
+                // modes (glibc's out-of-line `sincos` was a fifth of the instructions
                 // of small models), by full path: no model identifier shadows it.
                 let func = match f {
                     Func::Sin => "eomgen_runtime::math::sin",
