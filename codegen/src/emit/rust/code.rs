@@ -46,7 +46,7 @@ impl Op {
 /// from the function being emitted.
 #[derive(Clone, Debug, PartialEq)]
 pub(super) enum Code<'a> {
-    /// An identifier, a literal or a path (`eomgen_runtime::libm::sin`).
+    /// An identifier, a literal or a path (`eomgen_runtime::math::sin`).
     Word(Cow<'a, str>),
     /// `p.name`: a field of the parameters.
     Param(&'a str),

@@ -67,7 +67,8 @@ pub(super) struct Printer<'a> {
     /// Expression of each free symbol the function may read.
     pub(super) leaves: &'a HashMap<Sym, Code<'a>>,
     pub(super) function: &'a str,
-    /// Math through `eomgen_runtime::libm` functions instead of `f64` methods (std-only).
+    /// `sqrt` and `powi` through `eomgen_runtime::libm` functions instead of
+    /// `f64` methods (std-only); sin and cos are `eomgen_runtime::math` calls either way.
     pub(super) no_std: bool,
 }
 
@@ -173,20 +174,16 @@ impl<'a> Printer<'a> {
         Ok(())
     }
 
-    /// `sin(x)`, `cos(x)`, `sqrt(x)`: `x.sin()` (no_std: `eomgen_runtime::libm::sin(x)`).
+    /// `sin(x)`, `cos(x)`: `eomgen_runtime::math::sin(x)` in both modes; `sqrt(x)`: `x.sqrt()` (no_std: `eomgen_runtime::libm::sqrt(x)`).
     fn call<S: Sink<'a>>(&self, f: Func, x: Expr, sink: &mut S) -> Result<(), EmitError> {
-        let group = if self.no_std {
-            Group::Call(match f {
-                Func::Sin => "eomgen_runtime::libm::sin",
-                Func::Cos => "eomgen_runtime::libm::cos",
-                Func::Sqrt => "eomgen_runtime::libm::sqrt",
-            })
-        } else {
-            Group::Method(match f {
-                Func::Sin => "sin",
-                Func::Cos => "cos",
-                Func::Sqrt => "sqrt",
-            })
+        // sin and cos through the runtime's inlined functions in both modes
+        // (glibc's out-of-line `sincos` was a fifth of the instructions of
+        // small models), by full path: no model identifier shadows it.
+        let group = match f {
+            Func::Sin => Group::Call("eomgen_runtime::math::sin"),
+            Func::Cos => Group::Call("eomgen_runtime::math::cos"),
+            Func::Sqrt if self.no_std => Group::Call("eomgen_runtime::libm::sqrt"),
+            Func::Sqrt => Group::Method("sqrt"),
         };
         self.grouped(x, group, sink)
     }
