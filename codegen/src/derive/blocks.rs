@@ -74,6 +74,8 @@ fn mat_vec(ctx: &mut Ctx, m: &M3, x: &[Expr]) -> Vec<Expr> {
 
 /// The inverse of a symmetric 3x3 matrix as `adj(m) / det(m)`, each entry
 /// kept whole and named `{tag}_{r}{c}`.
+// Upper-triangle loops over (r, c), each entry mirrored to (c, r).
+#[allow(clippy::needless_range_loop)]
 fn inverse_sym3(ctx: &mut Ctx, m: &M3, tag: &str) -> M3 {
     let z = ctx.zero();
     let mut adj = [[z; 3]; 3];
