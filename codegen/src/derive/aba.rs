@@ -140,8 +140,15 @@ enum Pivot {
 }
 
 impl Pivot {
+    /// Blocks where `L^T D L` would chain four or more pivots (a sparse
+    /// root, e.g. a bus whose children sit on its axes, chains fewer, and
+    /// its factorisation is both shorter and cheaper).
     fn factor(ctx: &mut Ctx, d: &[Vec<Expr>], root: bool, tag: &str) -> Pivot {
-        if root && d.len() == 6 { Pivot::Blocks(Blocks6::factor(ctx, d, tag)) } else { Pivot::Ltdl(Ltdl::factor(ctx, d, tag)) }
+        if root && d.len() == 6 && pivot_chain(ctx, d) >= 4 {
+            Pivot::Blocks(Blocks6::factor(ctx, d, tag))
+        } else {
+            Pivot::Ltdl(Ltdl::factor(ctx, d, tag))
+        }
     }
 
     fn solve(&self, ctx: &mut Ctx, b: &[Expr]) -> Vec<Expr> {
@@ -210,6 +217,25 @@ impl Projected<'_> {
         }
         (ia, pa)
     }
+}
+
+/// The longest chain of pivots of `L^T D L` (RBDA table 6.3: pivot `i`
+/// waits for pivot `k` where `h_ki` is non-zero after fill-in), each a
+/// division on the critical path.
+fn pivot_chain(ctx: &Ctx, d: &[Vec<Expr>]) -> usize {
+    let n = d.len();
+    let mut nz: Vec<Vec<bool>> = d.iter().map(|row| row.iter().map(|&x| !ctx.is_zero(x)).collect()).collect();
+    let mut chain = vec![1; n];
+    for k in (0..n).rev() {
+        for i in (0..k).rev() {
+            if nz[k][i] {
+                chain[i] = chain[i].max(chain[k] + 1);
+                let row_k = nz[k].clone();
+                nz[i].iter_mut().zip(&row_k).take(i + 1).for_each(|(a, b)| *a |= *b);
+            }
+        }
+    }
+    chain.into_iter().max().unwrap_or(0)
 }
 
 /// `r` if `s` is the unit vector `e_r`.
