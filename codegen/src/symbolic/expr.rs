@@ -180,6 +180,8 @@ pub struct Ctx {
     whole: rustc_hash::FxHashSet<Expr>,
     /// Is a power among them (see [`Ctx::collects_unchanged`])?
     whole_powers: bool,
+    /// The node -1, once [`Ctx::neg`] has built it.
+    minus_one: Option<Expr>,
 }
 
 impl Ctx {
@@ -337,7 +339,16 @@ impl Ctx {
 
     /// `-a`, stored as `(-1) a`.
     pub fn neg(&mut self, a: Expr) -> Expr {
-        let m1 = self.num(-1.0);
+        // The node -1 is looked up once: negations are very common products.
+        let m1 = match self.minus_one {
+            Some(m1) => m1,
+            None => {
+                let m1 = self.num(-1.0);
+                self.minus_one = Some(m1);
+                m1
+            }
+        };
+        debug_assert_eq!(m1, self.num(-1.0), "the cached -1");
         self.mul(m1, a)
     }
 
@@ -349,18 +360,71 @@ impl Ctx {
     /// pass sums through unchanged (a rotation's unit entry), and flattening
     /// them level after level would also copy O(n) terms per level.
     pub fn sum(&mut self, terms: &[Expr]) -> Expr {
-        // Two distinct terms that are neither numbers, nor nested sums, nor
-        // numeric multiples: the general rules below give exactly this sum.
-        if let &[a, b] = terms
-            && a != b
-            && self.is_plain_term(a)
-            && self.is_plain_term(b)
-        {
-            let s = self.intern_key(Key::Add(&[a.min(b), a.max(b)]));
-            debug_assert_eq!(s, self.sum_by_rules(terms), "two plain terms");
+        // The most common shape (a dot product, a difference) has nothing
+        // to collect or flatten: built directly, without rebuilding terms.
+        if let Some(s) = self.sum_of_distinct(terms) {
+            debug_assert_eq!(s, self.sum_by_rules(terms), "distinct terms");
             return s;
         }
         self.sum_by_rules(terms)
+    }
+
+    /// The sum when the general rules keep every term as it is: zeros
+    /// dropped, at most one other number (first), no two terms with the
+    /// same rest (nothing to collect), none a sum they may flatten or a
+    /// multiple of one; the others ordered by rest, as the general rules
+    /// order them. Looks up only the sum itself; `None` for other shapes.
+    fn sum_of_distinct(&mut self, terms: &[Expr]) -> Option<Expr> {
+        let mut constant = None;
+        let mut kept: SmallVec<[(Expr, Expr); 8]> = SmallVec::new();
+        for &t in terms {
+            if t == self.zero() {
+                continue;
+            }
+            match self.kept_rest(t) {
+                Some(rest) => kept.push((rest, t)),
+                None if constant.is_none() && matches!(self.node(t), Node::Num(_)) => constant = Some(t),
+                None => return None,
+            }
+        }
+        kept.sort_unstable_by_key(|p| p.0);
+        if kept.windows(2).any(|w| w[0].0 == w[1].0) {
+            return None;
+        }
+        let mut out: SmallVec<[Expr; 8]> = constant.into_iter().collect();
+        out.extend(kept.iter().map(|p| p.1));
+        Some(match out.len() {
+            0 => self.zero(),
+            1 => out[0],
+            _ => self.intern_key(Key::Add(&out)),
+        })
+    }
+
+    /// The rest of `t` (`t` is `c rest`) when [`Ctx::sum`] keeps `t` as it
+    /// is, found without building a node: `None` for a number, a sum it may
+    /// flatten or a multiple of one, and a term it would rebuild differently
+    /// (`c a b`, whose rest `a b` would have to be looked up).
+    fn kept_rest(&self, t: Expr) -> Option<Expr> {
+        match self.node(t) {
+            Node::Num(_) => None,
+            Node::Mul(fs) => match self.node(fs[0]) {
+                Node::Num(_) if fs.len() == 2 => {
+                    let rest = fs[1];
+                    // `Ctx::term` rebuilds `c rest` as `t` only for a rest it keeps as one factor.
+                    let one_factor = match self.node(rest) {
+                        Node::Num(_) => false,
+                        Node::Mul(_) => self.whole.contains(&rest),
+                        Node::Add(inner) => inner.len() > FLATTEN_MAX || self.whole.contains(&rest),
+                        _ => true,
+                    };
+                    (one_factor && self.collects_unchanged(rest)).then_some(rest)
+                }
+                Node::Num(_) => None,
+                _ => self.collects_unchanged(t).then_some(t),
+            },
+            Node::Add(inner) => (inner.len() > FLATTEN_MAX || self.whole.contains(&t)).then_some(t),
+            _ => Some(t),
+        }
     }
 
     /// [`Ctx::sum`] by its general rules.
@@ -401,17 +465,6 @@ impl Ctx {
             0 => self.zero(),
             1 => out[0],
             _ => self.intern_key(Key::Add(&out)),
-        }
-    }
-
-    /// Is `t` a term that [`Ctx::sum`] keeps as it is, coefficient 1: not a
-    /// number, not a product with a coefficient, not a sum it may flatten?
-    fn is_plain_term(&self, t: Expr) -> bool {
-        match self.node(t) {
-            Node::Num(_) => false,
-            Node::Mul(fs) => !matches!(self.node(fs[0]), Node::Num(_)) && self.collects_unchanged(t),
-            Node::Add(inner) => inner.len() > FLATTEN_MAX || self.whole.contains(&t),
-            _ => true,
         }
     }
 
