@@ -371,24 +371,39 @@ impl Ctx {
 
     /// The sum when the general rules keep every term as it is: zeros
     /// dropped, at most one other number (first), no two terms with the
-    /// same rest (nothing to collect), none a sum they may flatten or a
-    /// multiple of one; the others ordered by rest, as the general rules
-    /// order them. Looks up only the sum itself; `None` for other shapes.
+    /// same rest (nothing to collect), no nested sum they flatten; the
+    /// others ordered by rest, as the general rules order them. `None` for
+    /// other shapes. Rests are split off as the general rules split them,
+    /// in the same order, so the same nodes are added to the arena.
     fn sum_of_distinct(&mut self, terms: &[Expr]) -> Option<Expr> {
         let mut constant = None;
+        // (rest, term) of every term but the number, and the nested sums among the rests.
         let mut kept: SmallVec<[(Expr, Expr); 8]> = SmallVec::new();
+        let mut nested: SmallVec<[Expr; 4]> = SmallVec::new();
         for &t in terms {
             if t == self.zero() {
                 continue;
             }
-            match self.kept_rest(t) {
-                Some(rest) => kept.push((rest, t)),
-                None if constant.is_none() && matches!(self.node(t), Node::Num(_)) => constant = Some(t),
-                None => return None,
+            if matches!(self.node(t), Node::Num(_)) {
+                if constant.replace(t).is_some() {
+                    return None;
+                }
+                continue;
             }
+            let (c, rest) = self.split_coefficient(t);
+            if !self.rebuilds(t, c, rest) {
+                return None;
+            }
+            if self.may_flatten(rest) {
+                nested.push(rest);
+            }
+            kept.push((rest, t));
         }
         kept.sort_unstable_by_key(|p| p.0);
         if kept.windows(2).any(|w| w[0].0 == w[1].0) {
+            return None;
+        }
+        if !nested.is_empty() && !self.keeps_nested(&mut nested, &kept, constant.is_some()) {
             return None;
         }
         let mut out: SmallVec<[Expr; 8]> = constant.into_iter().collect();
@@ -400,31 +415,43 @@ impl Ctx {
         })
     }
 
-    /// The rest of `t` (`t` is `c rest`) when [`Ctx::sum`] keeps `t` as it
-    /// is, found without building a node: `None` for a number, a sum it may
-    /// flatten or a multiple of one, and a term it would rebuild differently
-    /// (`c a b`, whose rest `a b` would have to be looked up).
-    fn kept_rest(&self, t: Expr) -> Option<Expr> {
-        match self.node(t) {
-            Node::Num(_) => None,
-            Node::Mul(fs) => match self.node(fs[0]) {
-                Node::Num(_) if fs.len() == 2 => {
-                    let rest = fs[1];
-                    // `Ctx::term` rebuilds `c rest` as `t` only for a rest it keeps as one factor.
-                    let one_factor = match self.node(rest) {
-                        Node::Num(_) => false,
-                        Node::Mul(_) => self.whole.contains(&rest),
-                        Node::Add(inner) => inner.len() > FLATTEN_MAX || self.whole.contains(&rest),
-                        _ => true,
-                    };
-                    (one_factor && self.collects_unchanged(rest)).then_some(rest)
-                }
-                Node::Num(_) => None,
-                _ => self.collects_unchanged(t).then_some(t),
-            },
-            Node::Add(inner) => (inner.len() > FLATTEN_MAX || self.whole.contains(&t)).then_some(t),
-            _ => Some(t),
+    /// Does [`Ctx::term`] of `c rest` (split from `t`) give `t` back?
+    fn rebuilds(&self, t: Expr, c: f64, rest: Expr) -> bool {
+        if !self.collects_unchanged(rest) {
+            return false;
         }
+        if c == 1.0 {
+            return true;
+        }
+        // `term` spreads a rest's factors unless the rest is kept whole.
+        let spread = matches!(self.node(rest), Node::Mul(_)) && !self.whole.contains(&rest);
+        matches!(self.node(t), Node::Mul(fs) if spread == (fs.len() > 2))
+    }
+
+    /// Is `rest` a sum that [`Ctx::sum`] may flatten into its parent?
+    fn may_flatten(&self, rest: Expr) -> bool {
+        matches!(self.node(rest), Node::Add(inner) if inner.len() <= FLATTEN_MAX && !self.whole.contains(&rest))
+    }
+
+    /// Do the general rules keep each of the `nested` sums one term, as no
+    /// term of theirs merges with another (`Ctx::distributes`)? Their terms
+    /// must not share a rest with each other or with a term of the sum
+    /// (`kept`), and a number among them must not meet a constant. Splits
+    /// their terms in the order the general rules do (ascending sum).
+    fn keeps_nested(&mut self, nested: &mut [Expr], kept: &[(Expr, Expr)], constant: bool) -> bool {
+        nested.sort_unstable();
+        let mut claimed: SmallVec<[Expr; 16]> = kept.iter().map(|p| p.0).collect();
+        for &s in nested.iter() {
+            for i in 0..self.children(s).len() {
+                let (_, rest) = self.split_coefficient(self.children(s)[i]);
+                if constant && matches!(self.node(rest), Node::Num(_)) {
+                    return false;
+                }
+                claimed.push(rest);
+            }
+        }
+        claimed.sort_unstable();
+        !claimed.windows(2).any(|w| w[0] == w[1])
     }
 
     /// [`Ctx::sum`] by its general rules.
