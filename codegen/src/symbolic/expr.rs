@@ -180,6 +180,8 @@ pub struct Ctx {
     whole: rustc_hash::FxHashSet<Expr>,
     /// Is a power among them (see [`Ctx::collects_unchanged`])?
     whole_powers: bool,
+    /// The node -1, once [`Ctx::neg`] has built it.
+    minus_one: Option<Expr>,
 }
 
 impl Ctx {
@@ -337,7 +339,16 @@ impl Ctx {
 
     /// `-a`, stored as `(-1) a`.
     pub fn neg(&mut self, a: Expr) -> Expr {
-        let m1 = self.num(-1.0);
+        // The node -1 is looked up once: negations are very common products.
+        let m1 = match self.minus_one {
+            Some(m1) => m1,
+            None => {
+                let m1 = self.num(-1.0);
+                self.minus_one = Some(m1);
+                m1
+            }
+        };
+        debug_assert_eq!(m1, self.num(-1.0), "the cached -1");
         self.mul(m1, a)
     }
 
@@ -349,18 +360,98 @@ impl Ctx {
     /// pass sums through unchanged (a rotation's unit entry), and flattening
     /// them level after level would also copy O(n) terms per level.
     pub fn sum(&mut self, terms: &[Expr]) -> Expr {
-        // Two distinct terms that are neither numbers, nor nested sums, nor
-        // numeric multiples: the general rules below give exactly this sum.
-        if let &[a, b] = terms
-            && a != b
-            && self.is_plain_term(a)
-            && self.is_plain_term(b)
-        {
-            let s = self.intern_key(Key::Add(&[a.min(b), a.max(b)]));
-            debug_assert_eq!(s, self.sum_by_rules(terms), "two plain terms");
+        // The most common shape (a dot product, a difference) has nothing
+        // to collect or flatten: built directly, without rebuilding terms.
+        if let Some(s) = self.sum_of_distinct(terms) {
+            debug_assert_eq!(s, self.sum_by_rules(terms), "distinct terms");
             return s;
         }
         self.sum_by_rules(terms)
+    }
+
+    /// The sum when the general rules keep every term as it is: zeros
+    /// dropped, at most one other number (first), no two terms with the
+    /// same rest (nothing to collect), no nested sum they flatten; the
+    /// others ordered by rest, as the general rules order them. `None` for
+    /// other shapes. Rests are split off as the general rules split them,
+    /// in the same order, so the same nodes are added to the arena.
+    fn sum_of_distinct(&mut self, terms: &[Expr]) -> Option<Expr> {
+        let mut constant = None;
+        // (rest, term) of every term but the number, and the nested sums among the rests.
+        let mut kept: SmallVec<[(Expr, Expr); 8]> = SmallVec::new();
+        let mut nested: SmallVec<[Expr; 4]> = SmallVec::new();
+        for &t in terms {
+            if t == self.zero() {
+                continue;
+            }
+            if matches!(self.node(t), Node::Num(_)) {
+                if constant.replace(t).is_some() {
+                    return None;
+                }
+                continue;
+            }
+            let (c, rest) = self.split_coefficient(t);
+            if !self.rebuilds(t, c, rest) {
+                return None;
+            }
+            if self.may_flatten(rest) {
+                nested.push(rest);
+            }
+            kept.push((rest, t));
+        }
+        kept.sort_unstable_by_key(|p| p.0);
+        if kept.windows(2).any(|w| w[0].0 == w[1].0) {
+            return None;
+        }
+        if !nested.is_empty() && !self.keeps_nested(&mut nested, &kept, constant.is_some()) {
+            return None;
+        }
+        let mut out: SmallVec<[Expr; 8]> = constant.into_iter().collect();
+        out.extend(kept.iter().map(|p| p.1));
+        Some(match out.len() {
+            0 => self.zero(),
+            1 => out[0],
+            _ => self.intern_key(Key::Add(&out)),
+        })
+    }
+
+    /// Does [`Ctx::term`] of `c rest` (split from `t`) give `t` back?
+    fn rebuilds(&self, t: Expr, c: f64, rest: Expr) -> bool {
+        if !self.collects_unchanged(rest) {
+            return false;
+        }
+        if c == 1.0 {
+            return true;
+        }
+        // `term` spreads a rest's factors unless the rest is kept whole.
+        let spread = matches!(self.node(rest), Node::Mul(_)) && !self.whole.contains(&rest);
+        matches!(self.node(t), Node::Mul(fs) if spread == (fs.len() > 2))
+    }
+
+    /// Is `rest` a sum that [`Ctx::sum`] may flatten into its parent?
+    fn may_flatten(&self, rest: Expr) -> bool {
+        matches!(self.node(rest), Node::Add(inner) if inner.len() <= FLATTEN_MAX && !self.whole.contains(&rest))
+    }
+
+    /// Do the general rules keep each of the `nested` sums one term, as no
+    /// term of theirs merges with another (`Ctx::distributes`)? Their terms
+    /// must not share a rest with each other or with a term of the sum
+    /// (`kept`), and a number among them must not meet a constant. Splits
+    /// their terms in the order the general rules do (ascending sum).
+    fn keeps_nested(&mut self, nested: &mut [Expr], kept: &[(Expr, Expr)], constant: bool) -> bool {
+        nested.sort_unstable();
+        let mut claimed: SmallVec<[Expr; 16]> = kept.iter().map(|p| p.0).collect();
+        for &s in nested.iter() {
+            for i in 0..self.children(s).len() {
+                let (_, rest) = self.split_coefficient(self.children(s)[i]);
+                if constant && matches!(self.node(rest), Node::Num(_)) {
+                    return false;
+                }
+                claimed.push(rest);
+            }
+        }
+        claimed.sort_unstable();
+        !claimed.windows(2).any(|w| w[0] == w[1])
     }
 
     /// [`Ctx::sum`] by its general rules.
@@ -401,17 +492,6 @@ impl Ctx {
             0 => self.zero(),
             1 => out[0],
             _ => self.intern_key(Key::Add(&out)),
-        }
-    }
-
-    /// Is `t` a term that [`Ctx::sum`] keeps as it is, coefficient 1: not a
-    /// number, not a product with a coefficient, not a sum it may flatten?
-    fn is_plain_term(&self, t: Expr) -> bool {
-        match self.node(t) {
-            Node::Num(_) => false,
-            Node::Mul(fs) => !matches!(self.node(fs[0]), Node::Num(_)) && self.collects_unchanged(t),
-            Node::Add(inner) => inner.len() > FLATTEN_MAX || self.whole.contains(&t),
-            _ => true,
         }
     }
 
