@@ -230,8 +230,9 @@ fn pivot_chain(ctx: &Ctx, d: &[Vec<Expr>]) -> usize {
         for i in (0..k).rev() {
             if nz[k][i] {
                 chain[i] = chain[i].max(chain[k] + 1);
-                let row_k = nz[k].clone();
-                nz[i].iter_mut().zip(&row_k).take(i + 1).for_each(|(a, b)| *a |= *b);
+                // fill-in: row i takes row k's pattern left of the diagonal (i < k)
+                let (lower, upper) = nz.split_at_mut(k);
+                lower[i].iter_mut().zip(&upper[0]).take(i + 1).for_each(|(a, b)| *a |= *b);
             }
         }
     }
