@@ -86,24 +86,57 @@ pub fn aba(ctx: &mut Ctx, motion: &Motion, tau: &[Expr], f_ext: &[SV]) -> Vec<Ex
     outward(ctx, motion, &proj, &bias_acc, tau.len())
 }
 
+/// A link's spatial acceleration `a = a_early + S nu'` as the outward pass
+/// keeps it: `a_early` (known before the joint's own `nu'`) and, for a
+/// one-coordinate joint, the late term `(S, nu')` apart, so that the
+/// children add `(X S) nu'` last instead of waiting for it before `X a`.
+struct Acc {
+    early: SV,
+    late: Option<(SV, Expr)>,
+}
+
 /// Pass 3, outward: `a' = X a_p + c`, `nu' = D^-1 (u - U^T a')` (or
 /// `D^-1 u - P a'` with `P = D^-1 U^T` from pass 2), `a = a' + S nu'`.
+/// With `a_p = e + S_p nu'_p`, `X a_p = X e + (X S_p) nu'_p` and
+/// `P a' = P (X e + c) + (P X S_p) nu'_p`: the parent's `nu'_p` enters each
+/// by one multiply-add, so a level of the chain costs that instead of a
+/// transform and a dot product.
 fn outward(ctx: &mut Ctx, motion: &Motion, proj: &[Option<Projection>], bias_acc: &[SV], nv: usize) -> Vec<Expr> {
-    let mut acc: Vec<SV> = Vec::with_capacity(motion.links.len());
+    let mut acc: Vec<Acc> = Vec::with_capacity(motion.links.len());
     let mut nu_dot = vec![ctx.zero(); nv];
     for (i, link) in motion.links.iter().enumerate() {
-        let a_p = link.parent.map_or(motion.a0, |p| acc[p]);
-        let xa = ctx.jx_motion(&link.x, a_p);
-        let a_prime = ctx.sv_add(xa, bias_acc[i]);
+        let (early_p, late_p) = match link.parent {
+            Some(p) => (acc[p].early, acc[p].late),
+            None => (motion.a0, None),
+        };
+        let xe = ctx.jx_motion(&link.x, early_p);
+        let a_early = ctx.sv_add(xe, bias_acc[i]);
+        // (X S_p, nu'_p), kept whole: one factor of every entry below
+        let late = late_p.map(|(s, x)| {
+            let xs = ctx.jx_motion(&link.x, s);
+            (xs.map(|e| ctx.whole_unsigned(e)), x)
+        });
+        let a_prime = match late {
+            Some((xs, x)) => {
+                let t = ctx.sv_scale(x, xs);
+                ctx.sv_add(a_early, t)
+            }
+            None => a_early,
+        };
         let pr = proj[i].as_ref().expect("every link projected in pass 2");
-        let mut a = a_prime;
         let qdd: Vec<Expr> = match (&pr.solved, &pr.d) {
             (Some(sol), _) => sol
                 .p_rows
                 .iter()
                 .zip(&sol.du)
                 .map(|(p, du)| {
-                    let pa = ctx.sv_dot(*p, a_prime);
+                    let mut pa = ctx.sv_dot(*p, a_early);
+                    if let Some((xs, x)) = late {
+                        let k = ctx.sv_dot(*p, xs);
+                        let k = ctx.whole_unsigned(k);
+                        let kx = ctx.mul(k, x);
+                        pa = ctx.add(pa, kx);
+                    }
                     ctx.sub(*du, pa)
                 })
                 .collect(),
@@ -121,12 +154,16 @@ fn outward(ctx: &mut Ctx, motion: &Motion, proj: &[Option<Projection>], bias_acc
             }
             (None, None) => Vec::new(),
         };
+        let mut a = a_prime;
         for ((col, x), &k) in link.s.iter().zip(&qdd).zip(&link.v_index) {
             nu_dot[k] = ctx.name(*x, format!("nu_dot_aba_{k}"));
-            let term = ctx.sv_scale(*x, *col);
-            a = ctx.sv_add(a, term);
+            if link.s.len() > 1 {
+                let term = ctx.sv_scale(*x, *col);
+                a = ctx.sv_add(a, term);
+            }
         }
-        acc.push(a);
+        let late = (link.s.len() == 1).then(|| (link.s[0], nu_dot[link.v_index[0]]));
+        acc.push(Acc { early: a, late });
     }
     nu_dot
 }
