@@ -24,6 +24,7 @@
 //! dependence on `q` is the caller's (`super::derivatives`).
 
 use super::motion::Motion;
+use super::rnea::{body_force, link_acceleration};
 use super::spatial::{Rbi, SV};
 use crate::symbolic::{Ctx, Expr};
 
@@ -257,14 +258,7 @@ fn forward_pass(
             Some(p) => (ctx.jx_motion(&link.x, motion.links[p].vel), ctx.jx_motion(&link.x, acc[p])),
             None => (ctx.sv_zero(), ctx.jx_motion(&link.x, motion.a0)),
         };
-        // a_i = X_i a_p + S_i nu'_i + v_i x v_J                 (RBDA table 5.1)
-        let mut a = a_p;
-        for (col, &k) in link.s.iter().zip(&link.v_index) {
-            let term = ctx.sv_scale(nu_dot[k], *col);
-            a = ctx.sv_add(a, term);
-        }
-        let coriolis = ctx.cross_motion(link.vel, link.v_joint);
-        acc.push(ctx.sv_add(a, coriolis));
+        acc.push(link_acceleration(ctx, link, a_p, nu_dot));
         let mut c = Columns { dvdq: Vec::new(), dadq: Vec::new(), dadv: Vec::new() };
         for s in &link.s {
             // dVdq = v_p x S; dAdq = a_p x S + v_p x dVdq; dAdv = v_i x S + dVdq
@@ -277,15 +271,8 @@ fn forward_pass(
             c.dvdq.push(dv);
         }
         cols.push(c);
-        // f_i = I_i a_i + v_i x* I_i v_i - f_ext_i
-        let ia = ctx.rbi_mul(&link.inertia, acc[i]);
+        let f = body_force(ctx, link, acc[i], f_ext.map(|fe| fe[i]));
         let iv = ctx.rbi_mul(&link.inertia, link.vel);
-        let gyro = ctx.rbi_gyroscopic(&link.inertia, link.vel);
-        let f = ctx.sv_add(ia, gyro);
-        let f = match f_ext {
-            Some(fe) => ctx.sv_sub(f, fe[i]),
-            None => f,
-        };
         let r = match rates {
             Rates::PerBody => ctx.rbi_rate(&link.inertia, link.vel),
             Rates::Composite => {
