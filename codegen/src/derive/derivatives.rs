@@ -102,7 +102,7 @@ pub fn derivatives(ctx: &mut Ctx, model: &Model, motion: &Motion, dynamics: &Dyn
     let zeros = vec![vec![ctx.zero(); nv]; nv.max(nu)];
     let dvdot_dq = solve_columns(ctx, &dq_dq, q_local, q_extra);
     let dvdot_dv = solve_columns(ctx, &dq_dv, v_local, &zeros);
-    let dvdot_du = solve_columns(ctx, &dq_du, &zeros, &zeros);
+    let dvdot_du = input_columns(ctx, motion, &factors, &dq_du, nv);
     let (a, b) = tangent_system(ctx, model, &dvdot_dq, &dvdot_dv, &dvdot_du);
     Derivatives {
         did_dq: transpose(ctx, &did_dq, nv),
@@ -282,10 +282,54 @@ fn transpose(ctx: &Ctx, cols: &[Vec<Expr>], rows: usize) -> Vec<Vec<Expr>> {
     (0..rows).map(|r| cols.iter().map(|c| c.get(r).copied().unwrap_or(ctx.zero())).collect()).collect()
 }
 
+/// `d vdot / d u = M^-1 dQ/du` (nv x nu), from the columns of `dQ/du`: by
+/// one solve per column, or, where a column is local `c e_k` (an input
+/// acting on one coordinate), as `c` times column `k` of `M_nu^-1` built
+/// symmetrically ([`Ltdl::inverse_columns`]); the one with fewer operations.
+fn input_columns(ctx: &mut Ctx, motion: &Motion, factors: &Ltdl, dq_du: &[Vec<Expr>], nv: usize) -> Vec<Vec<Expr>> {
+    let rhs: Vec<Vec<Expr>> = dq_du.iter().map(|col| motion.local_force(ctx, col)).collect();
+    let solved: Vec<Vec<Expr>> = rhs.iter().map(|b| solve_local(ctx, motion, factors, b)).collect();
+    let single = |b: &[Expr]| {
+        let mut nz = b.iter().enumerate().filter(|(_, x)| !ctx.is_zero(**x));
+        match (nz.next(), nz.next()) {
+            (Some((k, &c)), None) => Some((k, c)),
+            _ => None,
+        }
+    };
+    let units: Vec<Option<(usize, Expr)>> = rhs.iter().map(|b| single(b)).collect();
+    let mut ks: Vec<usize> = units.iter().flatten().map(|&(k, _)| k).collect();
+    ks.sort_unstable();
+    ks.dedup();
+    if ks.len() < 2 {
+        return transpose(ctx, &solved, nv);
+    }
+    let inv = factors.inverse_columns(ctx, &ks);
+    let by_inverse: Vec<Vec<Expr>> = units
+        .iter()
+        .zip(&solved)
+        .map(|(u, x)| match u {
+            Some((k, c)) => {
+                let col = &inv[ks.binary_search(k).expect("k collected above")];
+                let x: Vec<Expr> = col.iter().map(|e| ctx.mul(*c, *e)).collect();
+                to_contract_rates(ctx, motion, x)
+            }
+            None => x.clone(),
+        })
+        .collect();
+    let ops = |ctx: &Ctx, cols: &[Vec<Expr>]| crate::outputs::op_counts(ctx, &cols.concat()).total();
+    let best = if ops(ctx, &by_inverse) < ops(ctx, &solved) { by_inverse } else { solved };
+    transpose(ctx, &best, nv)
+}
+
 /// `Phi^-1 M_nu^-1 b` for a local right-hand side `b` (`M^-1 = Phi^-1 M_nu^-1 Phi^-T`
 /// for the contract `M = Phi^T M_nu Phi`).
 fn solve_local(ctx: &mut Ctx, motion: &Motion, factors: &Ltdl, b: &[Expr]) -> Vec<Expr> {
-    let mut x = factors.solve(ctx, b);
+    let x = factors.solve(ctx, b);
+    to_contract_rates(ctx, motion, x)
+}
+
+/// `Phi^-1 x`: local accelerations `x` in contract coordinates.
+fn to_contract_rates(ctx: &mut Ctx, motion: &Motion, mut x: Vec<Expr>) -> Vec<Expr> {
     for link in &motion.links {
         // Phi^-1 = P^T on a free joint's linear rate (P is a rotation).
         if let Phi::RotateLinear(p) = &link.phi {

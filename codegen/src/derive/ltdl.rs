@@ -71,4 +71,44 @@ impl Ltdl {
         }
         x
     }
+
+    /// Columns `cols` of `m^-1 = G D^-1 G^T` with `G = L^-1` (unit lower
+    /// triangular, `G_ik = -sum_{k <= j < i} l_ij G_jk`): entry `(i, j)` is
+    /// `sum_{k <= min(i, j)} G_ik G_jk / d_k`, built once for `(i, j)` and
+    /// `(j, i)`. For many unit right-hand sides this is about half the
+    /// operations of as many solves, which do not share the symmetric half.
+    // Indices i, j, k as in the formula: rows and columns of one matrix.
+    #[allow(clippy::needless_range_loop)]
+    pub fn inverse_columns(&self, ctx: &mut Ctx, cols: &[usize]) -> Vec<Vec<Expr>> {
+        let n = self.inv_d.len();
+        let (zero, one) = (ctx.zero(), ctx.one());
+        let mut g = vec![vec![zero; n]; n];
+        for k in 0..n {
+            g[k][k] = one;
+            for i in k + 1..n {
+                let nonzero: Vec<usize> = (k..i).filter(|&j| !ctx.is_zero(self.l[i][j]) && !ctx.is_zero(g[j][k])).collect();
+                let terms: Vec<Expr> = nonzero.into_iter().map(|j| ctx.mul(self.l[i][j], g[j][k])).collect();
+                let s = ctx.sum(&terms);
+                let s = ctx.neg(s);
+                g[i][k] = ctx.whole_unsigned(s);
+            }
+        }
+        // G_jk / d_k, kept whole: a factor of every entry of row or column j
+        let y: Vec<Vec<Expr>> = (0..n)
+            .map(|j| {
+                (0..=j)
+                    .map(|k| {
+                        let e = ctx.mul(g[j][k], self.inv_d[k]);
+                        ctx.whole_unsigned(e)
+                    })
+                    .collect()
+            })
+            .collect();
+        let entry = |ctx: &mut Ctx, i: usize, j: usize| {
+            let (lo, hi) = (i.min(j), i.max(j));
+            let terms: Vec<Expr> = (0..=lo).map(|k| ctx.mul(g[hi][k], y[lo][k])).collect();
+            ctx.sum(&terms)
+        };
+        cols.iter().map(|&j| (0..n).map(|i| entry(ctx, i, j)).collect()).collect()
+    }
 }

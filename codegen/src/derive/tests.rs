@@ -437,3 +437,37 @@ fn six_by_six_solve_by_blocks_inverts_the_matrix() {
         }
     }
 }
+
+#[test]
+fn inverse_columns_of_ltdl_invert_the_matrix() {
+    // Ltdl::inverse_columns (M^-1 = G D^-1 G^T) on numbers, for random
+    // symmetric positive-definite 7x7 matrices with a tree's zeros (entries
+    // between coordinates 4 and 5, 6 and 5, 6 and 4 structurally zero):
+    // M times the returned columns must be the unit columns asked for.
+    let mut c = crate::symbolic::Ctx::new();
+    let mut rng = Lcg(41);
+    let n = 7;
+    let tree_zero = |i: usize, j: usize| matches!((i.min(j), i.max(j)), (4, 5) | (5, 6) | (4, 6));
+    for _ in 0..20 {
+        let a: Vec<Vec<f64>> = (0..n).map(|_| (0..n).map(|_| rng.next() - 0.5).collect()).collect();
+        let m: Vec<Vec<f64>> = (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| if tree_zero(i, j) { 0.0 } else { (0..n).map(|k| a[k][i] * a[k][j]).sum::<f64>() + if i == j { n as f64 } else { 0.0 } })
+                    .collect()
+            })
+            .collect();
+        let ms: Vec<Vec<_>> = m.iter().map(|row| row.iter().map(|&x| c.num(x)).collect()).collect();
+        let f = ltdl::Ltdl::factor(&mut c, &ms, "t_");
+        let cols = [0, 2, 3, 5, 6];
+        let inv = f.inverse_columns(&mut c, &cols);
+        for (x, &j) in inv.iter().zip(&cols) {
+            let x: Vec<f64> = x.iter().map(|&e| c.as_num(e).expect("numeric")).collect();
+            for i in 0..n {
+                let mx: f64 = (0..n).map(|k| m[i][k] * x[k]).sum();
+                let want = if i == j { 1.0 } else { 0.0 };
+                assert!(close(mx, want, 1e-12), "column {j}, row {i}: (M x) = {mx}, want {want}");
+            }
+        }
+    }
+}
