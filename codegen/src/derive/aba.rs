@@ -177,11 +177,13 @@ enum Pivot {
 }
 
 impl Pivot {
-    /// Blocks where `L^T D L` would chain four or more pivots (a sparse
-    /// root, e.g. a bus whose children sit on its axes, chains fewer, and
-    /// its factorisation is both shorter and cheaper).
+    /// Blocks (one division on the path) where `L^T D L` would chain three
+    /// or more pivots: the sparse roots of four_body and
+    /// solar_array_deployment chain three, and the blocks cost them 26-35
+    /// operations for 14-20 cycles of path (solar 7-10 % faster, four_body
+    /// unchanged). A root that chains fewer keeps its factorisation.
     fn factor(ctx: &mut Ctx, d: &[Vec<Expr>], root: bool, tag: &str) -> Pivot {
-        if root && d.len() == 6 && pivot_chain(ctx, d) >= 4 {
+        if root && d.len() == 6 && pivot_chain(ctx, d) >= 3 {
             Pivot::Blocks(Blocks6::factor(ctx, d, tag))
         } else {
             Pivot::Ltdl(Ltdl::factor(ctx, d, tag))
