@@ -35,11 +35,14 @@ pub fn is_identifier(s: &str) -> bool {
 /// snake_case: `[a-z][a-z0-9]*(_[a-z0-9]+)*`, not a keyword (so its CamelCase is a clean type name).
 pub fn is_snake_case(s: &str) -> bool {
     // Words between single `_`s, none empty: no `__` and no `_` at the end.
-    s.starts_with(|c: char| c.is_ascii_lowercase())
-        && s.bytes().all(|c| matches!(c, b'a'..=b'z' | b'0'..=b'9' | b'_'))
-        && !s.ends_with('_')
-        && !s.contains("__")
-        && !is_keyword(s)
+    // One pass over the bytes (every temporary's name is checked).
+    let mut after_underscore = false;
+    let words = s.bytes().all(|c| {
+        let ok = matches!(c, b'a'..=b'z' | b'0'..=b'9') || (c == b'_' && !after_underscore);
+        after_underscore = c == b'_';
+        ok
+    });
+    s.starts_with(|c: char| c.is_ascii_lowercase()) && words && !s.ends_with('_') && !is_keyword(s)
 }
 
 /// A foreign name (e.g. a URDF link) as an identifier `[a-z_][a-z0-9_]*`

@@ -357,11 +357,15 @@ pub struct Outputs<'d> {
     derived: &'d Derived,
     route: OnceCell<Route>,
     /// Options of every CSE run here (the names of temporaries depend on
-    /// them, which nodes get a name and the op counts do not).
-    cse: CseOptions,
+    /// them, which nodes get a name and the op counts do not), by the
+    /// kind of function (see [`Outputs::compiled`]): made once, not cloned per function.
+    cse: [CseOptions; 3],
     /// CSE of each function computed so far: the route choice and the
     /// emitter share one run per function.
     compiled: RefCell<BTreeMap<Function, Rc<Compiled>>>,
+    /// The table of the arena's size every CSE run here reuses
+    /// (`Program::with_scratch`).
+    scratch: RefCell<Vec<u32>>,
 }
 
 impl<'d> Outputs<'d> {
@@ -372,7 +376,14 @@ impl<'d> Outputs<'d> {
 
     /// The table, with CSE programs made with `cse` ([`Outputs::compiled`]).
     pub fn with_cse(derived: &'d Derived, cse: CseOptions) -> Outputs<'d> {
-        Outputs { derived, route: OnceCell::new(), cse, compiled: RefCell::new(BTreeMap::new()) }
+        // Each kind's options (see `Outputs::compiled`).
+        let with = |depth_first: bool, last_output_first: bool| CseOptions {
+            depth_first: cse.depth_first && depth_first,
+            last_output_first,
+            ..cse.clone()
+        };
+        let cse = [with(true, false), with(true, true), with(false, false)];
+        Outputs { derived, route: OnceCell::new(), cse, compiled: RefCell::new(BTreeMap::new()), scratch: RefCell::default() }
     }
 
     /// The CSE program of `f`'s expressions ([`Outputs::exprs`]) and its
@@ -387,11 +398,12 @@ impl<'d> Outputs<'d> {
         // tree leaves to root (CRBA's order) and uses each composite where it
         // is made. The derivatives keep the ascending order: split into dozens
         // of parts that stay calls, they measured 4-8 % more instructions depth first.
-        let shape = self.shape_and_body(f).0;
-        let square = matches!(shape, Shape::Matrix(r, c) if r == c && r > 1);
-        let depth_first = self.cse.depth_first && !matches!(shape, Shape::Matrices(_));
-        let cse = CseOptions { depth_first, last_output_first: square, ..self.cse.clone() };
-        let program = Program::with_options(ctx, &self.exprs(f), &cse);
+        let cse = match self.shape_and_body(f).0 {
+            Shape::Matrix(r, c) if r == c && r > 1 => &self.cse[1],
+            Shape::Matrices(_) => &self.cse[2],
+            _ => &self.cse[0],
+        };
+        let program = Program::with_scratch(ctx, &self.exprs(f), cse, &mut self.scratch.borrow_mut());
         let ops = program.op_counts(ctx);
         let c = Rc::new(Compiled { program, ops });
         self.compiled.borrow_mut().insert(f, Rc::clone(&c));

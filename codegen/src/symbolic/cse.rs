@@ -170,12 +170,17 @@ impl Program {
     /// CSE of `outputs`: names every non-leaf node used more than once, every compound base of a power,
     /// (per `opts`) sin/cos of coordinates, and nodes past the inlining limits; temporaries in ascending id.
     pub fn with_options(ctx: &Ctx, outputs: &[Expr], opts: &CseOptions) -> Program {
-        let order = ctx.reachable(outputs); // ascending id: children first
-        // Position of every reachable node in `order`; the tables below are by position.
-        let mut slot = vec![u32::MAX; ctx.len()];
-        for (i, e) in order.iter().enumerate() {
-            slot[e.index()] = i as u32;
-        }
+        Program::with_scratch(ctx, outputs, opts, &mut Vec::new())
+    }
+
+    /// [`Program::with_options`] with a table of the arena's size reused
+    /// between runs on one arena (`slot`: empty or all `u32::MAX` on entry,
+    /// all `u32::MAX` on return): a run then touches only the nodes it reaches.
+    pub(crate) fn with_scratch(ctx: &Ctx, outputs: &[Expr], opts: &CseOptions, scratch: &mut Vec<u32>) -> Program {
+        // Children first, and the position of every reachable node in
+        // `order`: the tables below are by position.
+        let order = reachable_slots(ctx, outputs, scratch);
+        let slot: &[u32] = scratch;
         let at = |e: Expr| slot[e.index()] as usize;
         let mut uses = vec![0u32; order.len()];
         for &e in &order {
@@ -231,8 +236,12 @@ impl Program {
                 (depth[i], size[i]) = (d, s);
             }
         }
-        drop(slot);
-        let symbols = order
+        // `order` is children first but not by id: what must be ascending
+        // by id (the symbols, the sin/cos and the temporaries of the
+        // topological order) is sorted on its own.
+        let mut leaves: Vec<Expr> = order.iter().copied().filter(|&e| matches!(ctx.node(e), Node::Sym(_))).collect();
+        leaves.sort_unstable();
+        let symbols = leaves
             .iter()
             .filter_map(|&e| match ctx.node(e) {
                 Node::Sym(s) => Some(*s),
@@ -241,43 +250,21 @@ impl Program {
             .collect();
 
         // Names, in topological order (or depth first, see `CseOptions::depth_first`).
-        let mut order: Vec<Expr> = order.iter().zip(&named).filter(|(_, n)| **n).map(|(&e, _)| e).collect();
-        if opts.depth_first {
+        let named_order: Vec<Expr> = if opts.depth_first {
             let visit: Vec<Expr> = match opts.last_output_first {
                 true => outputs.iter().rev().copied().collect(),
                 false => outputs.to_vec(),
             };
-            let named: HashSet<Expr> = order.iter().copied().collect();
-            order = depth_first_order(ctx, &visit, &named);
+            depth_first_order(ctx, &visit, &order, slot, &named)
+        } else {
+            let mut named_order: Vec<Expr> = order.iter().zip(&named).filter(|(_, n)| **n).map(|(&e, _)| e).collect();
+            named_order.sort_unstable();
+            named_order
+        };
+        for e in &order {
+            scratch[e.index()] = UNSEEN;
         }
-        let mut taken: HashSet<String> = opts.reserved.iter().cloned().collect();
-        let mut counter = 0usize;
-        let mut temps = Vec::with_capacity(order.len());
-        let mut temp_index = HashMap::with_capacity_and_hasher(order.len(), Default::default());
-        for &e in &order {
-            let base = match (ctx.name_of(e), ctx.node(e)) {
-                (Some(n), _) => Some(sanitize_ident(n)),
-                (None, Node::Sin(x)) | (None, Node::Cos(x)) => match ctx.node(*x) {
-                    Node::Sym(Sym::Q(i)) => {
-                        Some(format!("{}_q{i}", if matches!(ctx.node(e), Node::Sin(_)) { "s" } else { "c" }))
-                    }
-                    _ => None,
-                },
-                _ => None,
-            };
-            let name = match base {
-                Some(b) => unique(&b, &mut taken),
-                None => loop {
-                    let candidate = numbered(&opts.temp_prefix, counter);
-                    counter += 1;
-                    if taken.insert(candidate.clone()) {
-                        break candidate;
-                    }
-                },
-            };
-            temp_index.insert(e, temps.len());
-            temps.push(Temp { name, expr: e });
-        }
+        let (temps, temp_index) = name_temps(ctx, named_order, opts);
         Program { temps, outputs: outputs.to_vec(), temp_index, symbols }
     }
 
@@ -322,6 +309,12 @@ impl Program {
     /// The right-hand side of temporary `i`, its children named or inline.
     pub fn rhs(&self, ctx: &Ctx, i: usize) -> Infix {
         print::infix(ctx, self.temps[i].expr, &|e| self.is_named(e))
+    }
+
+    /// The [`Infix`] of `e` printed inline (not by name), its children named
+    /// or inline: what [`Program::operand`] holds for an inline node.
+    pub fn inline(&self, ctx: &Ctx, e: Expr) -> Infix {
+        print::infix(ctx, e, &|x| self.is_named(x))
     }
 
     /// How child `e` prints: literal, leaf, temporary (by name) or inline.
@@ -644,7 +637,15 @@ impl Program {
 }
 
 /// `prefix` followed by the decimal digits of `n` (`t12`), without the formatting machinery.
-fn numbered(prefix: &str, mut n: usize) -> String {
+fn numbered(prefix: &str, n: usize) -> String {
+    let mut s = String::with_capacity(prefix.len() + 4);
+    s.push_str(prefix);
+    push_number(&mut s, n);
+    s
+}
+
+/// Appends the decimal digits of `n`.
+fn push_number(s: &mut String, mut n: usize) {
     let mut digits = [0u8; 20];
     let mut start = digits.len();
     loop {
@@ -655,10 +656,8 @@ fn numbered(prefix: &str, mut n: usize) -> String {
             break;
         }
     }
-    let mut s = String::with_capacity(prefix.len() + digits.len() - start);
-    s.push_str(prefix);
-    s.extend(digits[start..].iter().map(|&d| char::from(d)));
-    s
+    // ASCII digits: always UTF-8.
+    s.push_str(std::str::from_utf8(&digits[start..]).unwrap_or_default());
 }
 
 /// The nodes of `named` in the order a depth-first walk from `outputs` (in
@@ -668,27 +667,38 @@ fn numbered(prefix: &str, mut n: usize) -> String {
 /// chains of thousands of temporaries are common. Sines and cosines of
 /// leaves come first, in ascending id: compiled, they are calls, which
 /// clobber every floating-point register, so they are cheapest where
-/// nothing else is alive yet.
-fn depth_first_order(ctx: &Ctx, outputs: &[Expr], named: &HashSet<Expr>) -> Vec<Expr> {
-    let mut order: Vec<Expr> = named
+/// nothing else is alive yet. `reachable` holds every node the outputs
+/// reach (children first), `slot` the position of each in it (by node
+/// index) and `named` whether the node at each position is named: flags by
+/// position instead of hash sets.
+fn depth_first_order(ctx: &Ctx, outputs: &[Expr], reachable: &[Expr], slot: &[u32], named: &[bool]) -> Vec<Expr> {
+    let at = |e: Expr| slot[e.index()] as usize;
+    let mut order: Vec<Expr> = reachable
         .iter()
-        .copied()
-        .filter(|&e| matches!(ctx.node(e), Node::Sin(x) | Node::Cos(x) if matches!(ctx.node(*x), Node::Sym(_))))
+        .zip(named)
+        .filter(|&(&e, &n)| {
+            n && matches!(ctx.node(e), Node::Sin(x) | Node::Cos(x) if matches!(ctx.node(*x), Node::Sym(_)))
+        })
+        .map(|(&e, _)| e)
         .collect();
     order.sort_unstable();
-    let mut placed: HashSet<Expr> = order.iter().copied().collect();
+    let mut placed = vec![false; reachable.len()];
+    for &e in &order {
+        placed[at(e)] = true;
+    }
     // (node, its named children already pushed)
     let mut stack: Vec<(Expr, bool)> = Vec::new();
     let mut kids = Vec::new();
+    let mut inline = Vec::new();
     for &o in outputs {
         stack.push((o, false));
         while let Some((e, expanded)) = stack.pop() {
-            if placed.contains(&e) {
+            if placed[at(e)] {
                 continue;
             }
             if expanded {
-                placed.insert(e);
-                if named.contains(&e) {
+                placed[at(e)] = true;
+                if named[at(e)] {
                     order.push(e);
                 }
                 continue;
@@ -696,9 +706,10 @@ fn depth_first_order(ctx: &Ctx, outputs: &[Expr], named: &HashSet<Expr>) -> Vec<
             stack.push((e, true));
             // The named nodes the printed form of `e` reads, oldest first.
             kids.clear();
-            let mut inline: Vec<Expr> = ctx.children(e).to_vec();
+            inline.clear();
+            inline.extend_from_slice(ctx.children(e));
             while let Some(c) = inline.pop() {
-                if named.contains(&c) {
+                if named[at(c)] {
                     kids.push(c);
                 } else {
                     inline.extend_from_slice(ctx.children(c));
@@ -706,20 +717,144 @@ fn depth_first_order(ctx: &Ctx, outputs: &[Expr], named: &HashSet<Expr>) -> Vec<
             }
             kids.sort_unstable();
             kids.dedup();
-            stack.extend(kids.iter().rev().filter(|c| !placed.contains(*c)).map(|&c| (c, false)));
+            stack.extend(kids.iter().rev().filter(|&&c| !placed[at(c)]).map(|&c| (c, false)));
         }
     }
     order
 }
 
-fn unique(base: &str, taken: &mut HashSet<String>) -> String {
-    if taken.insert(base.to_owned()) {
-        return base.to_owned();
+/// The nodes `outputs` reach, children before parents (a depth-first
+/// post-order: no sort, no scan of the arena), writing into `slot`, by node
+/// index, the position of each in that list (`slot` is all [`UNSEEN`] on
+/// entry, grown to the arena's size). One table serves as the visited set too.
+fn reachable_slots(ctx: &Ctx, outputs: &[Expr], slot: &mut Vec<u32>) -> Vec<Expr> {
+    /// Being visited: its children are not all placed yet.
+    const OPEN: u32 = UNSEEN - 1;
+    if slot.len() < ctx.len() {
+        slot.resize(ctx.len(), UNSEEN);
     }
-    (2..)
-        .map(|k| format!("{base}_{k}"))
-        .find(|c| taken.insert(c.clone()))
-        .expect("an unbounded range finds a free name")
+    // (node, its children already pushed)
+    let mut stack: Vec<(Expr, bool)> = outputs.iter().rev().map(|&e| (e, false)).collect();
+    let mut found = Vec::new();
+    while let Some((e, expanded)) = stack.pop() {
+        if expanded {
+            slot[e.index()] = found.len() as u32;
+            found.push(e);
+        } else if slot[e.index()] == UNSEEN {
+            slot[e.index()] = OPEN;
+            stack.push((e, true));
+            stack.extend(ctx.children(e).iter().filter(|c| slot[c.index()] == UNSEEN).map(|&c| (c, false)));
+        }
+    }
+    found
+}
+
+/// A node not reached, in the tables of [`reachable_slots`].
+const UNSEEN: u32 = u32::MAX;
+
+/// The temporaries holding `order`, in that order, and the index of each
+/// node: a node's own name (sanitized), `s_q3` / `c_q3` for sin/cos of a
+/// coordinate, else the next numbered name; each made unique against the
+/// reserved names and the names before it.
+fn name_temps(ctx: &Ctx, order: Vec<Expr>, opts: &CseOptions) -> (Vec<Temp>, HashMap<Expr, usize>) {
+    let mut names = Names::new(&opts.reserved, order.len());
+    let mut temp_index = HashMap::with_capacity_and_hasher(order.len(), Default::default());
+    for &e in &order {
+        let trig_of_q = match ctx.node(e) {
+            Node::Sin(x) | Node::Cos(x) => match ctx.node(*x) {
+                Node::Sym(Sym::Q(i)) => Some(*i as usize),
+                _ => None,
+            },
+            _ => None,
+        };
+        let name = match (ctx.name_of(e), trig_of_q) {
+            (Some(n), _) => names.unique(sanitize_ident(n)),
+            (None, Some(i)) => {
+                let prefix = if matches!(ctx.node(e), Node::Sin(_)) { "s_q" } else { "c_q" };
+                names.unique(numbered(prefix, i))
+            }
+            (None, None) => names.numbered(&opts.temp_prefix),
+        };
+        temp_index.insert(e, names.len());
+        names.push(name);
+    }
+    let temps = names.into_names().into_iter().zip(order).map(|(name, expr)| Temp { name, expr }).collect();
+    (temps, temp_index)
+}
+
+/// The names of a program's temporaries so far and the names they must
+/// avoid: a name is taken when either holds it. Each name is stored once
+/// (the table holds indices into `names`), not cloned into a set.
+struct Names<'r> {
+    reserved: HashSet<&'r str>,
+    names: Vec<String>,
+    index: hashbrown::HashTable<u32>,
+    /// Next number [`Names::numbered`] tries.
+    counter: usize,
+    /// Scratch text of [`Names::numbered`]'s candidates.
+    candidate: String,
+}
+
+impl<'r> Names<'r> {
+    fn new(reserved: &'r [String], capacity: usize) -> Names<'r> {
+        Names {
+            reserved: reserved.iter().map(String::as_str).collect(),
+            names: Vec::with_capacity(capacity),
+            index: hashbrown::HashTable::with_capacity(capacity),
+            counter: 0,
+            candidate: String::new(),
+        }
+    }
+
+    fn hash(name: &str) -> u64 {
+        use std::hash::BuildHasher;
+        rustc_hash::FxBuildHasher.hash_one(name)
+    }
+
+    fn is_taken(&self, name: &str) -> bool {
+        self.reserved.contains(name) || self.index.find(Names::hash(name), |&i| self.names[i as usize] == name).is_some()
+    }
+
+    /// `base`, or the first free `base_2`, `base_3`, ...
+    fn unique(&self, base: String) -> String {
+        if !self.is_taken(&base) {
+            return base;
+        }
+        (2..).map(|k| format!("{base}_{k}")).find(|c| !self.is_taken(c)).expect("an unbounded range finds a free name")
+    }
+
+    /// The next free `prefix` + number (`t0`, `t1`, ...; numbers of taken names are skipped).
+    fn numbered(&mut self, prefix: &str) -> String {
+        // Candidates are written into one buffer; only the free one is copied.
+        let mut candidate = std::mem::take(&mut self.candidate);
+        loop {
+            candidate.clear();
+            candidate.push_str(prefix);
+            push_number(&mut candidate, self.counter);
+            self.counter += 1;
+            if !self.is_taken(&candidate) {
+                let name = candidate.as_str().to_owned();
+                self.candidate = candidate;
+                return name;
+            }
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.names.len()
+    }
+
+    /// Takes `name` (free: from [`Names::unique`] or [`Names::numbered`]).
+    fn push(&mut self, name: String) {
+        let i = self.names.len() as u32;
+        let names = &self.names;
+        self.index.insert_unique(Names::hash(&name), i, |&j| Names::hash(&names[j as usize]));
+        self.names.push(name);
+    }
+
+    fn into_names(self) -> Vec<String> {
+        self.names
+    }
 }
 
 /// `w3` -> `w_{3}`, `omega_bus_x` -> `\mathit{omega\_bus\_x}`.

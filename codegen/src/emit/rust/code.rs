@@ -56,7 +56,8 @@ pub(super) enum Code<'a> {
     Neg(Box<Code<'a>>),
     /// `(x)`.
     Paren(Box<Code<'a>>),
-    Binary(Box<Code<'a>>, Op, Box<Code<'a>>),
+    /// `l op r`: both operands in one allocation.
+    Binary(Box<[Code<'a>; 2]>, Op),
     /// `receiver.method(args)`.
     Method(Box<Code<'a>>, Cow<'a, str>, Vec<Code<'a>>),
     /// `path(args)`.
@@ -118,7 +119,7 @@ fn binary<'a, I: Iterator<Item = Tok<'a>>>(
         }
         it.next();
         let rhs = binary(it, op.precedence() + 1, function)?;
-        lhs = Code::Binary(Box::new(lhs), op, Box::new(rhs));
+        lhs = Code::Binary(Box::new([lhs, rhs]), op);
     }
 }
 
@@ -149,7 +150,8 @@ impl<'c> Code<'c> {
                 x.lay_out(p);
                 p.word(")");
             }
-            Code::Binary(l, op, r) => {
+            Code::Binary(lr, op) => {
+                let [l, r] = &**lr;
                 p.ibox(INDENT);
                 p.ibox(-INDENT);
                 l.lay_out(p);
@@ -280,7 +282,8 @@ impl<'c> Code<'c> {
                 x.write_line(out, neg);
                 out.push(')');
             }
-            Code::Binary(l, op, r) => {
+            Code::Binary(lr, op) => {
+                let [l, r] = &**lr;
                 l.write_line(out, neg);
                 out.push(' ');
                 out.push_str(op.text());
@@ -467,22 +470,25 @@ impl Stmt<'_> {
 /// longer ones go through [`Layout`]. Each statement is laid out on its
 /// own: `prettyplease` ends one with a hard break in the broken block of
 /// the body, which leaves nothing pending for the next.
-pub(super) fn write_stmts(stmts: &[Stmt<'_>], indent: usize, mut out: String) -> String {
+pub(super) fn write_stmts(stmts: &[Stmt<'_>], indent: usize, out: String) -> String {
     let space = Layout::line_space(indent);
+    // One printer for the body: its buffers are reused statement to statement.
+    let mut p = Layout::new(indent, out);
     for s in stmts {
+        let out = p.text_mut();
         let start = out.len();
-        push_spaces(&mut out, indent);
-        s.write_line(&mut out);
+        push_spaces(out, indent);
+        s.write_line(out);
         if out.len() - start - indent <= space {
             out.push('\n');
         } else {
             out.truncate(start);
-            let mut p = Layout::new(indent, out);
+            p.restart(indent);
             s.lay_out(&mut p);
-            out = p.finish();
+            p.flush();
         }
     }
-    out
+    p.finish()
 }
 
 #[cfg(test)]
@@ -644,8 +650,8 @@ mod tests {
         parse(run.into_iter(), "f").unwrap().write_flat(&mut text);
         assert_eq!(text, "- a * b - c / d + e");
         let tree = parse(vec![w("a"), Tok::Minus, w("b"), Tok::Minus, w("c")].into_iter(), "f").unwrap();
-        let Code::Binary(left, Op::Sub, _) = tree else { panic!("not a difference: {tree:?}") };
-        assert!(matches!(*left, Code::Binary(_, Op::Sub, _)), "left-associative");
+        let Code::Binary(operands, Op::Sub) = tree else { panic!("not a difference: {tree:?}") };
+        assert!(matches!(operands[0], Code::Binary(_, Op::Sub)), "left-associative");
         assert!(parse(vec![w("a"), Tok::Plus].into_iter(), "f").is_err());
         assert!(parse(vec![w("a"), w("b")].into_iter(), "f").is_err());
     }

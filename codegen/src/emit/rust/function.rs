@@ -229,7 +229,8 @@ struct FnCx<'a> {
     /// Symbols the function reads.
     used: BTreeSet<Sym>,
     program: &'a Program,
-    temp_names: HashMap<Expr, Cow<'a, str>>,
+    /// Final name of each temporary, by index.
+    temp_names: Vec<Cow<'a, str>>,
     leaves: HashMap<Sym, Code<'a>>,
 }
 
@@ -257,13 +258,13 @@ impl<'a> FnCx<'a> {
         // CSE names are already unique and avoid the reserved names and the
         // coordinates (`ModuleCx::cse_options`): when all are snake_case they stay.
         let temp_names = if program.temps.iter().all(|t| crate::ident::is_snake_case(&t.name)) {
-            program.temps.iter().map(|t| (t.expr, Cow::Borrowed(t.name.as_str()))).collect()
+            program.temps.iter().map(|t| Cow::Borrowed(t.name.as_str())).collect()
         } else {
             let mut namer = Namer::new();
             for r in &cx.reserved() {
                 namer.reserve(r);
             }
-            program.temps.iter().map(|t| (t.expr, Cow::Owned(namer.fresh(&t.name)))).collect()
+            program.temps.iter().map(|t| Cow::Owned(namer.fresh(&t.name))).collect()
         };
         Ok(FnCx { cx, f, exprs, used, program, temp_names, leaves })
     }
@@ -296,7 +297,7 @@ impl<'a> FnCx<'a> {
     }
 
     fn name_of(&self, i: usize) -> &str {
-        &self.temp_names[&self.program.temps[i].expr]
+        &self.temp_names[i]
     }
 
     /// Symbols printed directly by `roots` (not through a temporary).

@@ -101,11 +101,36 @@ impl<'a> Layout<'a> {
 
     /// The text, after flushing what is buffered.
     pub(super) fn finish(mut self) -> String {
+        self.flush();
+        self.out
+    }
+
+    /// Prints what is buffered.
+    pub(super) fn flush(&mut self) {
         if !self.scan_stack.is_empty() {
             self.check_stack(0);
             self.advance_left();
         }
-        self.out
+    }
+
+    /// The text so far, to append to directly between two [`Layout::restart`]s.
+    pub(super) fn text_mut(&mut self) -> &mut String {
+        &mut self.out
+    }
+
+    /// The state of [`Layout::new`] at column `indent`, keeping the text
+    /// and the buffers' memory: one printer lays out a body's statements.
+    pub(super) fn restart(&mut self, indent: usize) {
+        self.space = Layout::line_space(indent) as isize;
+        self.buf.clear();
+        self.offset = 0;
+        self.left_total = 0;
+        self.right_total = 0;
+        self.scan_stack.clear();
+        self.print_stack.clear();
+        self.print_stack.push(PrintFrame::Broken(indent, Breaks::Consistent));
+        self.indent = indent;
+        self.pending_indentation = indent;
     }
 
     /// An inconsistent box: its breaks break one by one, as needed.

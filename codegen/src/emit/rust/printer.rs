@@ -10,7 +10,7 @@ use rustc_hash::FxHashMap as HashMap;
 
 use super::code::{Code, Tok, parse};
 use crate::emit::EmitError;
-use crate::symbolic::{Ctx, Expr, Factor, Func, Infix, Operand, Program, Sign, Sym, Term};
+use crate::symbolic::{Ctx, Expr, Factor, Func, Infix, Node, Program, Sign, Sym, Term};
 
 pub(super) fn ident(name: &str) -> Ident {
     Ident::new(name, Span::call_site())
@@ -62,8 +62,8 @@ enum Pos {
 pub(super) struct Printer<'a> {
     pub(super) ctx: &'a Ctx,
     pub(super) program: &'a Program,
-    /// Final identifiers of the program's temporaries.
-    pub(super) temp_names: &'a HashMap<Expr, Cow<'a, str>>,
+    /// Final identifiers of the program's temporaries, by index.
+    pub(super) temp_names: &'a [Cow<'a, str>],
     /// Expression of each free symbol the function may read.
     pub(super) leaves: &'a HashMap<Sym, Code<'a>>,
     pub(super) function: &'a str,
@@ -120,19 +120,22 @@ impl<'a> Printer<'a> {
         Ok(())
     }
 
+    /// Operand `e` as [`Program::operand`] classifies it (a literal, a leaf,
+    /// a temporary by name, else inline), with one lookup of the temporary.
     fn operand<S: Sink<'a>>(&self, e: Expr, pos: Pos, sink: &mut S) -> Result<(), EmitError> {
-        match self.program.operand(self.ctx, e) {
-            Operand::Num(x) => self.num(x, pos, sink),
-            Operand::Sym(s) => self.leaf(s, sink),
-            Operand::Named(e) => {
-                let name = self
-                    .temp_names
-                    .get(&e)
-                    .ok_or_else(|| EmitError::Syntax(format!("temporary {e:?} of `{}` has no name", self.function)))?;
-                sink.operand(Code::Word(Cow::Borrowed(name)));
-                Ok(())
-            }
-            Operand::Inline(d) => self.infix(&d, pos, sink),
+        match self.ctx.node(e) {
+            Node::Num(b) => self.num(f64::from_bits(*b), pos, sink),
+            Node::Sym(s) => self.leaf(*s, sink),
+            _ => match self.program.temp_of(e) {
+                Some(i) => {
+                    let name = self.temp_names.get(i).ok_or_else(|| {
+                        EmitError::Syntax(format!("temporary {e:?} of `{}` has no name", self.function))
+                    })?;
+                    sink.operand(Code::Word(Cow::Borrowed(name)));
+                    Ok(())
+                }
+                None => self.infix(&self.program.inline(self.ctx, e), pos, sink),
+            },
         }
     }
 
@@ -291,7 +294,7 @@ struct Run<'a> {
 
 impl<'a> Run<'a> {
     fn new(function: &'a str) -> Run<'a> {
-        Run { toks: Vec::new(), function }
+        Run { toks: Vec::with_capacity(32), function }
     }
 
     fn finish(self) -> Result<Code<'a>, EmitError> {
