@@ -986,6 +986,37 @@ mod tests {
         assert_eq!(text(true, true), (ascending.to_owned(), vec![2, 1]));
     }
 
+    /// One position table reused run after run (as `Outputs` does) gives
+    /// the programs of fresh runs, and is left empty for the next.
+    #[test]
+    fn a_reused_position_table_gives_the_programs_of_fresh_runs() {
+        let mut c = Ctx::new();
+        let [a, b, q] = [Sym::V(0), Sym::V(1), Sym::Q(0)].map(|s| c.sym(s));
+        let sq = c.sin(q);
+        let ab = c.mul(a, b);
+        let shared = c.add(ab, sq);
+        let sq2 = c.mul(shared, shared);
+        let first = c.add(sq2, a);
+        let cq = c.cos(q);
+        let second = c.mul(shared, cq);
+        let third = c.add(first, second);
+        let mut scratch = Vec::new();
+        for depth_first in [false, true] {
+            let opts = CseOptions { depth_first, ..CseOptions::default() };
+            for outputs in [vec![first], vec![second, first], vec![third, second], vec![a, first]] {
+                let fresh = Program::with_options(&c, &outputs, &opts);
+                let reused = Program::with_scratch(&c, &outputs, &opts, &mut scratch);
+                assert_eq!(reused.temps, fresh.temps, "{outputs:?}, depth first {depth_first}");
+                assert_eq!(reused.symbols(), fresh.symbols());
+                assert!(fresh.temps.len() >= 2, "{outputs:?}: {:?}", fresh.temps);
+                assert!(scratch.iter().all(|&s| s == UNSEEN), "table left dirty after {outputs:?}");
+            }
+        }
+        // The symbols ascend by node, whatever order the walk meets them in.
+        let prog = Program::new(&c, &[third]);
+        assert_eq!(prog.symbols(), [Sym::V(0), Sym::V(1), Sym::Q(0)]);
+    }
+
     #[test]
     fn output_ready_is_one_past_the_last_temporary_an_output_reads() {
         let mut c = Ctx::new();
