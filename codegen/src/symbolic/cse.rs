@@ -174,8 +174,9 @@ impl Program {
     }
 
     /// [`Program::with_options`] with a table of the arena's size reused
-    /// between runs on one arena (`slot`: empty or all `u32::MAX` on entry,
-    /// all `u32::MAX` on return): a run then touches only the nodes it reaches.
+    /// between runs on one arena (`scratch`: empty or all `u32::MAX` on
+    /// entry, all `u32::MAX` on return): a run then touches only the nodes
+    /// it reaches.
     pub(crate) fn with_scratch(ctx: &Ctx, outputs: &[Expr], opts: &CseOptions, scratch: &mut Vec<u32>) -> Program {
         // Children first, and the position of every reachable node in
         // `order`: the tables below are by position.
