@@ -1,41 +1,77 @@
 //! `sin` and `cos` for generated code: inlined, branchless for the joint
-//! angles a model sees, pure Rust (`no_std`, no allocation, no panic).
+//! angles a model sees, pure Rust (`no_std`, no allocation, no panic), and
+//! built for a short dependent chain from `x` to the result, since the
+//! forward dynamics of a small model is latency-bound and starts with them.
 //!
-//! For `|x| < 2^20·π/2` (about 1.6e6) the argument is reduced by π/2 as in
-//! the medium case of fdlibm/musl `__rem_pio2` (Cody-Waite with a three-part
-//! constant whose 33-bit heads make `k·(π/2)_i` exact, the reduced argument
-//! kept as `hi + lo`), then both minimax polynomials of fdlibm's
-//! `__kernel_sin` and `__kernel_cos` are evaluated and the quadrant picks one
-//! of them and its sign with bit operations, not branches. [`sin`] and
-//! [`cos`] of the same `x`, both inlined, therefore compute the same
-//! reduction and polynomials, which the compiler computes once: in the
-//! x86-64 assembly of a function storing `sin(x)` and `cos(x)` (rustc 1.95,
-//! `-O`), the fast path is 111 instructions with one range test, against 97
-//! for `sin(x)` alone. Larger and non-finite arguments go to [`libm::sin`]
-//! and [`libm::cos`] behind one predictable branch.
+//! For `|x| < 2^17` (about 1.3e5) `x` is reduced by π/2 with a two-part
+//! Cody-Waite constant and a rounded third part: `n = round(x·2/π)`,
+//! `r = x - n·A` (exact), `y0 = r - n·B` with its exact rounding error `e`,
+//! `y1 = e - n·C`; then the minimax polynomials of fdlibm's `__kernel_sin` and
+//! `__kernel_cos` (same coefficients) are evaluated for `y0 + y1` in Estrin
+//! form, and the quadrant picks one of them and its sign with bit
+//! operations, not branches. `y0` is ready 6 flops after `x` (fdlibm's
+//! three-round reduction and renormalisation: 12) and each polynomial takes 8
+//! more (fdlibm's Horner form: 12), so the chain is 14 flops plus the
+//! quadrant's select, against about 25 before session 8.
 //!
-//! The results are within 1 ulp of the correctly rounded value (fdlibm's
-//! bound); they may differ from `libm`'s and `std`'s by 1 ulp. The sign of
-//! zero is kept (`sin(-0.0) == -0.0`); NaN and ±∞ give NaN.
+//! Error of the reduction: with `A`, `B` on the grids 2^-34 and 2^-73 and
+//! `|n| ≤ 83443 < 2^17`, `n·A`, `n·B` and `x - n·A` are exact (35-bit factors;
+//! Sterbenz), and `r - n·B` is exact when `|r| < |n·B|` (the difference is
+//! below `2|n|·2^-38.5 < 2^-20`, on the grid 2^-73), so `e` is exact
+//! (Fast2Sum otherwise). What is left is `n·(π/2 - A - B - C)` (below
+//! `|n|·2^-130.4`) and the roundings of `n·C` and `e - n·C` (below
+//! `2^-53·|n|·2^-76.3` and `2^-106·|y0|`): at most `|n|·2^-127.9` in all.
+//! The closest doubles to a multiple of π/2 in each binade (continued
+//! fractions of `2^(52-e)·π/2`, e.g. 45.553093477052 at 6.2e-19 from
+//! 29·π/2) are at least `2^59.9·|n|·2^-127.9` from it, so the reduced
+//! argument's relative error is below 2^-59.9, under 1/100 ulp in the
+//! result. `y1` is then at most `ulp(y0)/2 + 2^-60`, small enough for the
+//! kernels' first-order treatment of the tail.
+//!
+//! For `2^17 ≤ |x| < 2^20·π/2` the reduction is that of the medium case of
+//! fdlibm/musl `__rem_pio2` (three 33-bit parts, always run, branch-free),
+//! out of line; beyond, and for non-finite `x`, [`libm::sincos`]. [`sin`],
+//! [`cos`] and [`sin_cos`] of the same `x` run the same code in every range,
+//! so they agree bit for bit, and inlined side by side the compiler computes
+//! the shared work once.
+//!
+//! The results are within 1 ulp of the correctly rounded value (the tests
+//! compare with glibc and musl over millions of arguments, densest where the
+//! reduction cancels and around the range limits); they may differ from
+//! `libm`'s and `std`'s by 1 ulp. The sign of zero is kept
+//! (`sin(-0.0) == -0.0`); NaN and ±∞ give NaN.
 //!
 //! Why not `f64::sin` / `f64::cos`: they need `std`, and LLVM turns the pair
 //! into a call of glibc `sincos`, which clobbers every vector register and
 //! branches on the argument's range (mispredicted for random joint angles).
+//! Why no FMA: generated code is built for baseline x86-64, where `mul_add`
+//! is a library call.
 
 /// `round(x·2/π)` through the 2^52 trick: adding `1.5·2^52` leaves the
 /// integer in the low mantissa bits (round to nearest, no conversion).
 const TO_INT: f64 = 6755399441055744.0; // 1.5 * 2^52
 /// 53 bits of 2/π.
 const INV_PIO2: f64 = f64::from_bits(0x3FE4_5F30_6DC9_C883);
-/// π/2 in three 33-bit parts and the tail of the last one (fdlibm's
-/// `pio2_1`, `pio2_2`, `pio2_3`, `pio2_3t`): `k·PIO2_i` is exact for `|k| < 2^20`.
+
+/// π/2 for the fast path: `PIO2_A` on the grid 2^-34 (35 bits; π/2's bits
+/// 2^-35 to 2^-38 are zero, so `π/2 - PIO2_A < 2^-38.5`), `PIO2_B` the next
+/// part on the grid 2^-73 (35 bits), `PIO2_C` the rest rounded to 53 bits
+/// (`|π/2 - A - B - C| < 2^-130.4`). `n·A` and `n·B` are exact for `|n| < 2^18`.
+const PIO2_A: f64 = f64::from_bits(0x3FF9_21FB_5444_0000);
+const PIO2_B: f64 = f64::from_bits(0x3D86_8C23_4C4C_0000);
+const PIO2_C: f64 = f64::from_bits(0x3B29_8A2E_0370_7345);
+/// High word of 2^17: below it the fast path's reduction holds (|n| ≤ 83443).
+const FAST_LIMIT_HI: u32 = 0x4100_0000;
+
+/// π/2 for the medium path in three 33-bit parts and the tail of the last
+/// one (fdlibm's `pio2_1`, `pio2_2`, `pio2_3`, `pio2_3t`): `k·PIO2_i` is exact
+/// for `|k| < 2^20`.
 const PIO2_1: f64 = f64::from_bits(0x3FF9_21FB_5440_0000);
 const PIO2_2: f64 = f64::from_bits(0x3DD0_B461_1A60_0000);
 const PIO2_3: f64 = f64::from_bits(0x3BA3_198A_2E00_0000);
 const PIO2_3T: f64 = f64::from_bits(0x397B_839A_2520_49C1);
-/// High word of `2^20·π/2`: below it the fast path is exact enough
-/// (fdlibm's limit of the medium case).
-const FAST_LIMIT_HI: u32 = 0x4139_21FB;
+/// High word of `2^20·π/2`: fdlibm's limit of the medium case.
+const MEDIUM_LIMIT_HI: u32 = 0x4139_21FB;
 
 /// fdlibm `__kernel_sin` coefficients (public domain, SunPro).
 const S1: f64 = f64::from_bits(0xBFC5_5555_5555_5549);
@@ -56,31 +92,37 @@ const C6: f64 = f64::from_bits(0xBDA8_FAE9_BE88_38D4);
 #[inline(always)]
 pub fn sin(x: f64) -> f64 {
     let fast = fast_sin_cos(x);
-    if in_fast_range(x) { pick(fast, 0) } else { slow_sin(x) }
+    if in_fast_range(x) { pick(fast, 0) } else { large_sin_cos(x).0 }
 }
 
 /// The cosine of `x` (radians), within 1 ulp.
 #[inline(always)]
 pub fn cos(x: f64) -> f64 {
     let fast = fast_sin_cos(x);
-    if in_fast_range(x) { pick(fast, 1) } else { slow_cos(x) }
+    if in_fast_range(x) { pick(fast, 1) } else { large_sin_cos(x).1 }
 }
 
 /// `(sin(x), cos(x))`, bit for bit the same as [`sin`] and [`cos`].
 #[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
     let fast = fast_sin_cos(x);
-    if in_fast_range(x) { (pick(fast, 0), pick(fast, 1)) } else { slow_sin_cos(x) }
+    if in_fast_range(x) { (pick(fast, 0), pick(fast, 1)) } else { large_sin_cos(x) }
 }
 
-/// `|x| < 2^20·π/2` (false for NaN and ±∞: their high word is larger).
+/// The absolute value's high word (sign cleared).
+#[inline(always)]
+fn high_word(x: f64) -> u32 {
+    (x.to_bits() >> 32) as u32 & 0x7FFF_FFFF
+}
+
+/// `|x| < 2^17` (false for NaN and ±∞: their high word is larger).
 #[inline(always)]
 fn in_fast_range(x: f64) -> bool {
-    ((x.to_bits() >> 32) as u32 & 0x7FFF_FFFF) < FAST_LIMIT_HI
+    high_word(x) < FAST_LIMIT_HI
 }
 
 /// The kernels' results for the reduced argument and the quadrant `n mod 4`.
-/// Meaningless (but no panic) outside the fast range.
+/// Meaningless (but no panic) outside the range of the reduction used.
 #[derive(Clone, Copy)]
 struct Reduced {
     sin: f64,
@@ -98,19 +140,77 @@ fn pick(r: Reduced, shift: u64) -> f64 {
     f64::from_bits(v.to_bits() ^ ((q & 2) << 62))
 }
 
-/// Reduction of `x` by π/2 to `y0 + y1` (|y| ≲ π/4) and both kernels.
-/// fdlibm's medium case runs its second and third round only after a
-/// cancellation; here they always run, which costs a few flops and no branch,
-/// and so the rounding error `e2` of the second round, zero after a
-/// cancellation, is kept. `n·PIO2_i` is exact and `x - n·PIO2_1` is exact
-/// (Sterbenz); `e2`, `e3` are the rounding errors of the other two
-/// subtractions (Fast2Sum; when its magnitude condition fails the subtraction
-/// is exact and the error term computes to 0).
+/// `n = round(x·2/π)` as a double and in the low bits of an integer (`n mod
+/// 4` is right there: the 2^51 offset is a multiple of 4).
+#[inline(always)]
+fn quadrant(x: f64) -> (f64, u64) {
+    let t = x * INV_PIO2 + TO_INT;
+    (t - TO_INT, t.to_bits())
+}
+
+/// Reduction of `|x| < 2^17` by π/2 to `y0 + y1` (|y| ≲ π/4) and both
+/// kernels; the error argument is in the module doc.
 #[inline(always)]
 fn fast_sin_cos(x: f64) -> Reduced {
-    let t = x * INV_PIO2 + TO_INT;
-    let n = t.to_bits(); // low bits: n mod 4 (the 2^51 offset is a multiple of 4)
-    let f_n = t - TO_INT;
+    let (f_n, n) = quadrant(x);
+    let r = x - f_n * PIO2_A;
+    let b = f_n * PIO2_B;
+    let y0 = r - b;
+    let e = (r - y0) - b; // r - b == y0 + e
+    let y1 = e - f_n * PIO2_C;
+    let (sin, cos) = kernels(y0, y1);
+    Reduced { sin, cos, n }
+}
+
+/// sin and cos of `x + y` for |x| ≲ π/4, |y| ≲ ulp(x): fdlibm's
+/// `__kernel_sin(x, y, 1)` and `__kernel_cos(x, y)` polynomials, summed in
+/// Estrin form (each power and pair of coefficients independent, so the
+/// depth is 8 flops instead of 12) and sharing the powers of `x`. The tail
+/// enters to first order as in fdlibm: `y·(1 - x²/2)` and `-x·y`.
+#[inline(always)]
+fn kernels(x: f64, y: f64) -> (f64, f64) {
+    let z = x * x;
+    let z2 = z * z;
+    let hz = 0.5 * z;
+    // sin(x + y) = x - u, u = y·(x²/2 - 1) - S1·x³ - S2·x⁵ - … - S6·x¹³.
+    // Kept as `x - u` so that sin(-0) is -0 (u is +0 there).
+    let x3 = z * x;
+    let x7 = x3 * z2;
+    let a = y * (hz - 1.0) - x3 * z * S2;
+    let b = x3 * S1 + x7 * (S3 + z * S4);
+    let u = (a - b) - x7 * z2 * (S5 + z * S6);
+    // cos(x + y) = w + ((1 - w) - hz + C1·z² + … + C6·z⁷ - x·y), w = 1 - hz
+    // (fdlibm: `(1 - w) - hz` is the exact rounding error of `w`).
+    let w = 1.0 - hz;
+    let c = z2 * (C1 + z * C2) - x * y;
+    let d = z2 * z2 * ((C3 + z * C4) + z2 * (C5 + z * C6));
+    let cos = w + ((c + ((1.0 - w) - hz)) + d);
+    (x - u, cos)
+}
+
+/// `2^17 ≤ |x|` and NaN: out of line, so that the fast path's code stays
+/// compact (for a joint that spins past 2^17 rad, every call comes here, and
+/// the branch to it stays predictable).
+#[inline(never)]
+fn large_sin_cos(x: f64) -> (f64, f64) {
+    if high_word(x) < MEDIUM_LIMIT_HI {
+        let r = medium_sin_cos(x);
+        (pick(r, 0), pick(r, 1))
+    } else {
+        libm::sincos(x)
+    }
+}
+
+/// Reduction of `|x| < 2^20·π/2` as in fdlibm's medium case, whose second and
+/// third round run only after a cancellation; here they always run, which
+/// costs a few flops and no branch, and so the rounding error `e2` of the
+/// second round, zero after a cancellation, is kept. `n·PIO2_i` is exact and
+/// `x - n·PIO2_1` is exact (Sterbenz); `e2`, `e3` are the rounding errors of
+/// the other two subtractions (Fast2Sum; when its magnitude condition fails
+/// the subtraction is exact and the error term computes to 0).
+#[inline(always)]
+fn medium_sin_cos(x: f64) -> Reduced {
+    let (f_n, n) = quadrant(x);
     let r1 = x - f_n * PIO2_1;
     let w2 = f_n * PIO2_2;
     let r2 = r1 - w2;
@@ -121,45 +221,6 @@ fn fast_sin_cos(x: f64) -> Reduced {
     let w = f_n * PIO2_3T - (e3 + e2); // x - n·π/2 ≈ r3 - w
     let y0 = r3 - w;
     let y1 = (r3 - y0) - w;
-    Reduced { sin: kernel_sin(y0, y1), cos: kernel_cos(y0, y1), n }
-}
-
-/// fdlibm `__kernel_sin(x, y, 1)`: sin(x + y) for |x| ≲ π/4, |y| ≪ ulp(x).
-#[inline(always)]
-fn kernel_sin(x: f64, y: f64) -> f64 {
-    let z = x * x;
-    let w = z * z;
-    let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
-    let v = z * x;
-    x - ((z * (0.5 * y - v * r) - y) - v * S1)
-}
-
-/// fdlibm `__kernel_cos(x, y)`: cos(x + y) for |x| ≲ π/4, |y| ≪ ulp(x).
-#[inline(always)]
-fn kernel_cos(x: f64, y: f64) -> f64 {
-    let z = x * x;
-    let w = z * z;
-    let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
-    let hz = 0.5 * z;
-    let w = 1.0 - hz;
-    w + (((1.0 - w) - hz) + (z * r - x * y))
-}
-
-/// Out of line and cold, so that the fast path's code stays compact.
-#[cold]
-#[inline(never)]
-fn slow_sin(x: f64) -> f64 {
-    libm::sin(x)
-}
-
-#[cold]
-#[inline(never)]
-fn slow_cos(x: f64) -> f64 {
-    libm::cos(x)
-}
-
-#[cold]
-#[inline(never)]
-fn slow_sin_cos(x: f64) -> (f64, f64) {
-    libm::sincos(x)
+    let (sin, cos) = kernels(y0, y1);
+    Reduced { sin, cos, n }
 }
