@@ -10,9 +10,11 @@
 //! `__kernel_cos` (same coefficients) are evaluated for `y0 + y1` in Estrin
 //! form, and the quadrant picks one of them and its sign with bit
 //! operations, not branches. `y0` is ready 6 flops after `x` (fdlibm's
-//! three-round reduction and renormalisation: 12) and each polynomial takes 8
-//! more (fdlibm's Horner form: 12), so the chain is 14 flops plus the
-//! quadrant's select, against about 25 before session 8.
+//! three-round reduction and renormalisation: 12) and the polynomials take 9
+//! more (fdlibm's Horner form: 12), so the chain is 15 flops plus the
+//! quadrant's select, against 24 before session 8 (measured on Zen 5: about
+//! 56 cycles for the pair, against 90; `cargo bench -p eomgen-runtime
+//! --bench trig`).
 //!
 //! Error of the reduction: with `A`, `B` on the grids 2^-34 and 2^-73 and
 //! `|n| ≤ 83443 < 2^17`, `n·A`, `n·B` and `x - n·A` are exact (35-bit factors;
@@ -132,12 +134,16 @@ struct Reduced {
 
 /// sin or cos (`shift` 0 or 1) of the original argument from the kernels:
 /// quadrant `n + shift`; odd swaps sin and cos, 2 and 3 flip the sign. A
-/// select and an xor of the sign bit, no branch.
+/// select of the bit patterns and an xor of the sign bit, no branch: LLVM
+/// lowers a select of doubles on an integer condition to a branch, which
+/// random angles mispredict; `select_unpredictable` of the bits compiles to a
+/// `cmov` (measured: faster than a multiply-add with factors looked up by
+/// the quadrant).
 #[inline(always)]
 fn pick(r: Reduced, shift: u64) -> f64 {
     let q = r.n.wrapping_add(shift);
-    let v = if q & 1 == 0 { r.sin } else { r.cos };
-    f64::from_bits(v.to_bits() ^ ((q & 2) << 62))
+    let v = core::hint::select_unpredictable(q & 1 == 0, r.sin.to_bits(), r.cos.to_bits());
+    f64::from_bits(v ^ ((q & 2) << 62))
 }
 
 /// `n = round(x·2/π)` as a double and in the low bits of an integer (`n mod
@@ -163,22 +169,25 @@ fn fast_sin_cos(x: f64) -> Reduced {
 }
 
 /// sin and cos of `x + y` for |x| ≲ π/4, |y| ≲ ulp(x): fdlibm's
-/// `__kernel_sin(x, y, 1)` and `__kernel_cos(x, y)` polynomials, summed in
-/// Estrin form (each power and pair of coefficients independent, so the
-/// depth is 8 flops instead of 12) and sharing the powers of `x`. The tail
-/// enters to first order as in fdlibm: `y·(1 - x²/2)` and `-x·y`.
+/// `__kernel_sin(x, y, 1)` and `__kernel_cos(x, y)` polynomials in Estrin
+/// form: powers of `x` and pairs of coefficients computed side by side and
+/// shared by both, so the depth is 9 flops for sin and 8 for cos (fdlibm's
+/// Horner form: 12 and 11). The tail enters to first order as in fdlibm:
+/// `y·(1 - x²/2)` and `-x·y`. Measured against mpmath, the largest errors
+/// (|x| near π/4) are 0.78 ulp for sin and 0.76 for cos (fdlibm: 0.76, 0.76).
 #[inline(always)]
 fn kernels(x: f64, y: f64) -> (f64, f64) {
     let z = x * x;
     let z2 = z * z;
     let hz = 0.5 * z;
-    // sin(x + y) = x - u, u = y·(x²/2 - 1) - S1·x³ - S2·x⁵ - … - S6·x¹³.
-    // Kept as `x - u` so that sin(-0) is -0 (u is +0 there).
+    // sin(x + y) = x - u, u = y·(x²/2 - 1) - S2·x⁵ - … - S6·x¹³ - S1·x³:
+    // the largest term last, so that it is rounded once at its magnitude (as
+    // in fdlibm; summing it earlier cost 0.06 ulp). `x - u` rather than
+    // `x + …` so that sin(-0) is -0 (u is +0 there).
     let x3 = z * x;
     let x7 = x3 * z2;
-    let a = y * (hz - 1.0) - x3 * z * S2;
-    let b = x3 * S1 + x7 * (S3 + z * S4);
-    let u = (a - b) - x7 * z2 * (S5 + z * S6);
+    let small = ((y * (hz - 1.0) - x3 * z * S2) - x7 * (S3 + z * S4)) - x7 * z2 * (S5 + z * S6);
+    let u = small - x3 * S1;
     // cos(x + y) = w + ((1 - w) - hz + C1·z² + … + C6·z⁷ - x·y), w = 1 - hz
     // (fdlibm: `(1 - w) - hz` is the exact rounding error of `w`).
     let w = 1.0 - hz;

@@ -80,7 +80,7 @@ fn uniform_ranges_within_one_ulp() {
     }
 }
 
-/// Random doubles of every binade below the fast path's limit (uniform in
+/// Random doubles of every binade below 2^24 (all three paths) (uniform in
 /// the exponent, so small magnitudes get as many samples as large ones).
 #[test]
 fn log_uniform_within_one_ulp() {
@@ -95,7 +95,7 @@ fn log_uniform_within_one_ulp() {
 }
 
 /// Where the reduction cancels: the doubles around `k·π/2` (a few ulps
-/// either side), for every small `k` and random `k` up to the limit 2^20.
+/// either side), for every small `k` and random `k` up to 2^20 (both reductions).
 #[test]
 fn near_multiples_of_pi_over_2_within_one_ulp() {
     let mut rng = Rng(11);
@@ -136,7 +136,36 @@ fn tiny_and_subnormal() {
     check_all("subnormal", (1..100_000u64).map(f64::from_bits));
 }
 
-/// Beyond the fast path's limit `libm` takes over (and agrees with glibc).
+/// The fast path's limit 2^17, where its two-part reduction hands over to the
+/// three-part one: the doubles right around it, the largest `n` below it
+/// (83443) and the multiples of π/2 either side, dense.
+#[test]
+fn fast_limit_within_one_ulp() {
+    let limit = 131072f64;
+    let around = (-20_000i64..20_000).map(|d| f64::from_bits((limit.to_bits() as i64 + d) as u64));
+    check_all("2^17 ± 20000 ulp", around.flat_map(|y| [y, -y]));
+    let mut rng = Rng(23);
+    check_all("2^17 ± 4", (0..N / 4).map(move |_| limit + rng.uniform(4.0)));
+    let ks = 83_420i64..83_470; // k·π/2 from 131036 to 131114
+    let xs = ks.flat_map(|k| {
+        let x = k as f64 * core::f64::consts::FRAC_PI_2;
+        (-200i64..=200).map(move |d| f64::from_bits((x.to_bits() as i64 + d) as u64))
+    });
+    check_all("near k·π/2 around 2^17", xs);
+}
+
+/// Between 2^17 and 2^20·π/2 the three-part reduction, out of line.
+#[test]
+fn medium_range_within_one_ulp() {
+    let mut rng = Rng(29);
+    let xs = (0..N / 2).map(move |_| {
+        let x = rng.uniform(1_647_000.0);
+        if x.abs() < 131072.0 { x.signum() * (131072.0 + x.abs()) } else { x }
+    });
+    check_all("medium", xs);
+}
+
+/// Beyond 2^20·π/2 `libm` takes over (and agrees with glibc).
 #[test]
 fn fallback_range_within_one_ulp() {
     let mut rng = Rng(17);
@@ -146,7 +175,7 @@ fn fallback_range_within_one_ulp() {
         m * 2f64.powi(e)
     });
     check_all("fallback", xs);
-    // The limit's neighbourhood, both sides.
+    // The medium range's limit 2^20·π/2, both sides.
     let limit = f64::from_bits(0x4139_21FB_0000_0000);
     check_all("limit", (-1000i64..1000).map(|d| f64::from_bits((limit.to_bits() as i64 + d * 1_000_000) as u64)));
     check_all("max", [f64::MAX, -f64::MAX, 1e300, 1e22].into_iter());
