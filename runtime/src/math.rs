@@ -23,12 +23,15 @@
 //! (Fast2Sum otherwise). What is left is `n·(π/2 - A - B - C)` (below
 //! `|n|·2^-130.4`) and the roundings of `n·C` and `e - n·C` (below
 //! `2^-53·|n|·2^-76.3` and `2^-106·|y0|`): at most `|n|·2^-127.9` in all.
-//! The closest doubles to a multiple of π/2 in each binade (continued
-//! fractions of `2^(52-e)·π/2`, e.g. 45.553093477052 at 6.2e-19 from
-//! 29·π/2) are at least `2^59.9·|n|·2^-127.9` from it, so the reduced
-//! argument's relative error is below 2^-59.9, under 1/100 ulp in the
-//! result. `y1` is then at most `ulp(y0)/2 + 2^-60`, small enough for the
-//! kernels' first-order treatment of the tail.
+//! In each binade of `|x| ≥ 1` the distance from a double to the nearest
+//! multiple of π/2 is bounded below through the continued fraction of
+//! `2^(52-e)·π/2` (e.g. 45.553093477052 is 6.2e-19 from 29·π/2), and that
+//! bound is at least 2^58.9 times the error bound for the binade's largest
+//! `n` (`runtime/benches/trig/reduction_bound.py`); below 1, `n` is 0 (exact)
+//! or ±1 (`|y| > 0.57`). So the reduced argument's relative error is below
+//! 2^-58.9, under 1/50 ulp in the result. `y1` is at most
+//! `ulp(y0)/2 + 2^-60`, small enough for the kernels' first-order treatment
+//! of the tail.
 //!
 //! For `2^17 ≤ |x| < 2^20·π/2` the reduction is that of the medium case of
 //! fdlibm/musl `__rem_pio2` (three 33-bit parts, always run, branch-free),
