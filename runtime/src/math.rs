@@ -38,7 +38,8 @@
 //! out of line; beyond, and for non-finite `x`, [`libm::sincos`]. [`sin`],
 //! [`cos`] and [`sin_cos`] of the same `x` run the same code in every range,
 //! so they agree bit for bit, and inlined side by side the compiler computes
-//! the shared work once.
+//! the fast path's shared work once (beyond 2^17, [`sin`] and [`cos`] each
+//! make the out-of-line call, [`sin_cos`] one).
 //!
 //! The results are within 1 ulp of the correctly rounded value (the tests
 //! compare with glibc and musl over millions of arguments, densest where the
