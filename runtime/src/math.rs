@@ -13,7 +13,7 @@
 //! three-round reduction and renormalisation: 12) and the polynomials take 9
 //! more (fdlibm's Horner form: 12), so the chain is 15 flops plus the
 //! quadrant's select, against 24 before session 8 (measured on Zen 5: about
-//! 56 cycles for the pair, against 90; `cargo bench -p eomgen-runtime
+//! 59 cycles for the pair, against 88; `cargo bench -p eomgen-runtime
 //! --bench trig`).
 //!
 //! Error of the reduction: with `A`, `B` on the grids 2^-34 and 2^-73 and
@@ -35,11 +35,12 @@
 //!
 //! For `2^17 ≤ |x| < 2^20·π/2` the reduction is that of the medium case of
 //! fdlibm/musl `__rem_pio2` (three 33-bit parts, always run, branch-free),
-//! out of line; beyond, and for non-finite `x`, [`libm::sincos`]. [`sin`],
+//! inline on the other side of the range test, with the same kernels;
+//! beyond, and for non-finite `x`, [`libm::sincos`], out of line. [`sin`],
 //! [`cos`] and [`sin_cos`] of the same `x` run the same code in every range,
 //! so they agree bit for bit, and inlined side by side the compiler computes
-//! the fast path's shared work once (beyond 2^17, [`sin`] and [`cos`] each
-//! make the out-of-line call, [`sin_cos`] one).
+//! the shared work once (a first version called the medium range out of
+//! line: two calls for `sin` and `cos`, 240 cycles against 97 before).
 //!
 //! The results are within 1 ulp of the correctly rounded value (the tests
 //! compare with glibc and musl over millions of arguments, densest where the
@@ -97,22 +98,32 @@ const C6: f64 = f64::from_bits(0xBDA8_FAE9_BE88_38D4);
 /// The sine of `x` (radians), within 1 ulp.
 #[inline(always)]
 pub fn sin(x: f64) -> f64 {
-    let fast = fast_sin_cos(x);
-    if in_fast_range(x) { pick(fast, 0) } else { large_sin_cos(x).0 }
+    let fast = with_kernels(fast_reduce(x));
+    if in_fast_range(x) { pick(fast, 0) } else { beyond_fast(x).0 }
 }
 
 /// The cosine of `x` (radians), within 1 ulp.
 #[inline(always)]
 pub fn cos(x: f64) -> f64 {
-    let fast = fast_sin_cos(x);
-    if in_fast_range(x) { pick(fast, 1) } else { large_sin_cos(x).1 }
+    let fast = with_kernels(fast_reduce(x));
+    if in_fast_range(x) { pick(fast, 1) } else { beyond_fast(x).1 }
 }
 
 /// `(sin(x), cos(x))`, bit for bit the same as [`sin`] and [`cos`].
 #[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    let fast = fast_sin_cos(x);
-    if in_fast_range(x) { (pick(fast, 0), pick(fast, 1)) } else { large_sin_cos(x) }
+    let fast = with_kernels(fast_reduce(x));
+    if in_fast_range(x) { (pick(fast, 0), pick(fast, 1)) } else { beyond_fast(x) }
+}
+
+/// `|x| ≥ 2^17`: the three-part reduction inline (for a joint that spins
+/// past 2^17 rad every call comes here, the range test still predicted, and
+/// `sin` and `cos` of the angle share the work), beyond 2^20·π/2 and for NaN
+/// and ±∞ `libm`, out of line.
+#[inline(always)]
+fn beyond_fast(x: f64) -> (f64, f64) {
+    let r = with_kernels(medium_reduce(x));
+    if in_medium_range(x) { (pick(r, 0), pick(r, 1)) } else { huge_sin_cos(x) }
 }
 
 /// The absolute value's high word (sign cleared).
@@ -127,8 +138,13 @@ fn in_fast_range(x: f64) -> bool {
     high_word(x) < FAST_LIMIT_HI
 }
 
+/// `|x| < 2^20·π/2` (false for NaN and ±∞).
+#[inline(always)]
+fn in_medium_range(x: f64) -> bool {
+    high_word(x) < MEDIUM_LIMIT_HI
+}
+
 /// The kernels' results for the reduced argument and the quadrant `n mod 4`.
-/// Meaningless (but no panic) outside the range of the reduction used.
 #[derive(Clone, Copy)]
 struct Reduced {
     sin: f64,
@@ -158,18 +174,24 @@ fn quadrant(x: f64) -> (f64, u64) {
     (t - TO_INT, t.to_bits())
 }
 
-/// Reduction of `|x| < 2^17` by π/2 to `y0 + y1` (|y| ≲ π/4) and both
-/// kernels; the error argument is in the module doc.
+/// Both kernels for a reduced argument `(y0, y1, n)`.
 #[inline(always)]
-fn fast_sin_cos(x: f64) -> Reduced {
+fn with_kernels((y0, y1, n): (f64, f64, u64)) -> Reduced {
+    let (sin, cos) = kernels(y0, y1);
+    Reduced { sin, cos, n }
+}
+
+/// Reduction of `|x| < 2^17` by π/2 to `y0 + y1` (|y| ≲ π/4) and `n`; the
+/// error argument is in the module doc.
+#[inline(always)]
+fn fast_reduce(x: f64) -> (f64, f64, u64) {
     let (f_n, n) = quadrant(x);
     let r = x - f_n * PIO2_A;
     let b = f_n * PIO2_B;
     let y0 = r - b;
     let e = (r - y0) - b; // r - b == y0 + e
     let y1 = e - f_n * PIO2_C;
-    let (sin, cos) = kernels(y0, y1);
-    Reduced { sin, cos, n }
+    (y0, y1, n)
 }
 
 /// sin and cos of `x + y` for |x| ≲ π/4, |y| ≲ ulp(x): fdlibm's
@@ -201,17 +223,12 @@ fn kernels(x: f64, y: f64) -> (f64, f64) {
     (x - u, cos)
 }
 
-/// `2^17 ≤ |x|` and NaN: out of line, so that the fast path's code stays
-/// compact (for a joint that spins past 2^17 rad, every call comes here, and
-/// the branch to it stays predictable).
+/// `|x| ≥ 2^20·π/2` and NaN: out of line and cold, so that the inline code
+/// stays compact.
+#[cold]
 #[inline(never)]
-fn large_sin_cos(x: f64) -> (f64, f64) {
-    if high_word(x) < MEDIUM_LIMIT_HI {
-        let r = medium_sin_cos(x);
-        (pick(r, 0), pick(r, 1))
-    } else {
-        libm::sincos(x)
-    }
+fn huge_sin_cos(x: f64) -> (f64, f64) {
+    libm::sincos(x)
 }
 
 /// Reduction of `|x| < 2^20·π/2` as in fdlibm's medium case, whose second and
@@ -222,7 +239,7 @@ fn large_sin_cos(x: f64) -> (f64, f64) {
 /// the other two subtractions (Fast2Sum; when its magnitude condition fails
 /// the subtraction is exact and the error term computes to 0).
 #[inline(always)]
-fn medium_sin_cos(x: f64) -> Reduced {
+fn medium_reduce(x: f64) -> (f64, f64, u64) {
     let (f_n, n) = quadrant(x);
     let r1 = x - f_n * PIO2_1;
     let w2 = f_n * PIO2_2;
@@ -234,6 +251,5 @@ fn medium_sin_cos(x: f64) -> Reduced {
     let w = f_n * PIO2_3T - (e3 + e2); // x - n·π/2 ≈ r3 - w
     let y0 = r3 - w;
     let y1 = (r3 - y0) - w;
-    let (sin, cos) = kernels(y0, y1);
-    Reduced { sin, cos, n }
+    (y0, y1, n)
 }

@@ -7,8 +7,8 @@
 //! waits for the previous one (the map is chaotic on [-3.1, 3.1]: every
 //! quadrant comes up); the chain's own mul and add are measured alone and
 //! reported apart; the same chain offset by 2^18 runs in the range where the
-//! new code calls its out-of-line reduction. Throughput: `sin_cos` over
-//! independent random angles (|x| ≤ 1.6e6: 92 % of them out of line).
+//! new code uses the old three-part reduction. Throughput: `sin_cos` over
+//! independent random angles (|x| ≤ 1.6e6: 92 % of them beyond 2^17).
 //! Cycles come from a chain of dependent integer adds (1 cycle each), so they
 //! are core cycles whatever the TSC does. Every figure is the best of
 //! [`ROUNDS`] short runs, the rounds interleaving all of them, so that old and
@@ -116,7 +116,7 @@ fn cases() -> Vec<Case> {
             "latency cos(x) alone (+ mul, add), old".into(),
             Box::new(|| chain_ns(|x| 3.0 * old::cos(x) + 0.1)),
         ),
-        // 2^17 ≤ |x| < 2^20·π/2: the new code's out-of-line three-part reduction.
+        // 2^17 ≤ |x| < 2^20·π/2: the new code's three-part reduction.
         ("latency sin(x) + cos(x) near 2^18, new".into(), Box::new(|| chain_ns(|x| 262144.0 + 2.2 * (new::sin(x) + new::cos(x))))),
         ("latency sin(x) + cos(x) near 2^18, old".into(), Box::new(|| chain_ns(|x| 262144.0 + 2.2 * (old::sin(x) + old::cos(x))))),
     ];
