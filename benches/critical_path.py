@@ -9,10 +9,10 @@ parses each right-hand side (+ - * / unary minus, parentheses, numbers,
 names, `eomgen_runtime::math::sin(x)` / `cos(x)`, and the methods `.sin()`,
 `.cos()`, `.sqrt()`, `.powi(k)` of older modules),
 and prints the operation count and the longest latency-weighted path to an
-output: add, sub and mul 3 cycles, div 13, sqrt 13, powi 6, sin or cos 55
+output: add, sub and mul 3 cycles, div 13, sqrt 13, powi 6, sin or cos 58
 (x86-64 without FMA, Zen-class core; inputs ready at 0; sin/cos as
 measured by `cargo bench -p eomgen-runtime --bench trig` on Zen 5, where the
-implementation before session 8 measured 88). `--chain` also
+implementation before session 8 measured 88, both the pair of one angle). `--chain` also
 prints the statements along that path. The evaluation order of each
 expression is the emitted one (rustc keeps floating-point order), so this
 says how much of a call is latency rather than throughput: compare the path
@@ -22,7 +22,7 @@ import re
 import sys
 
 LAT = {'+': 3, '-': 3, '*': 3, '/': 13}
-CALL_LAT = {'sin': 55, 'cos': 55, 'sqrt': 13, 'powi': 6}
+CALL_LAT = {'sin': 58, 'cos': 58, 'sqrt': 13, 'powi': 6}
 TOKEN = re.compile(r'\s*(\d+\.\d*(?:e-?\d+)?|\d+|eomgen_runtime::math::(?:sin|cos)|eomgen_runtime::libm::\w+'
                    r'|\.(?:sin|cos|sqrt)\(\)|\.powi\(-?\d+\)|\w+|[-+*/(),\[\]])')
 
