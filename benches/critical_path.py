@@ -11,9 +11,10 @@ names, `eomgen_runtime::math::sin(x)` / `cos(x)`, and the methods `.sin()`,
 and prints the operation count and the longest latency-weighted path to an
 output: add, sub and mul 3 cycles, div 13, sqrt 13, powi 6, sin or cos 58
 (x86-64 without FMA, Zen-class core; inputs ready at 0; sin/cos as
-measured by `cargo bench -p eomgen-runtime --bench trig` on Zen 5, where the
-implementation before session 8 measured 88, both the pair of one angle). `--chain` also
-prints the statements along that path. The evaluation order of each
+measured by `cargo bench -p eomgen-runtime --bench trig` on Zen 5: the pair
+of one angle 60-62 cycles, sin or cos alone 54-59; the implementation before
+session 8 measured 89-91 for the pair). `--chain` also prints the statements
+along that path. The evaluation order of each
 expression is the emitted one (rustc keeps floating-point order), so this
 says how much of a call is latency rather than throughput: compare the path
 with operations / 4.

@@ -13,7 +13,7 @@
 //! three-round reduction and renormalisation: 12) and the polynomials take 9
 //! more (fdlibm's Horner form: 12), so the chain is 15 flops plus the
 //! quadrant's select, against 24 before session 8 (measured on Zen 5: about
-//! 59 cycles for the pair, against 88; `cargo bench -p eomgen-runtime
+//! 60 cycles for the pair, against 90; `cargo bench -p eomgen-runtime
 //! --bench trig`).
 //!
 //! Error of the reduction: with `A`, `B` on the grids 2^-34 and 2^-73 and
