@@ -14,7 +14,9 @@
 //! from `ID(q, v, FD(q, v, u)) = Q(q, v, u)`: `d FD = M^-1 (dQ - dID)` at
 //! `vdot = FD`, solved with the `L^T D L` factors of the mass matrix that the
 //! direct forward dynamics already computes (shared nodes, so CSE computes
-//! them once); `dQ` (inputs, springs, dampers, loads) is forward mode.
+//! them once; an input acting on one coordinate takes its column of `M^-1`
+//! from the same factors where that is cheaper); `dQ` (inputs, springs,
+//! dampers, loads) is forward mode.
 
 use rustc_hash::FxHashMap as HashMap;
 
