@@ -124,7 +124,27 @@ fn outward(ctx: &mut Ctx, motion: &Motion, proj: &[Option<Projection>], bias_acc
             None => a_early,
         };
         let pr = proj[i].as_ref().expect("every link projected in pass 2");
-        let qdd: Vec<Expr> = match (&pr.solved, &pr.d) {
+        let qdd = pr.accelerations(ctx, a_early, late, a_prime);
+        let mut a = a_prime;
+        for ((col, x), &k) in link.s.iter().zip(&qdd).zip(&link.v_index) {
+            nu_dot[k] = ctx.name(*x, format!("nu_dot_aba_{k}"));
+            if link.s.len() > 1 {
+                let term = ctx.sv_scale(*x, *col);
+                a = ctx.sv_add(a, term);
+            }
+        }
+        let late = (link.s.len() == 1).then(|| (link.s[0], nu_dot[link.v_index[0]]));
+        acc.push(Acc { early: a, late });
+    }
+    nu_dot
+}
+
+impl Projection {
+    /// The joint's `nu'` from `a' = a_early + (X S_p) nu'_p`: `D^-1 u - P a'`
+    /// with `P a'` as `P a_early + (P X S_p) nu'_p`, or a solve of
+    /// `D nu' = u - U^T a'` where `P` was not formed (a root).
+    fn accelerations(&self, ctx: &mut Ctx, a_early: SV, late: Option<(SV, Expr)>, a_prime: SV) -> Vec<Expr> {
+        match (&self.solved, &self.d) {
             (Some(sol), _) => sol
                 .p_rows
                 .iter()
@@ -141,10 +161,10 @@ fn outward(ctx: &mut Ctx, motion: &Motion, proj: &[Option<Projection>], bias_acc
                 })
                 .collect(),
             (None, Some(d)) => {
-                let rhs: Vec<Expr> = pr
+                let rhs: Vec<Expr> = self
                     .u_cols
                     .iter()
-                    .zip(&pr.u_resid)
+                    .zip(&self.u_resid)
                     .map(|(u, r)| {
                         let ua = ctx.sv_dot(*u, a_prime);
                         ctx.sub(*r, ua)
@@ -153,19 +173,8 @@ fn outward(ctx: &mut Ctx, motion: &Motion, proj: &[Option<Projection>], bias_acc
                 d.solve(ctx, &rhs)
             }
             (None, None) => Vec::new(),
-        };
-        let mut a = a_prime;
-        for ((col, x), &k) in link.s.iter().zip(&qdd).zip(&link.v_index) {
-            nu_dot[k] = ctx.name(*x, format!("nu_dot_aba_{k}"));
-            if link.s.len() > 1 {
-                let term = ctx.sv_scale(*x, *col);
-                a = ctx.sv_add(a, term);
-            }
         }
-        let late = (link.s.len() == 1).then(|| (link.s[0], nu_dot[link.v_index[0]]));
-        acc.push(Acc { early: a, late });
     }
-    nu_dot
 }
 
 /// A joint's factored `D = S^T I^A S`: by 3x3 blocks for a free root joint

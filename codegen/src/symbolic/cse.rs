@@ -182,61 +182,7 @@ impl Program {
         // `order`: the tables below are by position.
         let order = reachable_slots(ctx, outputs, scratch);
         let slot: &[u32] = scratch;
-        let at = |e: Expr| slot[e.index()] as usize;
-        let mut uses = vec![0u32; order.len()];
-        for &e in &order {
-            for &c in ctx.children(e) {
-                uses[at(c)] += 1;
-            }
-        }
-        for &o in outputs {
-            uses[at(o)] += 1;
-        }
-        let is_leaf = |e: Expr| matches!(ctx.node(e), Node::Num(_) | Node::Sym(_));
-
-        // Nodes that must be named regardless of inlining limits.
-        let mut named = vec![false; order.len()];
-        for (i, &e) in order.iter().enumerate() {
-            if is_leaf(e) {
-                continue;
-            }
-            if uses[i] > 1 {
-                named[i] = true;
-            }
-            match ctx.node(e) {
-                Node::Pow(b, k) if k.unsigned_abs() >= 2 && !is_leaf(*b) => named[at(*b)] = true,
-                Node::Sin(x) | Node::Cos(x)
-                    if opts.name_trig_of_coordinates && matches!(ctx.node(*x), Node::Sym(Sym::Q(_))) =>
-                {
-                    named[i] = true
-                }
-                _ => {}
-            }
-        }
-        // Inlining limits, bottom up: depth and size of the inlined form
-        // (a leaf, or a named node for its parents, is depth/size 0).
-        let mut depth = vec![0usize; order.len()];
-        let mut size = vec![0usize; order.len()];
-        for (i, &e) in order.iter().enumerate() {
-            if is_leaf(e) {
-                continue;
-            }
-            let (mut d, mut s) = (0, 1);
-            for &c in ctx.children(e) {
-                let j = at(c);
-                if !named[j] {
-                    d = d.max(depth[j]);
-                    s += size[j];
-                }
-            }
-            let (d, s) = (d + 1, s + ctx.children(e).len().saturating_sub(1));
-            if d > opts.max_inline_depth || s > opts.max_inline_ops {
-                named[i] = true;
-            }
-            if !named[i] {
-                (depth[i], size[i]) = (d, s);
-            }
-        }
+        let named = required_names(ctx, outputs, opts, &order, slot);
         // `order` is children first but not by id: what must be ascending
         // by id (the symbols, the sin/cos and the temporaries of the
         // topological order) is sorted on its own.
@@ -877,6 +823,65 @@ fn env_get(env: &Env, s: Sym) -> f64 {
         Sym::A(i) => (env.a, i),
     };
     xs.get(i as usize).copied().unwrap_or(f64::NAN)
+}
+
+
+/// Which reachable nodes (by position in `order`, `slot` mapping a node to
+/// its position) get a name: those used more than once, the bases of
+/// powers, sin/cos of coordinates if asked, and those whose inlined form
+/// would exceed the depth or size limits (bottom up; a leaf, or a named
+/// node for its parents, counts depth and size 0).
+fn required_names(ctx: &Ctx, outputs: &[Expr], opts: &CseOptions, order: &[Expr], slot: &[u32]) -> Vec<bool> {
+    let at = |e: Expr| slot[e.index()] as usize;
+    let is_leaf = |e: Expr| matches!(ctx.node(e), Node::Num(_) | Node::Sym(_));
+    let mut uses = vec![0u32; order.len()];
+    for &e in order {
+        for &c in ctx.children(e) {
+            uses[at(c)] += 1;
+        }
+    }
+    for &o in outputs {
+        uses[at(o)] += 1;
+    }
+    let mut named = vec![false; order.len()];
+    for (i, &e) in order.iter().enumerate() {
+        if is_leaf(e) {
+            continue;
+        }
+        if uses[i] > 1 {
+            named[i] = true;
+        }
+        match ctx.node(e) {
+            Node::Pow(b, k) if k.unsigned_abs() >= 2 && !is_leaf(*b) => named[at(*b)] = true,
+            Node::Sin(x) | Node::Cos(x) if opts.name_trig_of_coordinates && matches!(ctx.node(*x), Node::Sym(Sym::Q(_))) => {
+                named[i] = true
+            }
+            _ => {}
+        }
+    }
+    let mut depth = vec![0usize; order.len()];
+    let mut size = vec![0usize; order.len()];
+    for (i, &e) in order.iter().enumerate() {
+        if is_leaf(e) {
+            continue;
+        }
+        let (mut d, mut s) = (0, 1);
+        for &c in ctx.children(e) {
+            let j = at(c);
+            if !named[j] {
+                d = d.max(depth[j]);
+                s += size[j];
+            }
+        }
+        let (d, s) = (d + 1, s + ctx.children(e).len().saturating_sub(1));
+        if d > opts.max_inline_depth || s > opts.max_inline_ops {
+            named[i] = true;
+        }
+        if !named[i] {
+            (depth[i], size[i]) = (d, s);
+        }
+    }
+    named
 }
 
 #[cfg(test)]
