@@ -64,7 +64,8 @@ pub fn aba(ctx: &mut Ctx, motion: &Motion, tau: &[Expr], f_ext: &[SV]) -> Vec<Ex
         if let Some(p) = link.parent {
             let (ia, pa) = match &d {
                 Some(d) => {
-                    let proj = Projected { s: &link.s, u_cols: &u_cols, d, u_resid: &u_resid };
+                    let tau_j: Vec<Expr> = link.v_index.iter().map(|&k| tau[k]).collect();
+                    let proj = Projected { s: &link.s, u_cols: &u_cols, d, u_resid: &u_resid, tau: &tau_j };
                     let sol = proj.solve(ctx);
                     let out = proj.articulated(ctx, &art_inertia[i], art_bias[i], bias_acc[i], &sol);
                     solved = Some(sol);
@@ -207,12 +208,14 @@ impl Pivot {
     }
 }
 
-/// One joint's `S`, `U = I^A S`, factored `D = S^T U` and `u = tau - S^T p^A`.
+/// One joint's `S`, `U = I^A S`, factored `D = S^T U`, `u = tau - S^T p^A`
+/// and its generalized forces `tau`.
 struct Projected<'a> {
     s: &'a [SV],
     u_cols: &'a [SV],
     d: &'a Pivot,
     u_resid: &'a [Expr],
+    tau: &'a [Expr],
 }
 
 impl Projected<'_> {
@@ -239,7 +242,8 @@ impl Projected<'_> {
 
     /// `I^a = I^A - U P` (symmetric) and `p^a = p^A + I^a c + U D^-1 u`.
     /// Where `S` has a unit column `e_r`, `S^T I^a = 0` and `S^T p^a = tau`
-    /// make row and column `r` of `I^a` zero and `p^a_r = p^A_r + u`.
+    /// make row and column `r` of `I^a` zero and `p^a_r = tau` (exactly:
+    /// `p^A_r + u` with `u = tau - p^A_r`, one operation fewer and no rounding).
     fn articulated(&self, ctx: &mut Ctx, ia_full: &SM, pa_full: SV, c: SV, sol: &Solved) -> (SM, SV) {
         let units: Vec<(usize, usize)> = self.s.iter().enumerate().filter_map(|(m, s)| unit_index(ctx, s).map(|r| (r, m))).collect();
         let free = |r: usize| !units.iter().any(|&(u, _)| u == r);
@@ -261,7 +265,7 @@ impl Projected<'_> {
             pa = ctx.sv_add(pa, term);
         }
         for &(r, m) in &units {
-            pa[r] = ctx.add(pa_full[r], self.u_resid[m]);
+            pa[r] = self.tau[m];
         }
         (ia, pa)
     }
