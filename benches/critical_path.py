@@ -9,11 +9,12 @@ parses each right-hand side (+ - * / unary minus, parentheses, numbers,
 names, `eomgen_runtime::math::sin(x)` / `cos(x)`, and the methods `.sin()`,
 `.cos()`, `.sqrt()`, `.powi(k)` of older modules),
 and prints the operation count and the longest latency-weighted path to an
-output: add, sub and mul 3 cycles, div 13, sqrt 13, powi 6, sin or cos 58
+output: add, sub and mul 3 cycles, div 13, sqrt 13, powi 6, sin or cos 47
 (x86-64 without FMA, Zen-class core; inputs ready at 0; sin/cos as
-measured by `cargo bench -p eomgen-runtime --bench trig` on Zen 5: the pair
-of one angle 60-62 cycles, sin or cos alone 54-59; the implementation before
-session 8 measured 89-91 for the pair). `--chain` also prints the statements
+measured by `cargo bench -p eomgen-runtime --bench trig` on Zen 5, less the
+chain's own 6 cycles: the pair of one angle about 48 cycles, sin alone 44,
+cos alone 48; session 8's kernels, before they were kept scalar, 60-62 for
+the pair, and the implementation before session 8 89-91). `--chain` also prints the statements
 along that path. The evaluation order of each
 expression is the emitted one (rustc keeps floating-point order), so this
 says how much of a call is latency rather than throughput: compare the path
@@ -23,7 +24,7 @@ import re
 import sys
 
 LAT = {'+': 3, '-': 3, '*': 3, '/': 13}
-CALL_LAT = {'sin': 58, 'cos': 58, 'sqrt': 13, 'powi': 6}
+CALL_LAT = {'sin': 47, 'cos': 47, 'sqrt': 13, 'powi': 6}
 TOKEN = re.compile(r'\s*(\d+\.\d*(?:e-?\d+)?|\d+|eomgen_runtime::math::(?:sin|cos)|eomgen_runtime::libm::\w+'
                    r'|\.(?:sin|cos|sqrt)\(\)|\.powi\(-?\d+\)|\w+|[-+*/(),\[\]])')
 

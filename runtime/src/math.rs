@@ -13,8 +13,15 @@
 //! three-round reduction and renormalisation: 12) and the polynomials take 9
 //! more (fdlibm's Horner form: 12), so the chain is 15 flops plus the
 //! quadrant's select, against 24 before session 8 (measured on Zen 5: about
-//! 60 cycles for the pair, against 90; `cargo bench -p eomgen-runtime
+//! 47 cycles for the pair, against 90; `cargo bench -p eomgen-runtime
 //! --bench trig`).
+//!
+//! Every intermediate of the reduction and the kernels passes through
+//! [`scalar`], an identity that LLVM cannot see through. Without it LLVM's
+//! SLP vectorizer packs the sine and cosine polynomials into `mulpd`/`addpd`
+//! pairs, whose shuffles put about 13 cycles on the path of the pair (60
+//! cycles instead of 47) and cost 15 % of throughput; the results are the
+//! same bit for bit either way.
 //!
 //! Error of the reduction: with `A`, `B` on the grids 2^-34 and 2^-73 and
 //! `|n| ≤ 83443 < 2^17`, `n·A`, `n·B` and `x - n·A` are exact (35-bit factors;
@@ -186,11 +193,12 @@ fn with_kernels((y0, y1, n): (f64, f64, u64)) -> Reduced {
 #[inline(always)]
 fn fast_reduce(x: f64) -> (f64, f64, u64) {
     let (f_n, n) = quadrant(x);
-    let r = x - f_n * PIO2_A;
-    let b = f_n * PIO2_B;
-    let y0 = r - b;
-    let e = (r - y0) - b; // r - b == y0 + e
-    let y1 = e - f_n * PIO2_C;
+    let f_n = scalar(f_n);
+    let r = scalar(x - scalar(f_n * PIO2_A));
+    let b = scalar(f_n * PIO2_B);
+    let y0 = scalar(r - b);
+    let e = scalar(scalar(r - y0) - b); // r - b == y0 + e
+    let y1 = scalar(e - scalar(f_n * PIO2_C));
     (y0, y1, n)
 }
 
@@ -203,24 +211,48 @@ fn fast_reduce(x: f64) -> (f64, f64, u64) {
 /// (|x| near π/4) are 0.78 ulp for sin and 0.76 for cos (fdlibm: 0.76, 0.76).
 #[inline(always)]
 fn kernels(x: f64, y: f64) -> (f64, f64) {
-    let z = x * x;
-    let z2 = z * z;
-    let hz = 0.5 * z;
+    let s = scalar;
+    let z = s(x * x);
+    let z2 = s(z * z);
+    let hz = s(0.5 * z);
     // sin(x + y) = x - u, u = y·(x²/2 - 1) - S2·x⁵ - … - S6·x¹³ - S1·x³:
     // the largest term last, so that it is rounded once at its magnitude (as
     // in fdlibm; summing it earlier cost 0.06 ulp). `x - u` rather than
-    // `x + …` so that sin(-0) is -0 (u is +0 there).
-    let x3 = z * x;
-    let x7 = x3 * z2;
-    let small = ((y * (hz - 1.0) - x3 * z * S2) - x7 * (S3 + z * S4)) - x7 * z2 * (S5 + z * S6);
-    let u = small - x3 * S1;
+    // `x + …` so that sin(-0) is -0 (u is +0 there). Written out, without
+    // the `s`: ((y (hz - 1) - x3 z S2) - x7 (S3 + z S4)) - x7 z2 (S5 + z S6).
+    let x3 = s(z * x);
+    let x7 = s(x3 * z2);
+    let tail = s(s(y * s(hz - 1.0)) - s(s(x3 * z) * S2));
+    let mid = s(x7 * s(S3 + s(z * S4)));
+    let high = s(s(x7 * z2) * s(S5 + s(z * S6)));
+    let small = s(s(tail - mid) - high);
+    let u = s(small - s(x3 * S1));
     // cos(x + y) = w + ((1 - w) - hz + C1·z² + … + C6·z⁷ - x·y), w = 1 - hz
-    // (fdlibm: `(1 - w) - hz` is the exact rounding error of `w`).
-    let w = 1.0 - hz;
-    let c = z2 * (C1 + z * C2) - x * y;
-    let d = z2 * z2 * ((C3 + z * C4) + z2 * (C5 + z * C6));
-    let cos = w + ((c + ((1.0 - w) - hz)) + d);
-    (x - u, cos)
+    // (fdlibm: `(1 - w) - hz` is the exact rounding error of `w`); `c` is
+    // z2 (C1 + z C2) - x y, `d` is z2 z2 ((C3 + z C4) + z2 (C5 + z C6)).
+    let w = s(1.0 - hz);
+    let c = s(s(z2 * s(C1 + s(z * C2))) - s(x * y));
+    let d = s(s(z2 * z2) * s(s(C3 + s(z * C4)) + s(z2 * s(C5 + s(z * C6)))));
+    let cos = s(w + s(s(c + s(s(1.0 - w) - hz)) + d));
+    (s(x - u), cos)
+}
+
+/// `x`, through an empty `asm!` on x86-64 (no instruction: the value stays
+/// in its SSE register) that LLVM cannot see through, so that the SLP
+/// vectorizer leaves the kernels scalar (module doc); the identity on other
+/// targets.
+#[inline(always)]
+fn scalar(x: f64) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let mut x = x;
+        // SAFETY: the template is empty: no instruction, no memory, no stack,
+        // no flags; `x` is read and written in place in an xmm register.
+        unsafe { core::arch::asm!("/* {0} */", inout(xmm_reg) x, options(pure, nomem, nostack, preserves_flags)) };
+        x
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    x
 }
 
 /// `|x| ≥ 2^20·π/2` and NaN: out of line and cold, so that the inline code
