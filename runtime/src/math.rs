@@ -237,13 +237,14 @@ fn kernels(x: f64, y: f64) -> (f64, f64) {
     (s(x - u), cos)
 }
 
-/// `x`, through an empty `asm!` on x86-64 (no instruction: the value stays
-/// in its SSE register) that LLVM cannot see through, so that the SLP
-/// vectorizer leaves the kernels scalar (module doc); the identity on other
-/// targets.
+/// `x`, through an empty `asm!` on x86-64 with SSE2 (no instruction: the
+/// value stays in its SSE register) that LLVM cannot see through, so that
+/// the SLP vectorizer leaves the kernels scalar (module doc); the identity
+/// on other targets (and on soft-float x86-64 such as `x86_64-unknown-none`,
+/// which has no SSE registers).
 #[inline(always)]
 fn scalar(x: f64) -> f64 {
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
     {
         let mut x = x;
         // SAFETY: the template is empty: no instruction, no memory, no stack,
@@ -251,7 +252,7 @@ fn scalar(x: f64) -> f64 {
         unsafe { core::arch::asm!("/* {0} */", inout(xmm_reg) x, options(pure, nomem, nostack, preserves_flags)) };
         x
     }
-    #[cfg(not(target_arch = "x86_64"))]
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
     x
 }
 
