@@ -19,9 +19,9 @@
 
 use std::collections::BTreeMap;
 
-use super::direct_kinematics::{Kinematics, ParamTable};
+use super::direct_kinematics::{BodyKinematics, Kinematics, ParamTable, PointMotion, Tree};
 use crate::model::{LoadKind, Model, ParamRef};
-use crate::symbolic::{Ctx, Expr, Sym, V3};
+use crate::symbolic::{Ctx, Expr, M3, Sym, V3};
 
 /// Terms of a sum, collected before one `Ctx::sum` per entry.
 #[derive(Default)]
@@ -60,121 +60,152 @@ pub struct DirectModel {
 /// Derive the direct model into `ctx` (O(n^2..3): derive it only when asked).
 pub fn derive_direct(ctx: &mut Ctx, model: &Model, params: &ParamTable) -> DirectModel {
     let kin = Kinematics::new(ctx, model, params);
-    let nv = model.nv();
-
-    let mut mass_terms: BTreeMap<(usize, usize), Terms> = BTreeMap::new();
-    let mut bias_terms: Vec<Terms> = (0..nv).map(|_| Terms::default()).collect();
-    let mut tree_sums: Vec<TreeSums> = kin.trees.iter().map(|_| TreeSums::default()).collect();
-
+    let mut sums = Projection::new(model.nv(), kin.trees.len());
     // Gravity in each tree's JI axes (constant) and root-body axes.
     let gravity = params.vec3(ctx, model, ParamRef::Gravity);
     let gravity_inner: Vec<V3> = kin.trees.iter().map(|t| ctx.mat_t_vec(&t.r_inner, gravity)).collect();
     let gravity_root: Vec<V3> =
         kin.trees.iter().zip(&gravity_inner).map(|(t, g)| ctx.mat_t_vec(&t.r_joint, *g)).collect();
-
-        for b in 0..model.bodies.len() {
+    for b in 0..model.bodies.len() {
         let m = params.get(ctx, model, ParamRef::Mass(b));
         let inertia = params.inertia(ctx, model, b);
         let com = params.vec3(ctx, model, |k| ParamRef::Com(b, k));
         let pm = kin.point_motion(ctx, b, com);
-        let t = pm.tree;
+        sums.add_translation(ctx, &pm, m, gravity_root[pm.tree]);
+        sums.add_rotation(ctx, &kin.bodies[b], &inertia);
+    }
+    for ((tree, tree_sums), g_inner) in kin.trees.iter().zip(&sums.trees).zip(&gravity_inner) {
+        if !tree.d_cols.is_empty() {
+            add_root_columns(ctx, tree, tree_sums, *g_inner, &mut sums.mass, &mut sums.bias);
+        }
+    }
+    let (mass_matrix, bias) = sums.finish(ctx);
+    let generalized_forces = generalized_forces(ctx, model, params, &kin);
+    DirectModel { mass_matrix, bias, generalized_forces }
+}
 
-        // Translational part: m (b_c . b_c') and the parts through the tree sums.
+/// The terms of `M` (upper triangle) and `h` as the bodies are projected,
+/// and the per-tree sums for the root joints' constant columns.
+struct Projection {
+    mass: BTreeMap<(usize, usize), Terms>,
+    bias: Vec<Terms>,
+    trees: Vec<TreeSums>,
+}
+
+impl Projection {
+    fn new(nv: usize, trees: usize) -> Projection {
+        Projection {
+            mass: BTreeMap::new(),
+            bias: (0..nv).map(|_| Terms::default()).collect(),
+            trees: (0..trees).map(|_| TreeSums::default()).collect(),
+        }
+    }
+
+    /// Translational part of one body: `m (b_c . b_c')`, `b_c . m (beta - g)`
+    /// (thesis eq. 2.28 with gravity as applied force) and its tree sums.
+    fn add_translation(&mut self, ctx: &mut Ctx, pm: &PointMotion, m: Expr, gravity_root: V3) {
+        let t = pm.tree;
         for (i, (c, bc)) in pm.cols.iter().enumerate() {
             for (c2, bc2) in &pm.cols[i..] {
                 let d = ctx.dot(*bc, *bc2);
                 let md = ctx.mul(m, d);
-                mass_terms.entry((*c, *c2)).or_default().push(md);
+                self.mass.entry((*c, *c2)).or_default().push(md);
             }
-            let entry = tree_sums[t].moment.entry(*c).or_default();
+            let entry = self.trees[t].moment.entry(*c).or_default();
             for k in 0..3 {
                 let mb = ctx.mul(m, bc[k]);
                 entry[k].push(mb);
             }
         }
-        tree_sums[t].mass.push(m);
-
-        // h: b_c . m (beta - g) (thesis eq. 2.28 with gravity as applied force)
-        let residual = ctx.v_sub(pm.bias, gravity_root[t]);
+        self.trees[t].mass.push(m);
+        let residual = ctx.v_sub(pm.bias, gravity_root);
         let force = ctx.v_scale(m, residual);
         for (c, bc) in &pm.cols {
             let e = ctx.dot(*bc, force);
-            bias_terms[*c].push(e);
+            self.bias[*c].push(e);
         }
         for k in 0..3 {
             let mb = ctx.mul(m, pm.bias[k]);
-            tree_sums[t].beta[k].push(mb);
+            self.trees[t].beta[k].push(mb);
         }
+    }
 
-        // Rotational part: J_R^T I J_R and J_R^T (I sigma + omega x I omega).
-        let bk = &kin.bodies[b];
-        let i_cols: Vec<(usize, V3)> = bk.jac_rot.iter().map(|(c, col)| (*c, ctx.mat_vec(&inertia, *col))).collect();
+    /// Rotational part of one body: `J_R^T I J_R` and `J_R^T (I sigma + omega x I omega)`.
+    fn add_rotation(&mut self, ctx: &mut Ctx, bk: &BodyKinematics, inertia: &M3) {
+        let i_cols: Vec<(usize, V3)> = bk.jac_rot.iter().map(|(c, col)| (*c, ctx.mat_vec(inertia, *col))).collect();
         for (i, (c, col)) in bk.jac_rot.iter().enumerate() {
             for (c2, icol2) in &i_cols[i..] {
                 let d = ctx.dot(*col, *icol2);
-                mass_terms.entry((*c, *c2)).or_default().push(d);
+                self.mass.entry((*c, *c2)).or_default().push(d);
             }
         }
-        let i_omega = ctx.mat_vec(&inertia, bk.omega);
+        let i_omega = ctx.mat_vec(inertia, bk.omega);
         let gyro = ctx.cross(bk.omega, i_omega);
-        let i_sigma = ctx.mat_vec(&inertia, bk.omega_bias);
+        let i_sigma = ctx.mat_vec(inertia, bk.omega_bias);
         let torque = ctx.v_add(i_sigma, gyro);
         for (c, col) in &bk.jac_rot {
             let e = ctx.dot(*col, torque);
-            bias_terms[*c].push(e);
+            self.bias[*c].push(e);
         }
     }
 
-    // Tree sums: the root joint's constant columns a_c against everything.
-    for ((tree, sums), g_inner) in kin.trees.iter().zip(&tree_sums).zip(&gravity_inner) {
-        if tree.d_cols.is_empty() {
-            continue;
+    /// `M` (symmetric, both triangles sharing nodes) and `h`, each entry named.
+    fn finish(&self, ctx: &mut Ctx) -> (Vec<Vec<Expr>>, Vec<Expr>) {
+        let zero = ctx.zero();
+        let nv = self.bias.len();
+        let mut mass_matrix = vec![vec![zero; nv]; nv];
+        for ((r, c), terms) in &self.mass {
+            let e = terms.finish(ctx);
+            let e = ctx.name(e, format!("m_direct_{r}_{c}"));
+            mass_matrix[*r][*c] = e;
+            mass_matrix[*c][*r] = e;
         }
-        let total = sums.mass.finish(ctx);
-        for (i, (c, ac)) in tree.d_cols.iter().enumerate() {
-            for (c2, ac2) in &tree.d_cols[i..] {
-                let d = ctx.dot(*ac, *ac2);
-                let md = ctx.mul(total, d);
-                mass_terms.entry((*c, *c2)).or_default().push(md);
-            }
+        let bias = (self.bias.iter().enumerate())
+            .map(|(i, t)| {
+                let e = t.finish(ctx);
+                ctx.name(e, format!("h_direct_{i}"))
+            })
+            .collect();
+        (mass_matrix, bias)
+    }
+}
+
+/// Tree sums against the root joint's constant columns `a_c`: `M` gets
+/// `(sum m) a_c . a_c'` and `a_c . R_J (sum m b_c')`, `h` gets
+/// `a_c . (R_J (sum m beta) - (sum m) g)`.
+fn add_root_columns(
+    ctx: &mut Ctx,
+    tree: &Tree,
+    sums: &TreeSums,
+    g_inner: V3,
+    mass: &mut BTreeMap<(usize, usize), Terms>,
+    bias: &mut [Terms],
+) {
+    let total = sums.mass.finish(ctx);
+    for (i, (c, ac)) in tree.d_cols.iter().enumerate() {
+        for (c2, ac2) in &tree.d_cols[i..] {
+            let d = ctx.dot(*ac, *ac2);
+            let md = ctx.mul(total, d);
+            mass.entry((*c, *c2)).or_default().push(md);
         }
-        for (c2, moment) in &sums.moment {
-            let moment = [0, 1, 2].map(|k| moment[k].finish(ctx));
-            let turned = ctx.mat_vec(&tree.r_joint, moment);
-            for (c, ac) in &tree.d_cols {
-                let d = ctx.dot(*ac, turned);
-                let key = if c < c2 { (*c, *c2) } else { (*c2, *c) };
-                mass_terms.entry(key).or_default().push(d);
-            }
-        }
-        let beta = [0, 1, 2].map(|k| sums.beta[k].finish(ctx));
-        let beta_inner = ctx.mat_vec(&tree.r_joint, beta);
-        let weight = ctx.v_scale(total, *g_inner);
-        let residual = ctx.v_sub(beta_inner, weight);
+    }
+    for (c2, moment) in &sums.moment {
+        let moment = [0, 1, 2].map(|k| moment[k].finish(ctx));
+        let turned = ctx.mat_vec(&tree.r_joint, moment);
         for (c, ac) in &tree.d_cols {
-            let e = ctx.dot(*ac, residual);
-            bias_terms[*c].push(e);
+            let d = ctx.dot(*ac, turned);
+            let key = if c < c2 { (*c, *c2) } else { (*c2, *c) };
+            mass.entry(key).or_default().push(d);
         }
     }
-
-    let zero = ctx.zero();
-    let mut mass_matrix = vec![vec![zero; nv]; nv];
-    for ((r, c), terms) in &mass_terms {
-        let e = terms.finish(ctx);
-        let e = ctx.name(e, format!("m_direct_{r}_{c}"));
-        mass_matrix[*r][*c] = e;
-        mass_matrix[*c][*r] = e;
+    let beta = [0, 1, 2].map(|k| sums.beta[k].finish(ctx));
+    let beta_inner = ctx.mat_vec(&tree.r_joint, beta);
+    let weight = ctx.v_scale(total, g_inner);
+    let residual = ctx.v_sub(beta_inner, weight);
+    for (c, ac) in &tree.d_cols {
+        let e = ctx.dot(*ac, residual);
+        bias[*c].push(e);
     }
-    let bias: Vec<Expr> = bias_terms
-        .iter()
-        .enumerate()
-        .map(|(i, t)| {
-            let e = t.finish(ctx);
-            ctx.name(e, format!("h_direct_{i}"))
-        })
-        .collect();
-    let generalized_forces = generalized_forces(ctx, model, params, &kin);
-    DirectModel { mass_matrix, bias, generalized_forces }
 }
 
 /// `Q(q, v, u)`: joint inputs, springs and dampers, and loads projected on
