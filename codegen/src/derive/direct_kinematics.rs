@@ -103,6 +103,86 @@ struct JointMotion {
     qdot: Vec<Expr>,
 }
 
+/// Where one joint sits: its constant orientation `R_o` in the parent, its
+/// points on parent and child, and its own coordinates.
+struct JointPlace<'a> {
+    joint: usize,
+    r_inner: M3,
+    parent_point: V3,
+    child_point: V3,
+    own_v: Vec<usize>,
+    own_q: Vec<usize>,
+    name: &'a str,
+}
+
+impl JointPlace<'_> {
+    /// The child of a joint to the world: the root body of a new tree.
+    fn root_body(self, ctx: &mut Ctx, child: BodyId, motion: &JointMotion, qdot: &[Expr], trees: &mut Vec<Tree>) -> BodyKinematics {
+        // d' = sum_c d_cols[c] v_c, from the joint's own translation
+        let d_dot = time_derivative_q(ctx, motion.translation, &self.own_q, qdot);
+        let d_cols = columns(ctx, d_dot, &self.own_v);
+        let rot_world = ctx.mat_mul(&self.r_inner, &motion.rotation);
+        let rot_world = named(ctx, rot_world, &format!("r_{}", self.name));
+        trees.push(Tree {
+            root_joint: self.joint,
+            root_body: child,
+            offset: self.parent_point,
+            r_inner: self.r_inner,
+            r_joint: motion.rotation,
+            d: motion.translation,
+            d_cols,
+            omega: motion.omega_rel,
+        });
+        let omega = ctx.name_v3(motion.omega_rel, &format!("omega_{}", self.name));
+        BodyKinematics {
+            tree: trees.len() - 1,
+            rot_world,
+            rot_tree: ctx.m3_identity(),
+            origin_tree: ctx.v_neg(self.child_point),
+            omega,
+            jac_rot: Vec::new(),
+            omega_bias: ctx.v3_zero(),
+            ancestry_v: self.own_v,
+            ancestry_q: Vec::new(),
+        }
+    }
+
+    /// The child of a joint on body `parent`, in `parent`'s tree.
+    fn child_body(self, ctx: &mut Ctx, parent: &BodyKinematics, motion: &JointMotion) -> BodyKinematics {
+        // R_{p,B} = R_o R_J
+        let r_rel = ctx.mat_mul(&self.r_inner, &motion.rotation);
+        let rot_tree = ctx.mat_mul(&parent.rot_tree, &r_rel);
+        let rot_world = ctx.mat_mul(&parent.rot_world, &r_rel);
+        let rot_world = named(ctx, rot_world, &format!("r_{}", self.name));
+        // origin_B = origin_p + R_{c,p} (s + R_o d) - R_{c,B} c
+        let inner_d = ctx.mat_vec(&self.r_inner, motion.translation);
+        let jo = ctx.v_add(self.parent_point, inner_d);
+        let jo_tree = ctx.mat_vec(&parent.rot_tree, jo);
+        let cp_tree = ctx.mat_vec(&rot_tree, self.child_point);
+        let origin_tree = ctx.v_add(parent.origin_tree, jo_tree);
+        let origin_tree = ctx.v_sub(origin_tree, cp_tree);
+        // omega_B = R_{p,B}^T omega_p + omega_rel
+        let carried = ctx.mat_t_vec(&r_rel, parent.omega);
+        let omega = ctx.v_add(carried, motion.omega_rel);
+        let omega = ctx.name_v3(omega, &format!("omega_{}", self.name));
+        let mut ancestry_v = parent.ancestry_v.clone();
+        ancestry_v.extend(self.own_v);
+        let mut ancestry_q = parent.ancestry_q.clone();
+        ancestry_q.extend(self.own_q);
+        BodyKinematics {
+            tree: parent.tree,
+            rot_world,
+            rot_tree,
+            origin_tree,
+            omega,
+            jac_rot: Vec::new(),
+            omega_bias: ctx.v3_zero(),
+            ancestry_v,
+            ancestry_q,
+        }
+    }
+}
+
 fn q_sym(ctx: &mut Ctx, i: usize) -> Expr {
     ctx.sym(Sym::Q(i as u32))
 }
@@ -136,84 +216,25 @@ impl Kinematics {
         let qdot: Vec<Expr> = motions.iter().flat_map(|m| m.qdot.iter().copied()).collect();
         let mut trees: Vec<Tree> = Vec::new();
         let mut partial: Vec<Option<BodyKinematics>> = (0..model.bodies.len()).map(|_| None).collect();
-
         for (j, joint) in model.joints.iter().enumerate() {
-            let s = slots[j];
-            let motion = &motions[j];
-            let r_inner = ctx.m3(crate::model::quat_to_matrix(joint.orientation));
-            let parent_point = params.vec3(ctx, model, |k| ParamRef::ParentPoint(j, k));
-            let child_point = params.vec3(ctx, model, |k| ParamRef::ChildPoint(j, k));
-            let own_v: Vec<usize> = (s.v..s.v + joint.kind.nv()).collect();
-            let own_q: Vec<usize> = (s.q..s.q + joint.kind.nq()).collect();
-            let name = &model.bodies[joint.child].name;
+            let place = JointPlace {
+                joint: j,
+                r_inner: ctx.m3(crate::model::quat_to_matrix(joint.orientation)),
+                parent_point: params.vec3(ctx, model, |k| ParamRef::ParentPoint(j, k)),
+                child_point: params.vec3(ctx, model, |k| ParamRef::ChildPoint(j, k)),
+                own_v: (slots[j].v..slots[j].v + joint.kind.nv()).collect(),
+                own_q: (slots[j].q..slots[j].q + joint.kind.nq()).collect(),
+                name: &model.bodies[joint.child].name,
+            };
             let body = match joint.parent {
-                Parent::World => {
-                    // d' = sum_c d_cols[c] v_c, from the joint's own translation
-                    let d_dot = time_derivative_q(ctx, motion.translation, &own_q, &qdot);
-                    let d_cols = columns(ctx, d_dot, &own_v);
-                    let rot_world = ctx.mat_mul(&r_inner, &motion.rotation);
-                    let rot_world = named(ctx, rot_world, &format!("r_{name}"));
-                    trees.push(Tree {
-                        root_joint: j,
-                        root_body: joint.child,
-                        offset: parent_point,
-                        r_inner,
-                        r_joint: motion.rotation,
-                        d: motion.translation,
-                        d_cols,
-                        omega: motion.omega_rel,
-                    });
-                    let omega = ctx.name_v3(motion.omega_rel, &format!("omega_{name}"));
-                    BodyKinematics {
-                        tree: trees.len() - 1,
-                        rot_world,
-                        rot_tree: ctx.m3_identity(),
-                        origin_tree: ctx.v_neg(child_point),
-                        omega,
-                        jac_rot: Vec::new(),
-                        omega_bias: ctx.v3_zero(),
-                        ancestry_v: own_v,
-                        ancestry_q: Vec::new(),
-                    }
-                }
+                Parent::World => place.root_body(ctx, joint.child, &motions[j], &qdot, &mut trees),
                 Parent::Body(p) => {
                     let parent = partial[p].as_ref().expect("validated: parent before child");
-                    // R_{p,B} = R_o R_J
-                    let r_rel = ctx.mat_mul(&r_inner, &motion.rotation);
-                    let rot_tree = ctx.mat_mul(&parent.rot_tree, &r_rel);
-                    let rot_world = ctx.mat_mul(&parent.rot_world, &r_rel);
-                    let rot_world = named(ctx, rot_world, &format!("r_{name}"));
-                    // origin_B = origin_p + R_{c,p} (s + R_o d) - R_{c,B} c
-                    let inner_d = ctx.mat_vec(&r_inner, motion.translation);
-                    let jo = ctx.v_add(parent_point, inner_d);
-                    let jo_tree = ctx.mat_vec(&parent.rot_tree, jo);
-                    let cp_tree = ctx.mat_vec(&rot_tree, child_point);
-                    let origin_tree = ctx.v_add(parent.origin_tree, jo_tree);
-                    let origin_tree = ctx.v_sub(origin_tree, cp_tree);
-                    // omega_B = R_{p,B}^T omega_p + omega_rel
-                    let carried = ctx.mat_t_vec(&r_rel, parent.omega);
-                    let omega = ctx.v_add(carried, motion.omega_rel);
-                    let omega = ctx.name_v3(omega, &format!("omega_{name}"));
-                    let mut ancestry_v = parent.ancestry_v.clone();
-                    ancestry_v.extend(own_v);
-                    let mut ancestry_q = parent.ancestry_q.clone();
-                    ancestry_q.extend(own_q);
-                    BodyKinematics {
-                        tree: parent.tree,
-                        rot_world,
-                        rot_tree,
-                        origin_tree,
-                        omega,
-                        jac_rot: Vec::new(),
-                        omega_bias: ctx.v3_zero(),
-                        ancestry_v,
-                        ancestry_q,
-                    }
+                    place.child_body(ctx, parent, &motions[j])
                 }
             };
             partial[joint.child] = Some(body);
         }
-
         let mut bodies: Vec<BodyKinematics> =
             partial.into_iter().map(|b| b.expect("validated: every body has a joint")).collect();
         for (b, body) in bodies.iter_mut().enumerate() {
