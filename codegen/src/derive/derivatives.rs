@@ -69,7 +69,7 @@ pub fn derivatives(ctx: &mut Ctx, model: &Model, motion: &Motion, dynamics: &Dyn
     // The cheaper of the two ways to sum the bodies' inertia rates (`Rates`).
     let candidates = [Rates::PerBody, Rates::Composite].map(|rates| {
         let id = inverse_dynamics_columns(ctx, model, motion, dynamics, &dirs, rates);
-        let (dq, dv) = id.contract(ctx, motion);
+        let (dq, dv) = id.contract(ctx, motion, dynamics.m_local);
         let flat: Vec<Expr> = dq.iter().chain(&dv).flatten().copied().collect();
         (crate::outputs::op_counts(ctx, &flat).total(), id, dq, dv)
     });
@@ -79,16 +79,19 @@ pub fn derivatives(ctx: &mut Ctx, model: &Model, motion: &Motion, dynamics: &Dyn
     let dq_dv = columns(ctx, dynamics.forces, &v_dirs);
     let dq_du = columns(ctx, dynamics.forces, &u_dirs);
 
-    // dFD = M^-1 (dQ - dID|_{vdot = FD}) with M^-1 = Phi^-1 M_nu^-1 Phi^-T:
-    // the right-hand side in local coordinates is Phi^-T (dQ - dPhi^T tau) - d tau.
+    // dFD = M^-1 (dQ - dID|_{vdot = FD}) with M^-1 = Phi^-1 M_nu^-1 Phi^-T and
+    // dID = Phi^T (d tau + M_nu dnu') + dPhi^T tau: the local accelerations
+    // change by M_nu^-1 (Phi^-T (dQ - dPhi^T tau) - d tau) - dnu', so `dnu'`
+    // (nonzero along a free joint's attitude) costs no solve. At `vdot = FD`,
+    // `tau = Phi^-T Q`, the equation that defines FD.
     let at_forward: HashMap<Sym, Expr> = (0..nv).map(|i| (Sym::A(i as u32), dynamics.forward[i])).collect();
-    let flat: Vec<Expr> = id.q_local.iter().chain(&id.q_extra).chain(&id.v_local).flatten().copied().collect();
+    let flat: Vec<Expr> = [&id.q_local, &id.q_rate, &id.v_local, &id.v_rate].into_iter().flatten().flatten().copied().collect();
     let at_fd: Vec<Vec<Expr>> = ctx.subs_all(&flat, &at_forward).chunks(nv).map(<[Expr]>::to_vec).collect();
-    let (q_local, rest) = at_fd.split_at(nv);
-    let (q_extra, v_local) = rest.split_at(nv);
+    let [q_local, q_rate, v_local, v_rate] = [0, 1, 2, 3].map(|k| &at_fd[k * nv..(k + 1) * nv]);
+    let q_extra = map_rates_t(ctx, motion, dynamics.forces, &dirs);
     let factors = Ltdl::factor(ctx, dynamics.m_local, "");
-    // Columns of `dQ`, and per column `d tau` and `dPhi^T tau` (zero for `u`).
-    let solve_columns = |ctx: &mut Ctx, dq: &[Vec<Expr>], local: &[Vec<Expr>], extra: &[Vec<Expr>]| {
+    // Per column: `dQ`, `d tau`, `dnu'` and `dPhi^T tau` (the last zero for `v`).
+    let solve_columns = |ctx: &mut Ctx, dq: &[Vec<Expr>], local: &[Vec<Expr>], rate: &[Vec<Expr>], extra: &[Vec<Expr>]| {
         let cols: Vec<Vec<Expr>> = dq
             .iter()
             .enumerate()
@@ -96,14 +99,16 @@ pub fn derivatives(ctx: &mut Ctx, model: &Model, motion: &Motion, dynamics: &Dyn
                 let b: Vec<Expr> = col.iter().zip(&extra[c]).map(|(a, e)| ctx.sub(*a, *e)).collect();
                 let b = motion.local_force(ctx, &b);
                 let rhs: Vec<Expr> = b.iter().zip(&local[c]).map(|(a, l)| ctx.sub(*a, *l)).collect();
-                solve_local(ctx, motion, &factors, &rhs)
+                let x = solve_or_zero(ctx, &factors, &rhs);
+                let x: Vec<Expr> = x.iter().zip(&rate[c]).map(|(a, r)| ctx.sub(*a, *r)).collect();
+                to_contract_rates(ctx, motion, x)
             })
             .collect();
         transpose(ctx, &cols, nv)
     };
-    let zeros = vec![vec![ctx.zero(); nv]; nv.max(nu)];
-    let dvdot_dq = solve_columns(ctx, &dq_dq, q_local, q_extra);
-    let dvdot_dv = solve_columns(ctx, &dq_dv, v_local, &zeros);
+    let zeros = vec![vec![ctx.zero(); nv]; nv];
+    let dvdot_dq = solve_columns(ctx, &dq_dq, q_local, q_rate, &q_extra);
+    let dvdot_dv = solve_columns(ctx, &dq_dv, v_local, v_rate, &zeros);
     let dvdot_du = input_columns(ctx, motion, &factors, &dq_du, nv);
     let (a, b) = tangent_system(ctx, model, &dvdot_dq, &dvdot_dv, &dvdot_du);
     Derivatives {
@@ -117,32 +122,41 @@ pub fn derivatives(ctx: &mut Ctx, model: &Model, motion: &Motion, dynamics: &Dyn
     }
 }
 
-/// Columns of `d ID / d q~` and `d ID / d v` in two parts:
-/// `d ID = Phi^T d tau + dPhi^T tau`, `d tau` the derivative of the local
-/// generalized forces and `dPhi^T tau` the coordinate map's own (zero but
-/// at a free joint).
+/// Columns of `d ID / d q~` and `d ID / d v` in three parts:
+/// `d ID = Phi^T (d tau + M_nu dnu') + dPhi^T tau`, `d tau` the derivative
+/// of the local generalized forces at fixed local accelerations, `dnu'` that
+/// of the local accelerations at fixed `vdot` (`d (Phi vdot + Phi' v)`), and
+/// `dPhi^T tau` the coordinate map's own (both zero but at a free joint).
+/// Kept apart because forward dynamics need `M_nu^-1 M_nu dnu' = dnu'`
+/// without a solve.
 pub struct IdColumns {
-    /// Per tangent direction, `d tau / d q~` (local, nv).
+    /// Per tangent direction, `d tau / d q~` at fixed `nu'` (local, nv).
     pub q_local: Vec<Vec<Expr>>,
+    /// Per tangent direction, `d nu' / d q~` at fixed `vdot` (local, nv).
+    pub q_rate: Vec<Vec<Expr>>,
     /// Per tangent direction, `(d Phi / d q~)^T tau` (contract, nv).
     pub q_extra: Vec<Vec<Expr>>,
-    /// Per velocity coordinate, `d tau / d v` (local, nv).
+    /// Per velocity coordinate, `d tau / d v` at fixed `nu'` (local, nv).
     pub v_local: Vec<Vec<Expr>>,
+    /// Per velocity coordinate, `d nu' / d v` at fixed `vdot` (local, nv).
+    pub v_rate: Vec<Vec<Expr>>,
 }
 
 impl IdColumns {
-    /// The contract columns `d ID / d q~`, `d ID / d v`.
-    pub fn contract(&self, ctx: &mut Ctx, motion: &Motion) -> (Vec<Vec<Expr>>, Vec<Vec<Expr>>) {
-        let q = self
-            .q_local
-            .iter()
-            .zip(&self.q_extra)
-            .map(|(l, e)| {
-                let c = motion.contract_force(ctx, l);
-                c.iter().zip(e).map(|(a, b)| ctx.add(*a, *b)).collect()
+    /// The contract columns `d ID / d q~`, `d ID / d v` (`m`: `M_nu`).
+    pub fn contract(&self, ctx: &mut Ctx, motion: &Motion, m: &[Vec<Expr>]) -> (Vec<Vec<Expr>>, Vec<Vec<Expr>>) {
+        let whole = |ctx: &mut Ctx, local: &[Expr], rate: &[Expr]| {
+            let mut l = local.to_vec();
+            add_mat_vec(ctx, &mut l, m, rate);
+            motion.contract_force(ctx, &l)
+        };
+        let q = (0..self.q_local.len())
+            .map(|c| {
+                let l = whole(ctx, &self.q_local[c], &self.q_rate[c]);
+                l.iter().zip(&self.q_extra[c]).map(|(a, b)| ctx.add(*a, *b)).collect()
             })
             .collect();
-        let v = self.v_local.iter().map(|l| motion.contract_force(ctx, l)).collect();
+        let v = (0..self.v_local.len()).map(|c| whole(ctx, &self.v_local[c], &self.v_rate[c])).collect();
         (q, v)
     }
 }
@@ -167,15 +181,12 @@ pub fn inverse_dynamics_columns(
     let rd = rnea_derivatives(ctx, motion, &nu_dot, f_grav.as_deref(), rates);
     let phi = coordinate_map(ctx, motion, &nu_dot);
     let tau_local = motion.local_force(ctx, dynamics.inverse);
-    let m = dynamics.m_local;
-    let (mut q_local, mut q_extra) = (Vec::with_capacity(nv), Vec::with_capacity(nv));
+    let (mut q_local, mut q_rate, mut q_extra) = (Vec::with_capacity(nv), Vec::with_capacity(nv), Vec::with_capacity(nv));
     for (c, seeds) in dirs.iter().enumerate() {
         let dnu = ctx.directional_all(&nu, seeds);
-        let dnu_dot = ctx.directional_all(&nu_dot, seeds);
         let phi_c: Vec<Expr> = (0..nv).map(|r| phi[r][c]).collect();
         let mut local = mat_vec(ctx, &rd.dtau_dtheta, &phi_c);
         add_mat_vec(ctx, &mut local, &rd.dtau_dnu, &dnu);
-        add_mat_vec(ctx, &mut local, m, &dnu_dot);
         if let Some(fg) = &f_grav {
             // - sum J^T d f_ext: the central field's wrenches move with q
             let dfg: Vec<SV> = fg.iter().map(|w| sv(&ctx.directional_all(w, seeds))).collect();
@@ -183,17 +194,16 @@ pub fn inverse_dynamics_columns(
             local = local.iter().zip(&dtau).map(|(a, b)| ctx.sub(*a, *b)).collect();
         }
         q_local.push(local);
+        q_rate.push(ctx.directional_all(&nu_dot, seeds));
         q_extra.push(map_rate_t(ctx, motion, &phi, &tau_local, seeds));
     }
-    let mut v_local = Vec::with_capacity(nv);
+    let (mut v_local, mut v_rate) = (Vec::with_capacity(nv), Vec::with_capacity(nv));
     for k in 0..nv {
         let dnu = ctx.diff_all(&nu, Sym::V(k as u32));
-        let dnu_dot = ctx.diff_all(&nu_dot, Sym::V(k as u32));
-        let mut local = mat_vec(ctx, &rd.dtau_dnu, &dnu);
-        add_mat_vec(ctx, &mut local, m, &dnu_dot);
-        v_local.push(local);
+        v_local.push(mat_vec(ctx, &rd.dtau_dnu, &dnu));
+        v_rate.push(ctx.diff_all(&nu_dot, Sym::V(k as u32)));
     }
-    IdColumns { q_local, q_extra, v_local }
+    IdColumns { q_local, q_rate, q_extra, v_local, v_rate }
 }
 
 /// `Phi = d nu' / d vdot` (nv x nv, block-diagonal by joint).
@@ -230,6 +240,25 @@ fn map_rate_t(
         }
     }
     out
+}
+
+/// Per tangent direction of `dirs`, `(d Phi / d q~)^T Phi^-T tau` for
+/// contract generalized forces `tau` ([`map_rate_t`] of the local ones).
+fn map_rates_t(ctx: &mut Ctx, motion: &Motion, tau: &[Expr], dirs: &[HashMap<Sym, Expr>]) -> Vec<Vec<Expr>> {
+    let nv = tau.len();
+    let vdot: Vec<Expr> = (0..nv).map(|i| ctx.sym(Sym::A(i as u32))).collect();
+    let nu_dot = motion.local_acceleration(ctx, &vdot);
+    let phi = coordinate_map(ctx, motion, &nu_dot);
+    let local = motion.local_force(ctx, tau);
+    dirs.iter().map(|seeds| map_rate_t(ctx, motion, &phi, &local, seeds)).collect()
+}
+
+/// `M_nu^-1 b`, structurally zero (no operations) when `b` is.
+fn solve_or_zero(ctx: &mut Ctx, factors: &Ltdl, b: &[Expr]) -> Vec<Expr> {
+    if b.iter().all(|x| ctx.is_zero(*x)) {
+        return b.to_vec();
+    }
+    factors.solve(ctx, b)
 }
 
 /// `nu` of every joint, indexed like `v`.

@@ -353,7 +353,7 @@ mod tests {
         let m_local = crba::crba(ctx, &motion, model.nv());
         let of = DynamicsExprs { inverse, forces: &[], forward: &[], m_local: &m_local };
         let dirs = tangent_directions(ctx, model);
-        let (cq, cv) = inverse_dynamics_columns(ctx, model, &motion, &of, &dirs, rates).contract(ctx, &motion);
+        let (cq, cv) = inverse_dynamics_columns(ctx, model, &motion, &of, &dirs, rates).contract(ctx, &motion, &m_local);
         let mut out = Vec::new();
         for cols in [&cq, &cv] {
             out.extend((0..model.nv()).flat_map(|r| cols.iter().map(move |c| c[r])));
