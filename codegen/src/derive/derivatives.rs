@@ -62,11 +62,13 @@ pub struct DynamicsExprs<'a> {
 
 /// Derive every derivative of `dynamics` for `model` with the kinematics `motion`.
 pub fn derivatives(ctx: &mut Ctx, model: &Model, motion: &Motion, dynamics: &DynamicsExprs<'_>) -> Derivatives {
-    let (nv, nu) = (model.nv(), model.nu());
+    let nv = model.nv();
     let dirs = tangent_directions(ctx, model);
-    // Columns: one directional derivative of the whole vector per coordinate.
-    let (v_dirs, u_dirs) = (seeds(ctx, nv, Sym::V), seeds(ctx, nu, Sym::U));
-    // The cheaper of the two ways to sum the bodies' inertia rates (`Rates`).
+    let factors = Ltdl::factor(ctx, dynamics.m_local, "");
+    let dq = ForceColumns::new(ctx, model, motion, dynamics.forces, &dirs);
+    // The cheaper of the two ways to sum the bodies' inertia rates (`Rates`),
+    // by the operations of `ID`'s derivatives (on the models measured, `FD`'s
+    // derivatives prefer the same one).
     let candidates = [Rates::PerBody, Rates::Composite].map(|rates| {
         let id = inverse_dynamics_columns(ctx, model, motion, dynamics, &dirs, rates);
         let (dq, dv) = id.contract(ctx, motion, dynamics.m_local);
@@ -75,41 +77,9 @@ pub fn derivatives(ctx: &mut Ctx, model: &Model, motion: &Motion, dynamics: &Dyn
     });
     let [a, b] = candidates;
     let (_, id, did_dq, did_dv) = if b.0 < a.0 { b } else { a };
-    let dq_dq = columns(ctx, dynamics.forces, &dirs);
-    let dq_dv = columns(ctx, dynamics.forces, &v_dirs);
-    let dq_du = columns(ctx, dynamics.forces, &u_dirs);
-
-    // dFD = M^-1 (dQ - dID|_{vdot = FD}) with M^-1 = Phi^-1 M_nu^-1 Phi^-T and
-    // dID = Phi^T (d tau + M_nu dnu') + dPhi^T tau: the local accelerations
-    // change by M_nu^-1 (Phi^-T (dQ - dPhi^T tau) - d tau) - dnu', so `dnu'`
-    // (nonzero along a free joint's attitude) costs no solve. At `vdot = FD`,
-    // `tau = Phi^-T Q`, the equation that defines FD.
-    let at_forward: HashMap<Sym, Expr> = (0..nv).map(|i| (Sym::A(i as u32), dynamics.forward[i])).collect();
-    let flat: Vec<Expr> = [&id.q_local, &id.q_rate, &id.v_local, &id.v_rate].into_iter().flatten().flatten().copied().collect();
-    let at_fd: Vec<Vec<Expr>> = ctx.subs_all(&flat, &at_forward).chunks(nv).map(<[Expr]>::to_vec).collect();
-    let [q_local, q_rate, v_local, v_rate] = [0, 1, 2, 3].map(|k| &at_fd[k * nv..(k + 1) * nv]);
-    let q_extra = map_rates_t(ctx, motion, dynamics.forces, &dirs);
-    let factors = Ltdl::factor(ctx, dynamics.m_local, "");
-    // Per column: `dQ`, `d tau`, `dnu'` and `dPhi^T tau` (the last zero for `v`).
-    let solve_columns = |ctx: &mut Ctx, dq: &[Vec<Expr>], local: &[Vec<Expr>], rate: &[Vec<Expr>], extra: &[Vec<Expr>]| {
-        let cols: Vec<Vec<Expr>> = dq
-            .iter()
-            .enumerate()
-            .map(|(c, col)| {
-                let b: Vec<Expr> = col.iter().zip(&extra[c]).map(|(a, e)| ctx.sub(*a, *e)).collect();
-                let b = motion.local_force(ctx, &b);
-                let rhs: Vec<Expr> = b.iter().zip(&local[c]).map(|(a, l)| ctx.sub(*a, *l)).collect();
-                let x = solve_or_zero(ctx, &factors, &rhs);
-                let x: Vec<Expr> = x.iter().zip(&rate[c]).map(|(a, r)| ctx.sub(*a, *r)).collect();
-                to_contract_rates(ctx, motion, x)
-            })
-            .collect();
-        transpose(ctx, &cols, nv)
-    };
-    let zeros = vec![vec![ctx.zero(); nv]; nv];
-    let dvdot_dq = solve_columns(ctx, &dq_dq, q_local, q_rate, &q_extra);
-    let dvdot_dv = solve_columns(ctx, &dq_dv, v_local, v_rate, &zeros);
-    let dvdot_du = input_columns(ctx, motion, &factors, &dq_du, nv);
+    let (dvdot_dq, dvdot_dv) = forward_columns(ctx, motion, dynamics, &factors, &id, &dq);
+    let (dvdot_dq, dvdot_dv) = (transpose(ctx, &dvdot_dq, nv), transpose(ctx, &dvdot_dv, nv));
+    let dvdot_du = input_columns(ctx, motion, &factors, &dq.u, nv);
     let (a, b) = tangent_system(ctx, model, &dvdot_dq, &dvdot_dv, &dvdot_du);
     Derivatives {
         did_dq: transpose(ctx, &did_dq, nv),
@@ -120,6 +90,63 @@ pub fn derivatives(ctx: &mut Ctx, model: &Model, motion: &Motion, dynamics: &Dyn
         a,
         b,
     }
+}
+
+/// Columns of `dQ` (one directional derivative of `Q` per coordinate), and
+/// per tangent direction `(d Phi / d q~)^T Phi^-T Q`, which is `dPhi^T tau`
+/// at `vdot = FD` (where `Phi^T tau = Q`, the equation that defines FD).
+struct ForceColumns {
+    q: Vec<Vec<Expr>>,
+    v: Vec<Vec<Expr>>,
+    u: Vec<Vec<Expr>>,
+    q_extra: Vec<Vec<Expr>>,
+}
+
+impl ForceColumns {
+    fn new(ctx: &mut Ctx, model: &Model, motion: &Motion, forces: &[Expr], dirs: &[HashMap<Sym, Expr>]) -> Self {
+        let (v_dirs, u_dirs) = (seeds(ctx, model.nv(), Sym::V), seeds(ctx, model.nu(), Sym::U));
+        ForceColumns {
+            q: columns(ctx, forces, dirs),
+            v: columns(ctx, forces, &v_dirs),
+            u: columns(ctx, forces, &u_dirs),
+            q_extra: map_rates_t(ctx, motion, forces, dirs),
+        }
+    }
+}
+
+/// Columns of `d FD / d q~` and `d FD / d v`: `dFD = M^-1 (dQ - dID)` at
+/// `vdot = FD` with `M^-1 = Phi^-1 M_nu^-1 Phi^-T` and
+/// `dID = Phi^T (d tau + M_nu dnu') + dPhi^T tau` ([`IdColumns`]): the local
+/// accelerations change by `M_nu^-1 (Phi^-T (dQ - dPhi^T tau) - d tau) - dnu'`,
+/// so `dnu'` (nonzero along a free joint's attitude) costs no solve, and a
+/// column whose remaining right-hand side is structurally zero none at all.
+fn forward_columns(
+    ctx: &mut Ctx,
+    motion: &Motion,
+    dynamics: &DynamicsExprs<'_>,
+    factors: &Ltdl,
+    id: &IdColumns,
+    dq: &ForceColumns,
+) -> (Vec<Vec<Expr>>, Vec<Vec<Expr>>) {
+    let nv = dynamics.forward.len();
+    let at_forward: HashMap<Sym, Expr> = (0..nv).map(|i| (Sym::A(i as u32), dynamics.forward[i])).collect();
+    let flat: Vec<Expr> = [&id.q_local, &id.q_rate, &id.v_local, &id.v_rate].into_iter().flatten().flatten().copied().collect();
+    let at_fd: Vec<Vec<Expr>> = ctx.subs_all(&flat, &at_forward).chunks(nv).map(<[Expr]>::to_vec).collect();
+    let [q_local, q_rate, v_local, v_rate] = [0, 1, 2, 3].map(|k| &at_fd[k * nv..(k + 1) * nv]);
+    let column = |ctx: &mut Ctx, dq: &[Expr], extra: Option<&[Expr]>, local: &[Expr], rate: &[Expr]| {
+        let b: Vec<Expr> = match extra {
+            Some(e) => dq.iter().zip(e).map(|(a, e)| ctx.sub(*a, *e)).collect(),
+            None => dq.to_vec(),
+        };
+        let b = motion.local_force(ctx, &b);
+        let rhs: Vec<Expr> = b.iter().zip(local).map(|(a, l)| ctx.sub(*a, *l)).collect();
+        let x = solve_or_zero(ctx, factors, &rhs);
+        let x: Vec<Expr> = x.iter().zip(rate).map(|(a, r)| ctx.sub(*a, *r)).collect();
+        to_contract_rates(ctx, motion, x)
+    };
+    let q = (0..nv).map(|c| column(ctx, &dq.q[c], Some(&dq.q_extra[c]), &q_local[c], &q_rate[c])).collect();
+    let v = (0..nv).map(|c| column(ctx, &dq.v[c], None, &v_local[c], &v_rate[c])).collect();
+    (q, v)
 }
 
 /// Columns of `d ID / d q~` and `d ID / d v` in three parts:
