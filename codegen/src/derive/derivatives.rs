@@ -16,7 +16,15 @@
 //! direct forward dynamics already computes (shared nodes, so CSE computes
 //! them once; an input acting on one coordinate takes its column of `M^-1`
 //! from the same factors where that is cheaper); `dQ` (inputs, springs,
-//! dampers, loads) is forward mode.
+//! dampers, loads) is forward mode. Two exact identities keep work out of
+//! the solves: the part `Phi^T M_nu dnu'` of `dID` (the local accelerations'
+//! own change at fixed `vdot`, nonzero along a free joint's attitude) comes
+//! back from `M_nu^-1` as `dnu'` itself, so it is subtracted after the solve
+//! instead of solved for; and `tau = Phi^-T Q` at `vdot = FD` (the equation
+//! that defines FD), so the coordinate map's own term `dPhi^T tau` is formed
+//! from `Q`. A column whose remaining right-hand side is structurally zero
+//! (a free base's position without a field or loads, and, without forces on
+//! the base, its attitude) then costs no solve.
 
 use rustc_hash::FxHashMap as HashMap;
 
@@ -416,3 +424,7 @@ fn tangent_system(
     b.extend(dvdot_du.iter().cloned());
     (a, b)
 }
+
+#[cfg(test)]
+#[path = "derivatives_tests.rs"]
+mod tests;
