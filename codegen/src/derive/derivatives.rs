@@ -75,8 +75,8 @@ pub fn derivatives(ctx: &mut Ctx, model: &Model, motion: &Motion, dynamics: &Dyn
     let factors = Ltdl::factor(ctx, dynamics.m_local, "");
     let dq = ForceColumns::new(ctx, model, motion, dynamics.forces, &dirs);
     // The cheaper of the two ways to sum the bodies' inertia rates (`Rates`),
-    // by the operations of `ID`'s derivatives (on the models measured, `FD`'s
-    // derivatives prefer the same one).
+    // by the operations of `ID`'s derivatives (choosing by `FD`'s instead
+    // changed no model of BENCHMARKS.md, "Derivative operations (session 9)").
     let candidates = [Rates::PerBody, Rates::Composite].map(|rates| {
         let id = inverse_dynamics_columns(ctx, model, motion, dynamics, &dirs, rates);
         let (dq, dv) = id.contract(ctx, motion, dynamics.m_local);
