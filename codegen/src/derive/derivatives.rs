@@ -16,7 +16,15 @@
 //! direct forward dynamics already computes (shared nodes, so CSE computes
 //! them once; an input acting on one coordinate takes its column of `M^-1`
 //! from the same factors where that is cheaper); `dQ` (inputs, springs,
-//! dampers, loads) is forward mode.
+//! dampers, loads) is forward mode. Two exact identities keep work out of
+//! the solves: the part `Phi^T M_nu dnu'` of `dID` (the local accelerations'
+//! own change at fixed `vdot`, nonzero along a free joint's attitude) comes
+//! back from `M_nu^-1` as `dnu'` itself, so it is subtracted after the solve
+//! instead of solved for; and `tau = Phi^-T Q` at `vdot = FD` (the equation
+//! that defines FD), so the coordinate map's own term `dPhi^T tau` is formed
+//! from `Q`. A column whose remaining right-hand side is structurally zero
+//! (a free base's position without a field or loads, and, without forces on
+//! the base, its attitude) then costs no solve.
 
 use rustc_hash::FxHashMap as HashMap;
 
@@ -62,49 +70,24 @@ pub struct DynamicsExprs<'a> {
 
 /// Derive every derivative of `dynamics` for `model` with the kinematics `motion`.
 pub fn derivatives(ctx: &mut Ctx, model: &Model, motion: &Motion, dynamics: &DynamicsExprs<'_>) -> Derivatives {
-    let (nv, nu) = (model.nv(), model.nu());
+    let nv = model.nv();
     let dirs = tangent_directions(ctx, model);
-    // Columns: one directional derivative of the whole vector per coordinate.
-    let (v_dirs, u_dirs) = (seeds(ctx, nv, Sym::V), seeds(ctx, nu, Sym::U));
-    // The cheaper of the two ways to sum the bodies' inertia rates (`Rates`).
+    let factors = Ltdl::factor(ctx, dynamics.m_local, "");
+    let dq = ForceColumns::new(ctx, model, motion, dynamics.forces, &dirs);
+    // The cheaper of the two ways to sum the bodies' inertia rates (`Rates`),
+    // by the operations of `ID`'s derivatives (choosing by `FD`'s instead
+    // changed no model of BENCHMARKS.md, "Derivative operations (session 9)").
     let candidates = [Rates::PerBody, Rates::Composite].map(|rates| {
         let id = inverse_dynamics_columns(ctx, model, motion, dynamics, &dirs, rates);
-        let (dq, dv) = id.contract(ctx, motion);
+        let (dq, dv) = id.contract(ctx, motion, dynamics.m_local);
         let flat: Vec<Expr> = dq.iter().chain(&dv).flatten().copied().collect();
         (crate::outputs::op_counts(ctx, &flat).total(), id, dq, dv)
     });
     let [a, b] = candidates;
     let (_, id, did_dq, did_dv) = if b.0 < a.0 { b } else { a };
-    let dq_dq = columns(ctx, dynamics.forces, &dirs);
-    let dq_dv = columns(ctx, dynamics.forces, &v_dirs);
-    let dq_du = columns(ctx, dynamics.forces, &u_dirs);
-
-    // dFD = M^-1 (dQ - dID|_{vdot = FD}) with M^-1 = Phi^-1 M_nu^-1 Phi^-T:
-    // the right-hand side in local coordinates is Phi^-T (dQ - dPhi^T tau) - d tau.
-    let at_forward: HashMap<Sym, Expr> = (0..nv).map(|i| (Sym::A(i as u32), dynamics.forward[i])).collect();
-    let flat: Vec<Expr> = id.q_local.iter().chain(&id.q_extra).chain(&id.v_local).flatten().copied().collect();
-    let at_fd: Vec<Vec<Expr>> = ctx.subs_all(&flat, &at_forward).chunks(nv).map(<[Expr]>::to_vec).collect();
-    let (q_local, rest) = at_fd.split_at(nv);
-    let (q_extra, v_local) = rest.split_at(nv);
-    let factors = Ltdl::factor(ctx, dynamics.m_local, "");
-    // Columns of `dQ`, and per column `d tau` and `dPhi^T tau` (zero for `u`).
-    let solve_columns = |ctx: &mut Ctx, dq: &[Vec<Expr>], local: &[Vec<Expr>], extra: &[Vec<Expr>]| {
-        let cols: Vec<Vec<Expr>> = dq
-            .iter()
-            .enumerate()
-            .map(|(c, col)| {
-                let b: Vec<Expr> = col.iter().zip(&extra[c]).map(|(a, e)| ctx.sub(*a, *e)).collect();
-                let b = motion.local_force(ctx, &b);
-                let rhs: Vec<Expr> = b.iter().zip(&local[c]).map(|(a, l)| ctx.sub(*a, *l)).collect();
-                solve_local(ctx, motion, &factors, &rhs)
-            })
-            .collect();
-        transpose(ctx, &cols, nv)
-    };
-    let zeros = vec![vec![ctx.zero(); nv]; nv.max(nu)];
-    let dvdot_dq = solve_columns(ctx, &dq_dq, q_local, q_extra);
-    let dvdot_dv = solve_columns(ctx, &dq_dv, v_local, &zeros);
-    let dvdot_du = input_columns(ctx, motion, &factors, &dq_du, nv);
+    let (dvdot_dq, dvdot_dv) = forward_columns(ctx, motion, dynamics, &factors, &id, &dq);
+    let (dvdot_dq, dvdot_dv) = (transpose(ctx, &dvdot_dq, nv), transpose(ctx, &dvdot_dv, nv));
+    let dvdot_du = input_columns(ctx, motion, &factors, &dq.u, nv);
     let (a, b) = tangent_system(ctx, model, &dvdot_dq, &dvdot_dv, &dvdot_du);
     Derivatives {
         did_dq: transpose(ctx, &did_dq, nv),
@@ -117,32 +100,98 @@ pub fn derivatives(ctx: &mut Ctx, model: &Model, motion: &Motion, dynamics: &Dyn
     }
 }
 
-/// Columns of `d ID / d q~` and `d ID / d v` in two parts:
-/// `d ID = Phi^T d tau + dPhi^T tau`, `d tau` the derivative of the local
-/// generalized forces and `dPhi^T tau` the coordinate map's own (zero but
-/// at a free joint).
+/// Columns of `dQ` (one directional derivative of `Q` per coordinate), and
+/// per tangent direction `(d Phi / d q~)^T Phi^-T Q`, which is `dPhi^T tau`
+/// at `vdot = FD` (where `Phi^T tau = Q`, the equation that defines FD).
+struct ForceColumns {
+    q: Vec<Vec<Expr>>,
+    v: Vec<Vec<Expr>>,
+    u: Vec<Vec<Expr>>,
+    q_extra: Vec<Vec<Expr>>,
+}
+
+impl ForceColumns {
+    fn new(ctx: &mut Ctx, model: &Model, motion: &Motion, forces: &[Expr], dirs: &[HashMap<Sym, Expr>]) -> Self {
+        let (v_dirs, u_dirs) = (seeds(ctx, model.nv(), Sym::V), seeds(ctx, model.nu(), Sym::U));
+        ForceColumns {
+            q: columns(ctx, forces, dirs),
+            v: columns(ctx, forces, &v_dirs),
+            u: columns(ctx, forces, &u_dirs),
+            q_extra: map_rates_t(ctx, motion, forces, dirs),
+        }
+    }
+}
+
+/// Columns of `d FD / d q~` and `d FD / d v`: `dFD = M^-1 (dQ - dID)` at
+/// `vdot = FD` with `M^-1 = Phi^-1 M_nu^-1 Phi^-T` and
+/// `dID = Phi^T (d tau + M_nu dnu') + dPhi^T tau` ([`IdColumns`]): the local
+/// accelerations change by `M_nu^-1 (Phi^-T (dQ - dPhi^T tau) - d tau) - dnu'`,
+/// so `dnu'` (nonzero along a free joint's attitude) costs no solve, and a
+/// column whose remaining right-hand side is structurally zero none at all.
+fn forward_columns(
+    ctx: &mut Ctx,
+    motion: &Motion,
+    dynamics: &DynamicsExprs<'_>,
+    factors: &Ltdl,
+    id: &IdColumns,
+    dq: &ForceColumns,
+) -> (Vec<Vec<Expr>>, Vec<Vec<Expr>>) {
+    let nv = dynamics.forward.len();
+    let at_forward: HashMap<Sym, Expr> = (0..nv).map(|i| (Sym::A(i as u32), dynamics.forward[i])).collect();
+    let flat: Vec<Expr> = [&id.q_local, &id.q_rate, &id.v_local, &id.v_rate].into_iter().flatten().flatten().copied().collect();
+    let at_fd: Vec<Vec<Expr>> = ctx.subs_all(&flat, &at_forward).chunks(nv).map(<[Expr]>::to_vec).collect();
+    let [q_local, q_rate, v_local, v_rate] = [0, 1, 2, 3].map(|k| &at_fd[k * nv..(k + 1) * nv]);
+    let column = |ctx: &mut Ctx, dq: &[Expr], extra: Option<&[Expr]>, local: &[Expr], rate: &[Expr]| {
+        let b: Vec<Expr> = match extra {
+            Some(e) => dq.iter().zip(e).map(|(a, e)| ctx.sub(*a, *e)).collect(),
+            None => dq.to_vec(),
+        };
+        let b = motion.local_force(ctx, &b);
+        let rhs: Vec<Expr> = b.iter().zip(local).map(|(a, l)| ctx.sub(*a, *l)).collect();
+        let x = solve_or_zero(ctx, factors, &rhs);
+        let x: Vec<Expr> = x.iter().zip(rate).map(|(a, r)| ctx.sub(*a, *r)).collect();
+        to_contract_rates(ctx, motion, x)
+    };
+    let q = (0..nv).map(|c| column(ctx, &dq.q[c], Some(&dq.q_extra[c]), &q_local[c], &q_rate[c])).collect();
+    let v = (0..nv).map(|c| column(ctx, &dq.v[c], None, &v_local[c], &v_rate[c])).collect();
+    (q, v)
+}
+
+/// Columns of `d ID / d q~` and `d ID / d v` in three parts:
+/// `d ID = Phi^T (d tau + M_nu dnu') + dPhi^T tau`, `d tau` the derivative
+/// of the local generalized forces at fixed local accelerations, `dnu'` that
+/// of the local accelerations at fixed `vdot` (`d (Phi vdot + Phi' v)`), and
+/// `dPhi^T tau` the coordinate map's own (both zero but at a free joint).
+/// Kept apart because forward dynamics need `M_nu^-1 M_nu dnu' = dnu'`
+/// without a solve.
 pub struct IdColumns {
-    /// Per tangent direction, `d tau / d q~` (local, nv).
+    /// Per tangent direction, `d tau / d q~` at fixed `nu'` (local, nv).
     pub q_local: Vec<Vec<Expr>>,
+    /// Per tangent direction, `d nu' / d q~` at fixed `vdot` (local, nv).
+    pub q_rate: Vec<Vec<Expr>>,
     /// Per tangent direction, `(d Phi / d q~)^T tau` (contract, nv).
     pub q_extra: Vec<Vec<Expr>>,
-    /// Per velocity coordinate, `d tau / d v` (local, nv).
+    /// Per velocity coordinate, `d tau / d v` at fixed `nu'` (local, nv).
     pub v_local: Vec<Vec<Expr>>,
+    /// Per velocity coordinate, `d nu' / d v` at fixed `vdot` (local, nv).
+    pub v_rate: Vec<Vec<Expr>>,
 }
 
 impl IdColumns {
-    /// The contract columns `d ID / d q~`, `d ID / d v`.
-    pub fn contract(&self, ctx: &mut Ctx, motion: &Motion) -> (Vec<Vec<Expr>>, Vec<Vec<Expr>>) {
-        let q = self
-            .q_local
-            .iter()
-            .zip(&self.q_extra)
-            .map(|(l, e)| {
-                let c = motion.contract_force(ctx, l);
-                c.iter().zip(e).map(|(a, b)| ctx.add(*a, *b)).collect()
+    /// The contract columns `d ID / d q~`, `d ID / d v` (`m`: `M_nu`).
+    pub fn contract(&self, ctx: &mut Ctx, motion: &Motion, m: &[Vec<Expr>]) -> (Vec<Vec<Expr>>, Vec<Vec<Expr>>) {
+        let whole = |ctx: &mut Ctx, local: &[Expr], rate: &[Expr]| {
+            let mut l = local.to_vec();
+            add_mat_vec(ctx, &mut l, m, rate);
+            motion.contract_force(ctx, &l)
+        };
+        let q = (0..self.q_local.len())
+            .map(|c| {
+                let l = whole(ctx, &self.q_local[c], &self.q_rate[c]);
+                l.iter().zip(&self.q_extra[c]).map(|(a, b)| ctx.add(*a, *b)).collect()
             })
             .collect();
-        let v = self.v_local.iter().map(|l| motion.contract_force(ctx, l)).collect();
+        let v = (0..self.v_local.len()).map(|c| whole(ctx, &self.v_local[c], &self.v_rate[c])).collect();
         (q, v)
     }
 }
@@ -167,15 +216,12 @@ pub fn inverse_dynamics_columns(
     let rd = rnea_derivatives(ctx, motion, &nu_dot, f_grav.as_deref(), rates);
     let phi = coordinate_map(ctx, motion, &nu_dot);
     let tau_local = motion.local_force(ctx, dynamics.inverse);
-    let m = dynamics.m_local;
-    let (mut q_local, mut q_extra) = (Vec::with_capacity(nv), Vec::with_capacity(nv));
+    let (mut q_local, mut q_rate, mut q_extra) = (Vec::with_capacity(nv), Vec::with_capacity(nv), Vec::with_capacity(nv));
     for (c, seeds) in dirs.iter().enumerate() {
         let dnu = ctx.directional_all(&nu, seeds);
-        let dnu_dot = ctx.directional_all(&nu_dot, seeds);
         let phi_c: Vec<Expr> = (0..nv).map(|r| phi[r][c]).collect();
         let mut local = mat_vec(ctx, &rd.dtau_dtheta, &phi_c);
         add_mat_vec(ctx, &mut local, &rd.dtau_dnu, &dnu);
-        add_mat_vec(ctx, &mut local, m, &dnu_dot);
         if let Some(fg) = &f_grav {
             // - sum J^T d f_ext: the central field's wrenches move with q
             let dfg: Vec<SV> = fg.iter().map(|w| sv(&ctx.directional_all(w, seeds))).collect();
@@ -183,17 +229,16 @@ pub fn inverse_dynamics_columns(
             local = local.iter().zip(&dtau).map(|(a, b)| ctx.sub(*a, *b)).collect();
         }
         q_local.push(local);
+        q_rate.push(ctx.directional_all(&nu_dot, seeds));
         q_extra.push(map_rate_t(ctx, motion, &phi, &tau_local, seeds));
     }
-    let mut v_local = Vec::with_capacity(nv);
+    let (mut v_local, mut v_rate) = (Vec::with_capacity(nv), Vec::with_capacity(nv));
     for k in 0..nv {
         let dnu = ctx.diff_all(&nu, Sym::V(k as u32));
-        let dnu_dot = ctx.diff_all(&nu_dot, Sym::V(k as u32));
-        let mut local = mat_vec(ctx, &rd.dtau_dnu, &dnu);
-        add_mat_vec(ctx, &mut local, m, &dnu_dot);
-        v_local.push(local);
+        v_local.push(mat_vec(ctx, &rd.dtau_dnu, &dnu));
+        v_rate.push(ctx.diff_all(&nu_dot, Sym::V(k as u32)));
     }
-    IdColumns { q_local, q_extra, v_local }
+    IdColumns { q_local, q_rate, q_extra, v_local, v_rate }
 }
 
 /// `Phi = d nu' / d vdot` (nv x nv, block-diagonal by joint).
@@ -230,6 +275,25 @@ fn map_rate_t(
         }
     }
     out
+}
+
+/// Per tangent direction of `dirs`, `(d Phi / d q~)^T Phi^-T tau` for
+/// contract generalized forces `tau` ([`map_rate_t`] of the local ones).
+fn map_rates_t(ctx: &mut Ctx, motion: &Motion, tau: &[Expr], dirs: &[HashMap<Sym, Expr>]) -> Vec<Vec<Expr>> {
+    let nv = tau.len();
+    let vdot: Vec<Expr> = (0..nv).map(|i| ctx.sym(Sym::A(i as u32))).collect();
+    let nu_dot = motion.local_acceleration(ctx, &vdot);
+    let phi = coordinate_map(ctx, motion, &nu_dot);
+    let local = motion.local_force(ctx, tau);
+    dirs.iter().map(|seeds| map_rate_t(ctx, motion, &phi, &local, seeds)).collect()
+}
+
+/// `M_nu^-1 b`, structurally zero (no operations) when `b` is.
+fn solve_or_zero(ctx: &mut Ctx, factors: &Ltdl, b: &[Expr]) -> Vec<Expr> {
+    if b.iter().all(|x| ctx.is_zero(*x)) {
+        return b.to_vec();
+    }
+    factors.solve(ctx, b)
 }
 
 /// `nu` of every joint, indexed like `v`.
@@ -360,3 +424,7 @@ fn tangent_system(
     b.extend(dvdot_du.iter().cloned());
     (a, b)
 }
+
+#[cfg(test)]
+#[path = "derivatives_tests.rs"]
+mod tests;
