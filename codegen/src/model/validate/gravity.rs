@@ -82,58 +82,88 @@ pub(super) fn resolve_orbit(
     given: &[InitialKey],
     state: &mut InitialState,
 ) -> bool {
-    use InitialKey::*;
     let errors = v.errors.len();
-    let get = |k: InitialKey| orbit.iter().find(|o| o.key == k);
-    let first_span = orbit[0].span.clone();
-    let fail = |v: &mut Validator, key: InitialKey, at: &Span, msg: String, hint: &str| {
-        v.err(ModelError::new(ErrorKind::Initial, msg).key(format!("{path}.{}", key.as_str())).span(at).hint(hint));
-    };
     if joint.parent != Parent::World {
-        fail(v, orbit[0].key, &first_span, format!("orbit keys need a free joint to `world`; joint `{}` has another parent", joint.name), "give the orbit on the root free joint");
+        let msg = format!("orbit keys need a free joint to `world`; joint `{}` has another parent", joint.name);
+        orbit_error(v, path, &orbit[0], msg, "give the orbit on the root free joint");
         return false;
     }
-    let elements: Vec<&OrbitValue> = orbit.iter().filter(|o| !matches!(o.key, OrientationLvlh | AngularVelocityLvlh)).collect();
-    // Position and velocity, inertial frame: from the elements or from `position`/`velocity`.
-    let r_o = crate::model::quat_to_matrix(joint.orientation);
-    let (mut r, mut vel) = (
-        mat3_vec(&r_o, &[state.q[0], state.q[1], state.q[2]]),
-        mat3_vec(&r_o, &[state.v[0], state.v[1], state.v[2]]),
-    );
-    r = [0, 1, 2].map(|k| r[k] + joint.parent_point[k]);
-    if let Some(first) = elements.first() {
-        match elements_of(v, central, orbit, path) {
-            Some((mu, el)) => {
-                for k in [Position, Velocity] {
-                    if given.contains(&k) {
-                        fail(v, first.key, &first.span, format!("`{path}` gives both orbit elements and `{}`", k.as_str()), "give the orbit either as elements or as `position` and `velocity`");
-                    }
-                }
-                (r, vel) = elements_to_rv(mu, &el);
-                let r_local = mat3_vec(&mat3_transpose(&r_o), &[0, 1, 2].map(|k| r[k] - joint.parent_point[k]));
-                let v_local = mat3_vec(&mat3_transpose(&r_o), &vel);
-                state.q[..3].copy_from_slice(&r_local);
-                state.v[..3].copy_from_slice(&v_local);
-            }
-            None => return false,
-        }
-    }
-    let lvlh_given = [OrientationLvlh, AngularVelocityLvlh].map(get);
+    let Some((r, vel)) = orbit_position_velocity(v, (central, joint, path), orbit, given, state) else {
+        return false;
+    };
+    let get = |k: InitialKey| orbit.iter().find(|o| o.key == k);
+    let lvlh_given = [InitialKey::OrientationLvlh, InitialKey::AngularVelocityLvlh].map(get);
     if lvlh_given.iter().all(Option::is_none) {
         return v.errors.len() == errors;
     }
-    let h = cross(&r, &vel);
-    if norm3(&h) == 0.0 {
+    if norm3(&cross(&r, &vel)) == 0.0 {
         let o = lvlh_given.iter().flatten().next().expect("one is given");
-        fail(v, o.key, &o.span, format!("`{path}`: the LVLH frame needs a position and a velocity that are not parallel"), "give orbit elements, or a nonzero `position` and a `velocity` across it");
+        let msg = format!("`{path}`: the LVLH frame needs a position and a velocity that are not parallel");
+        orbit_error(v, path, o, msg, "give orbit elements, or a nonzero `position` and a `velocity` across it");
         return false;
     }
-    let lvlh = lvlh_frame(&r, &vel);
-    // R_{I,B} = R_{I,LVLH} R(q_lvlh), or R_o R(q) as given.
+    lvlh_attitude(v, (joint, path), lvlh_given, (&r, &vel), given, state);
+    v.errors.len() == errors
+}
+
+/// One error on the orbit key `o` of `path`.
+fn orbit_error(v: &mut Validator, path: &str, o: &OrbitValue, msg: String, hint: &str) {
+    v.err(ModelError::new(ErrorKind::Initial, msg).key(format!("{path}.{}", o.key.as_str())).span(&o.span).hint(hint));
+}
+
+/// Position and velocity of `F_JO`'s origin, inertial frame: from the orbit
+/// elements (written into the joint's `q[..3]`, `v[..3]`) or from the given
+/// `position`/`velocity`. None if the elements are invalid (reported).
+fn orbit_position_velocity(
+    v: &mut Validator,
+    (central, joint, path): (Option<&CentralGravity>, &Joint, &str),
+    orbit: &[OrbitValue],
+    given: &[InitialKey],
+    state: &mut InitialState,
+) -> Option<([f64; 3], [f64; 3])> {
+    use InitialKey::*;
+    let elements: Vec<&OrbitValue> = orbit.iter().filter(|o| !matches!(o.key, OrientationLvlh | AngularVelocityLvlh)).collect();
+    let r_o = crate::model::quat_to_matrix(joint.orientation);
+    let r = mat3_vec(&r_o, &[state.q[0], state.q[1], state.q[2]]);
+    let r = [0, 1, 2].map(|k| r[k] + joint.parent_point[k]);
+    let vel = mat3_vec(&r_o, &[state.v[0], state.v[1], state.v[2]]);
+    let Some(first) = elements.first() else {
+        return Some((r, vel));
+    };
+    let (mu, el) = elements_of(v, central, orbit, path)?;
+    for k in [Position, Velocity] {
+        if given.contains(&k) {
+            let msg = format!("`{path}` gives both orbit elements and `{}`", k.as_str());
+            orbit_error(v, path, first, msg, "give the orbit either as elements or as `position` and `velocity`");
+        }
+    }
+    let (r, vel) = elements_to_rv(mu, &el);
+    let r_local = mat3_vec(&mat3_transpose(&r_o), &[0, 1, 2].map(|k| r[k] - joint.parent_point[k]));
+    let v_local = mat3_vec(&mat3_transpose(&r_o), &vel);
+    state.q[..3].copy_from_slice(&r_local);
+    state.v[..3].copy_from_slice(&v_local);
+    Some((r, vel))
+}
+
+/// The joint's orientation and angular velocity from `orientation_lvlh` and
+/// `angular_velocity_lvlh` (`lvlh_given`), relative to the LVLH frame of the
+/// orbit through `r`, `vel`: `R_{I,B} = R_{I,LVLH} R(q_lvlh)` (or `R_o R(q)`
+/// as given), `omega_B = omega_rel + R_{B,LVLH} omega_LVLH`.
+fn lvlh_attitude(
+    v: &mut Validator,
+    (joint, path): (&Joint, &str),
+    lvlh_given: [Option<&OrbitValue>; 2],
+    (r, vel): (&[f64; 3], &[f64; 3]),
+    given: &[InitialKey],
+    state: &mut InitialState,
+) {
+    use InitialKey::*;
+    let lvlh = lvlh_frame(r, vel);
+    let r_o = crate::model::quat_to_matrix(joint.orientation);
     let r_ib = match lvlh_given[0] {
         Some(o) => {
             if given.contains(&Orientation) {
-                fail(v, o.key, &o.span, format!("`{path}` gives both `orientation` and `orientation_lvlh`"), "give one attitude");
+                orbit_error(v, path, o, format!("`{path}` gives both `orientation` and `orientation_lvlh`"), "give one attitude");
             }
             let r_ib = mat3_mul(&lvlh, &quat_to_dcm(&[o.values[0], o.values[1], o.values[2], o.values[3]]));
             let q = dcm_to_quat(&mat3_mul(&mat3_transpose(&r_o), &r_ib));
@@ -144,16 +174,15 @@ pub(super) fn resolve_orbit(
     };
     if let Some(o) = lvlh_given[1] {
         if given.contains(&AngularVelocity) {
-            fail(v, o.key, &o.span, format!("`{path}` gives both `angular_velocity` and `angular_velocity_lvlh`"), "give one angular velocity");
+            let msg = format!("`{path}` gives both `angular_velocity` and `angular_velocity_lvlh`");
+            orbit_error(v, path, o, msg, "give one angular velocity");
         }
-        // omega_B = omega_rel + R_{B,LVLH} omega_LVLH
-        let w_lvlh_i = mat3_vec(&lvlh, &lvlh_angular_velocity(&r, &vel));
+        let w_lvlh_i = mat3_vec(&lvlh, &lvlh_angular_velocity(r, vel));
         let carried = mat3_vec(&mat3_transpose(&r_ib), &w_lvlh_i);
         for ((w, rel), c) in state.v[3..6].iter_mut().zip(&o.values).zip(carried) {
             *w = rel + c;
         }
     }
-    v.errors.len() == errors
 }
 
 /// `mu` and the classical elements of the orbit keys, checked: an ellipse
