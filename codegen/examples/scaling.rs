@@ -37,6 +37,11 @@ use std::time::{Duration, Instant};
 
 use eomgen::model::{BodySpec, JointSpec, Model};
 
+// The allocator of the `eomgen` binary, so that the generation times are
+// the command's (see `src/main.rs`).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 // ---------------------------------------------------------------- families --
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
