@@ -72,6 +72,25 @@ fn merge(a: f64, b: f64) -> f64 {
     if s.abs() <= 1e-15 * a.abs().max(b.abs()) { 0.0 } else { s }
 }
 
+/// A set of nodes, one bit per node index: the lookups of [`Ctx::whole`]
+/// marks are among the most frequent in building sums and products.
+#[derive(Default, Clone)]
+struct NodeSet(Vec<u64>);
+
+impl NodeSet {
+    fn contains(&self, e: &Expr) -> bool {
+        self.0.get(e.index() / 64).is_some_and(|w| (w >> (e.index() % 64)) & 1 == 1)
+    }
+
+    fn insert(&mut self, e: Expr) {
+        let w = e.index() / 64;
+        if self.0.len() <= w {
+            self.0.resize(w + 1, 0);
+        }
+        self.0[w] |= 1 << (e.index() % 64);
+    }
+}
+
 /// A handle to a node of a [`Ctx`].
 #[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
 pub struct Expr(pub(crate) u32);
@@ -177,7 +196,7 @@ pub struct Ctx {
     /// the emitters use them for the `let`s of shared nodes.
     names: HashMap<Expr, String>,
     /// Products that later products keep as one factor ([`Ctx::whole`]).
-    whole: rustc_hash::FxHashSet<Expr>,
+    whole: NodeSet,
     /// Is a power among them (see [`Ctx::collects_unchanged`])?
     whole_powers: bool,
     /// The node -1, once [`Ctx::neg`] has built it.
@@ -706,21 +725,29 @@ impl Ctx {
     fn product_by_rules(&mut self, factors: &[Expr]) -> Expr {
         let mut coeff = 1.0;
         let mut powers: Collected<i32> = SmallVec::new();
-        let mut stack: SmallVec<[(Expr, i32); 8]> = factors.iter().rev().map(|&f| (f, 1)).collect();
-        while let Some((f, e)) = stack.pop() {
-            match self.node(f) {
-                // `x.powi(1)` is `x`, bit for bit.
-                Node::Num(bits) => coeff *= if e == 1 { f64::from_bits(*bits) } else { f64::from_bits(*bits).powi(e) },
-                Node::Mul(inner) if !self.whole.contains(&f) => stack.extend(inner.iter().rev().map(|&g| (g, e))),
-                Node::Pow(base, k) if !self.whole.contains(&f) => powers.push((*base, k * e)),
-                _ => powers.push((f, e)),
-            }
+        for &f in factors {
+            self.collect_factor(f, &mut coeff, &mut powers);
         }
         if coeff == 0.0 || !coeff.is_finite() {
             return self.zero();
         }
         accumulate(&mut powers, 0);
         self.product_node(coeff, &powers)
+    }
+
+    /// Multiply the number `f` into `coeff`, or add `f`'s bases and
+    /// exponents to `powers`, a product not kept whole factor by factor, in order.
+    fn collect_factor(&self, f: Expr, coeff: &mut f64, powers: &mut Collected<i32>) {
+        match self.node(f) {
+            Node::Num(bits) => *coeff *= f64::from_bits(*bits),
+            Node::Mul(inner) if !self.whole.contains(&f) => {
+                for &g in inner.iter() {
+                    self.collect_factor(g, coeff, powers);
+                }
+            }
+            Node::Pow(base, k) if !self.whole.contains(&f) => powers.push((*base, *k)),
+            _ => powers.push((f, 1)),
+        }
     }
 
     /// `coeff * prod(base^e)` of collected powers (ascending by base), in normal form.
