@@ -148,17 +148,8 @@ pub fn derive_with(model: &Model, opts: &DeriveOptions) -> Derived {
         named(ctx, a, "vdot_aba")
     };
 
-    // Without a free root the state's velocities are the dynamics' ones:
-    // building them again would give the same nodes.
-    let state_motion_own;
-    let state_motion = if motion.zeroed_root_rates {
-        state_motion_own = Motion::new(ctx, model, &params, motion::Frame::State);
-        &state_motion_own
-    } else {
-        debug_assert!(same_state_motion(ctx, model, &params, &motion), "the state's Motion adds nothing");
-        &motion
-    };
-    let energy = energy::Energies::new(ctx, model, &params, state_motion);
+    let state_motion = Motion::new(ctx, model, &params, motion::Frame::State);
+    let energy = energy::Energies::new(ctx, model, &params, &state_motion);
     let bodies = (0..model.bodies.len()).map(|b| motion.body_outputs(ctx, b, nv)).collect();
     let direct = opts.direct.then(|| {
         let mut d = direct::derive_direct(ctx, model, &params);
@@ -195,19 +186,6 @@ pub fn derive_with(model: &Model, opts: &DeriveOptions) -> Derived {
         derivatives,
         ctx: std::mem::take(ctx),
     }
-}
-
-/// Does the [`motion::Frame::State`] `Motion` consist of `motion`'s nodes
-/// (no node added, the same velocities, poses and inertias)? A check of
-/// debug builds: building it only names and marks nodes `motion` did.
-fn same_state_motion(ctx: &mut Ctx, model: &Model, params: &ParamTable, motion: &Motion) -> bool {
-    let nodes = ctx.len();
-    let state = Motion::new(ctx, model, params, motion::Frame::State);
-    let same = |a: &motion::Link, b: &motion::Link| {
-        let (ia, ib) = (&a.inertia, &b.inertia);
-        (a.vel, a.rot, a.origin, ia.m, ia.h, ia.i) == (b.vel, b.rot, b.origin, ib.m, ib.h, ib.i)
-    };
-    ctx.len() == nodes && state.qdot == motion.qdot && state.links.iter().zip(&motion.links).all(|(a, b)| same(a, b))
 }
 
 /// `Phi' v` of every joint, indexed like `v`.

@@ -62,10 +62,6 @@ pub struct Motion {
     /// Uniform gravity as a fictitious acceleration of the inertial frame,
     /// `[0; -g]` (zero in a central field: [`super::gravity`]).
     pub a0: SV,
-    /// Were root translation rates set to zero ([`Frame::Dynamics`] with a
-    /// free root)? If not, this `Motion` is the same, node for node, as the
-    /// one of the other frame.
-    pub zeroed_root_rates: bool,
 }
 
 /// Which velocities a [`Motion`] carries.
@@ -87,15 +83,13 @@ impl Motion {
         let mut links: Vec<Link> = Vec::with_capacity(model.joints.len());
         let mut link_of_body = vec![usize::MAX; model.bodies.len()];
         let mut qdot = Vec::with_capacity(model.nq());
-        let mut zeroed_root_rates = false;
         for (j, slots) in model.joint_slots().into_iter().enumerate() {
             let link = Self::link(ctx, model, params, (j, slots, frame), &links, &link_of_body, &mut qdot);
-            zeroed_root_rates |= frame == Frame::Dynamics && link.parent.is_none() && matches!(link.phi, Phi::RotateLinear(_));
             link_of_body[link.body] = j;
             links.push(link);
         }
         let a0 = super::gravity::Field::new(ctx, model, params).base_acceleration(ctx);
-        Motion { links, link_of_body, qdot, a0, zeroed_root_rates }
+        Motion { links, link_of_body, qdot, a0 }
     }
 
     #[allow(clippy::too_many_arguments)]
