@@ -163,7 +163,7 @@ fn run_case(family: Family, n: usize, dir: &Path) -> Result<(), Box<dyn std::err
     let text = eomgen::emit::rust::emit(&derived, &eomgen::emit::EmitOptions::default())?;
     let (emit_s, emit_cpu_s) = (start.elapsed().as_secs_f64(), process_cpu_s() - cpu_start);
     say(format!("emit_wall_s={emit_s} emit_s={emit_cpu_s}"));
-    say(format!("lines={} bytes={}", text.lines().count(), text.len()));
+    say(format!("lines={} bytes={} nodes={}", text.lines().count(), text.len(), derived.ctx.len()));
     say(format!("vmhwm_kb={}", peak_memory_kb().unwrap_or(0)));
     std::fs::create_dir_all(dir)?;
     std::fs::write(dir.join("model.rs"), &text)?;

@@ -105,11 +105,13 @@ pub fn derive(model: &Model) -> Derived {
 
 /// Derive every output of `model` in one DAG.
 pub fn derive_with(model: &Model, opts: &DeriveOptions) -> Derived {
-    let mut ctx = Ctx::new();
+    // A little over the arena's size for the default outputs of a chain
+    // (2 703 nodes for 8 links, 8 157 for 8 on a free base); it grows as needed.
+    let nv = model.nv();
+    let mut ctx = Ctx::with_capacity(48 * nv * nv + 32 * nv);
     let ctx = &mut ctx;
     let params = ParamTable::new(ctx, model);
     let motion = Motion::new(ctx, model, &params, motion::Frame::Dynamics);
-    let nv = model.nv();
     let f_ext = forces::external_forces(ctx, model, &motion);
     let f_grav = gravity::Field::new(ctx, model, &params).wrenches(ctx, model, &params, &motion);
     let f_applied = gravity::with_wrenches(ctx, &f_ext, f_grav.as_deref());

@@ -206,7 +206,13 @@ pub struct Ctx {
 impl Ctx {
     /// An arena holding only the constants 0 and 1 ([`Ctx::zero`], [`Ctx::one`]).
     pub fn new() -> Self {
-        let mut ctx = Ctx::default();
+        Ctx::with_capacity(0)
+    }
+
+    /// [`Ctx::new`] with room for `nodes` nodes before the arena and its
+    /// index grow (each growth copies the arena and rehashes every node).
+    pub fn with_capacity(nodes: usize) -> Self {
+        let mut ctx = Ctx { nodes: Vec::with_capacity(nodes), index: hashbrown::HashTable::with_capacity(nodes), ..Ctx::default() };
         // Fixed ids for the constants used everywhere.
         ctx.intern(Node::Num(0f64.to_bits()));
         ctx.intern(Node::Num(1f64.to_bits()));

@@ -43,6 +43,10 @@ pub(super) struct ModuleCx<'a> {
     /// Methods written as text: the tokens hold a marker item in their
     /// place ([`ModuleCx::item`]).
     pub(super) texts: RefCell<Vec<String>>,
+    /// Text of each float literal printed so far, by the bits of its
+    /// magnitude: the same few constants recur in every function, and the
+    /// shortest-digits formatting is the dearest part of printing one.
+    literals: RefCell<HashMap<u64, String>>,
 }
 
 /// Indentation of a statement of a method body (`impl T {` > `fn` > body).
@@ -81,7 +85,7 @@ impl ModuleCx<'_> {
         let a_idents = m.v_names().iter().map(|n| state.fresh(&format!("{n}_dot"))).collect();
         let (no_std, max_statements) = (opts.no_std, opts.max_statements_per_fn.max(1));
         let texts = RefCell::new(Vec::new());
-        ModuleCx { d, param_fields, param_names, q_idents, v_idents, u_idents, a_idents, no_std, max_statements, texts }
+        ModuleCx { d, param_fields, param_names, q_idents, v_idents, u_idents, a_idents, no_std, max_statements, texts, literals: RefCell::default() }
     }
 
     /// The marker item standing for `method`, written now as text.
@@ -277,6 +281,7 @@ impl<'a> FnCx<'a> {
             leaves: &self.leaves,
             function: self.f.name,
             no_std: self.cx.no_std,
+            literals: &self.cx.literals,
         }
     }
 

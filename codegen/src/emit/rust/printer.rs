@@ -70,6 +70,8 @@ pub(super) struct Printer<'a> {
     /// `sqrt` and `powi` through `eomgen_runtime::libm` functions instead of
     /// `f64` methods (std-only); sin and cos are `eomgen_runtime::math` calls either way.
     pub(super) no_std: bool,
+    /// Float literals printed so far, by the bits of `|x|` ([`float_text`] of them).
+    pub(super) literals: &'a std::cell::RefCell<HashMap<u64, String>>,
 }
 
 impl<'a> Printer<'a> {
@@ -108,7 +110,7 @@ impl<'a> Printer<'a> {
     }
 
     fn num<S: Sink<'a>>(&self, x: f64, pos: Pos, sink: &mut S) -> Result<(), EmitError> {
-        let lit = Code::Word(Cow::Owned(float_text(x, self.function)?));
+        let lit = Code::Word(Cow::Owned(self.literal(x)?));
         match (x < 0.0, pos) {
             (false, _) => sink.operand(lit),
             (true, Pos::Top) => {
@@ -118,6 +120,17 @@ impl<'a> Printer<'a> {
             (true, _) => sink.operand(Code::Paren(Box::new(Code::Neg(Box::new(lit))))),
         }
         Ok(())
+    }
+
+    /// [`float_text`] of `x`, formatted once per magnitude.
+    fn literal(&self, x: f64) -> Result<String, EmitError> {
+        let key = x.abs().to_bits();
+        if let Some(s) = self.literals.borrow().get(&key) {
+            return Ok(s.clone());
+        }
+        let s = float_text(x, self.function)?;
+        self.literals.borrow_mut().insert(key, s.clone());
+        Ok(s)
     }
 
     /// Operand `e` as [`Program::operand`] classifies it (a literal, a leaf,
