@@ -106,9 +106,10 @@ pub fn derive(model: &Model) -> Derived {
 /// Derive every output of `model` in one DAG.
 pub fn derive_with(model: &Model, opts: &DeriveOptions) -> Derived {
     // A little over the arena's size for the default outputs of a chain
-    // (2 703 nodes for 8 links, 8 157 for 8 on a free base); it grows as needed.
+    // (2 703 nodes for 8 links, 8 157 for 8 on a free base); it grows as
+    // needed. Capped, so that a wide sparse tree does not reserve gigabytes.
     let nv = model.nv();
-    let mut ctx = Ctx::with_capacity(48 * nv * nv + 32 * nv);
+    let mut ctx = Ctx::with_capacity((48 * nv * nv + 32 * nv).min(1 << 20));
     let ctx = &mut ctx;
     let params = ParamTable::new(ctx, model);
     let motion = Motion::new(ctx, model, &params, motion::Frame::Dynamics);
