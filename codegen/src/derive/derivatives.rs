@@ -85,9 +85,18 @@ pub fn derivatives(ctx: &mut Ctx, model: &Model, motion: &Motion, dynamics: &Dyn
     });
     let [a, b] = candidates;
     let (_, id, did_dq, did_dv) = if b.0 < a.0 { b } else { a };
-    let (dvdot_dq, dvdot_dv) = forward_columns(ctx, motion, dynamics, &factors, &id, &dq);
-    let (dvdot_dq, dvdot_dv) = (transpose(ctx, &dvdot_dq, nv), transpose(ctx, &dvdot_dv, nv));
-    let dvdot_du = input_columns(ctx, motion, &factors, &dq.u, nv);
+    // The solves with and without the back substitution's shared products
+    // (`Ltdl::solve_shared`), whichever has fewer operations (plain on ties).
+    let solves = [false, true].map(|shared| {
+        let solver = Solver { factors: &factors, shared };
+        let (dvdot_dq, dvdot_dv) = forward_columns(ctx, motion, dynamics, solver, &id, &dq);
+        let (dvdot_dq, dvdot_dv) = (transpose(ctx, &dvdot_dq, nv), transpose(ctx, &dvdot_dv, nv));
+        let dvdot_du = input_columns(ctx, motion, solver, &dq.u, nv);
+        let flat: Vec<Expr> = [&dvdot_dq, &dvdot_dv, &dvdot_du].into_iter().flatten().flatten().copied().collect();
+        (crate::outputs::op_counts(ctx, &flat).total(), dvdot_dq, dvdot_dv, dvdot_du)
+    });
+    let [plain, shared] = solves;
+    let (_, dvdot_dq, dvdot_dv, dvdot_du) = if shared.0 < plain.0 { shared } else { plain };
     let (a, b) = tangent_system(ctx, model, &dvdot_dq, &dvdot_dv, &dvdot_du);
     Derivatives {
         did_dq: transpose(ctx, &did_dq, nv),
@@ -132,7 +141,7 @@ fn forward_columns(
     ctx: &mut Ctx,
     motion: &Motion,
     dynamics: &DynamicsExprs<'_>,
-    factors: &Ltdl,
+    solver: Solver<'_>,
     id: &IdColumns,
     dq: &ForceColumns,
 ) -> (Vec<Vec<Expr>>, Vec<Vec<Expr>>) {
@@ -148,7 +157,7 @@ fn forward_columns(
         };
         let b = motion.local_force(ctx, &b);
         let rhs: Vec<Expr> = b.iter().zip(local).map(|(a, l)| ctx.sub(*a, *l)).collect();
-        let x = solve_or_zero(ctx, factors, &rhs);
+        let x = solver.solve_or_zero(ctx, &rhs);
         let x: Vec<Expr> = x.iter().zip(rate).map(|(a, r)| ctx.sub(*a, *r)).collect();
         to_contract_rates(ctx, motion, x)
     };
@@ -288,12 +297,31 @@ fn map_rates_t(ctx: &mut Ctx, motion: &Motion, tau: &[Expr], dirs: &[HashMap<Sym
     dirs.iter().map(|seeds| map_rate_t(ctx, motion, &phi, &local, seeds)).collect()
 }
 
-/// `M_nu^-1 b`, structurally zero (no operations) when `b` is.
-fn solve_or_zero(ctx: &mut Ctx, factors: &Ltdl, b: &[Expr]) -> Vec<Expr> {
-    if b.iter().all(|x| ctx.is_zero(*x)) {
-        return b.to_vec();
+/// `M_nu^-1` from the `L^T D L` factors, by [`Ltdl::solve`] and
+/// [`Ltdl::inverse_columns`] or, `shared`, by their variants that collect
+/// the products of equal entries of `L` ([`Ltdl::solve_shared`]).
+#[derive(Clone, Copy)]
+struct Solver<'a> {
+    factors: &'a Ltdl,
+    shared: bool,
+}
+
+impl Solver<'_> {
+    fn solve(self, ctx: &mut Ctx, b: &[Expr]) -> Vec<Expr> {
+        if self.shared { self.factors.solve_shared(ctx, b) } else { self.factors.solve(ctx, b) }
     }
-    factors.solve(ctx, b)
+
+    fn inverse_columns(self, ctx: &mut Ctx, cols: &[usize]) -> Vec<Vec<Expr>> {
+        if self.shared { self.factors.inverse_columns_shared(ctx, cols) } else { self.factors.inverse_columns(ctx, cols) }
+    }
+
+    /// `M_nu^-1 b`, structurally zero (no operations) when `b` is.
+    fn solve_or_zero(self, ctx: &mut Ctx, b: &[Expr]) -> Vec<Expr> {
+        if b.iter().all(|x| ctx.is_zero(*x)) {
+            return b.to_vec();
+        }
+        self.solve(ctx, b)
+    }
 }
 
 /// `nu` of every joint, indexed like `v`.
@@ -352,9 +380,9 @@ fn transpose(ctx: &Ctx, cols: &[Vec<Expr>], rows: usize) -> Vec<Vec<Expr>> {
 /// one solve per column, or, where a column is local `c e_k` (an input
 /// acting on one coordinate), as `c` times column `k` of `M_nu^-1` built
 /// symmetrically ([`Ltdl::inverse_columns`]); the one with fewer operations.
-fn input_columns(ctx: &mut Ctx, motion: &Motion, factors: &Ltdl, dq_du: &[Vec<Expr>], nv: usize) -> Vec<Vec<Expr>> {
+fn input_columns(ctx: &mut Ctx, motion: &Motion, solver: Solver<'_>, dq_du: &[Vec<Expr>], nv: usize) -> Vec<Vec<Expr>> {
     let rhs: Vec<Vec<Expr>> = dq_du.iter().map(|col| motion.local_force(ctx, col)).collect();
-    let solved: Vec<Vec<Expr>> = rhs.iter().map(|b| solve_local(ctx, motion, factors, b)).collect();
+    let solved: Vec<Vec<Expr>> = rhs.iter().map(|b| solve_local(ctx, motion, solver, b)).collect();
     let single = |b: &[Expr]| {
         let mut nz = b.iter().enumerate().filter(|(_, x)| !ctx.is_zero(**x));
         match (nz.next(), nz.next()) {
@@ -369,7 +397,7 @@ fn input_columns(ctx: &mut Ctx, motion: &Motion, factors: &Ltdl, dq_du: &[Vec<Ex
     if ks.len() < 2 {
         return transpose(ctx, &solved, nv);
     }
-    let inv = factors.inverse_columns(ctx, &ks);
+    let inv = solver.inverse_columns(ctx, &ks);
     let by_inverse: Vec<Vec<Expr>> = units
         .iter()
         .zip(&solved)
@@ -389,8 +417,8 @@ fn input_columns(ctx: &mut Ctx, motion: &Motion, factors: &Ltdl, dq_du: &[Vec<Ex
 
 /// `Phi^-1 M_nu^-1 b` for a local right-hand side `b` (`M^-1 = Phi^-1 M_nu^-1 Phi^-T`
 /// for the contract `M = Phi^T M_nu Phi`).
-fn solve_local(ctx: &mut Ctx, motion: &Motion, factors: &Ltdl, b: &[Expr]) -> Vec<Expr> {
-    let x = factors.solve(ctx, b);
+fn solve_local(ctx: &mut Ctx, motion: &Motion, solver: Solver<'_>, b: &[Expr]) -> Vec<Expr> {
+    let x = solver.solve(ctx, b);
     to_contract_rates(ctx, motion, x)
 }
 

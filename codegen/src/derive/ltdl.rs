@@ -72,22 +72,75 @@ impl Ltdl {
         x
     }
 
+    /// `x = m^-1 b` as [`Ltdl::solve`], with the back substitution's
+    /// products collected ([`grouped_products`]): in `L x = y` the `x_j` that
+    /// meet one node `l` of `L` in a row are summed before the product
+    /// (`l (x_1 + x_2 + x_3)`; parallel joint axes give rows of `L` with equal
+    /// entries), each sum kept whole, so rows with the same group share it.
+    /// Kept apart from [`Ltdl::solve`] so that the forward dynamics' own
+    /// solve keeps its nodes.
+    #[allow(clippy::needless_range_loop)]
+    pub fn solve_shared(&self, ctx: &mut Ctx, b: &[Expr]) -> Vec<Expr> {
+        let n = b.len();
+        let l = &self.l;
+        let mut z = b.to_vec();
+        for k in (0..n).rev() {
+            for i in 0..k {
+                if !ctx.is_zero(l[k][i]) {
+                    let p = ctx.mul(l[k][i], z[k]);
+                    z[i] = ctx.sub(z[i], p);
+                }
+            }
+        }
+        let mut x: Vec<Expr> = (0..n).map(|i| ctx.mul(z[i], self.inv_d[i])).collect();
+        if n > 1 {
+            // y = D^-1 z kept whole: the back substitution multiplies it by L
+            x.iter_mut().for_each(|xi| *xi = ctx.whole(*xi));
+        }
+        for i in 0..n {
+            let row: Vec<(Expr, Expr)> = (0..i).filter(|&j| !ctx.is_zero(l[i][j])).map(|j| (l[i][j], x[j])).collect();
+            let terms = grouped_products(ctx, &row);
+            if !terms.is_empty() {
+                let s = ctx.sum(&terms);
+                x[i] = ctx.sub(x[i], s);
+            }
+        }
+        x
+    }
+
     /// Columns `cols` of `m^-1 = G D^-1 G^T` with `G = L^-1` (unit lower
     /// triangular, `G_ik = -sum_{k <= j < i} l_ij G_jk`): entry `(i, j)` is
     /// `sum_{k <= min(i, j)} G_ik G_jk / d_k`, built once for `(i, j)` and
     /// `(j, i)`. For many unit right-hand sides this is about half the
     /// operations of as many solves, which do not share the symmetric half.
+    pub fn inverse_columns(&self, ctx: &mut Ctx, cols: &[usize]) -> Vec<Vec<Expr>> {
+        self.columns_of_inverse(ctx, cols, false)
+    }
+
+    /// [`Ltdl::inverse_columns`] with equal entries of a row of `L` (parallel
+    /// axes) multiplying one sum of `G`'s entries ([`grouped_products`]).
+    pub fn inverse_columns_shared(&self, ctx: &mut Ctx, cols: &[usize]) -> Vec<Vec<Expr>> {
+        self.columns_of_inverse(ctx, cols, true)
+    }
+
     // Indices i, j, k as in the formula: rows and columns of one matrix.
     #[allow(clippy::needless_range_loop)]
-    pub fn inverse_columns(&self, ctx: &mut Ctx, cols: &[usize]) -> Vec<Vec<Expr>> {
+    fn columns_of_inverse(&self, ctx: &mut Ctx, cols: &[usize], grouped: bool) -> Vec<Vec<Expr>> {
         let n = self.inv_d.len();
         let (zero, one) = (ctx.zero(), ctx.one());
         let mut g = vec![vec![zero; n]; n];
         for k in 0..n {
             g[k][k] = one;
             for i in k + 1..n {
-                let nonzero: Vec<usize> = (k..i).filter(|&j| !ctx.is_zero(self.l[i][j]) && !ctx.is_zero(g[j][k])).collect();
-                let terms: Vec<Expr> = nonzero.into_iter().map(|j| ctx.mul(self.l[i][j], g[j][k])).collect();
+                let pairs: Vec<(Expr, Expr)> = (k..i)
+                    .filter(|&j| !ctx.is_zero(self.l[i][j]) && !ctx.is_zero(g[j][k]))
+                    .map(|j| (self.l[i][j], g[j][k]))
+                    .collect();
+                let terms = if grouped {
+                    grouped_products(ctx, &pairs)
+                } else {
+                    pairs.into_iter().map(|(l, g)| ctx.mul(l, g)).collect()
+                };
                 let s = ctx.sum(&terms);
                 let s = ctx.neg(s);
                 g[i][k] = ctx.whole_unsigned(s);
@@ -110,5 +163,92 @@ impl Ltdl {
             ctx.sum(&terms)
         };
         cols.iter().map(|&j| (0..n).map(|i| entry(ctx, i, j)).collect()).collect()
+    }
+}
+
+/// The products `l x` of `pairs`, one per distinct `l` (in order of first
+/// appearance): `l (x_a + x_b)` where `l` pairs with several `x`, the sum kept
+/// whole so that other rows with the same group share it.
+fn grouped_products(ctx: &mut Ctx, pairs: &[(Expr, Expr)]) -> Vec<Expr> {
+    let mut groups: Vec<(Expr, Vec<Expr>)> = Vec::new();
+    for &(l, x) in pairs {
+        match groups.iter_mut().find(|(g, _)| *g == l) {
+            Some((_, xs)) => xs.push(x),
+            None => groups.push((l, vec![x])),
+        }
+    }
+    groups
+        .into_iter()
+        .map(|(l, xs)| {
+            let s = if xs.len() == 1 { xs[0] } else { ctx.sum(&xs) };
+            let s = if xs.len() == 1 { s } else { ctx.whole(s) };
+            ctx.mul(l, s)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Ltdl;
+    use crate::symbolic::{Ctx, Env, Expr, Sym, Tape};
+
+    /// Symbolic factors of a 6x6 tree's matrix whose rows 4 and 5 of `L`
+    /// repeat one entry over columns 1..=3 (what parallel axes give), with
+    /// structural zeros, and a right-hand side with a zero.
+    fn factors(ctx: &mut Ctx) -> (Ltdl, Vec<Expr>) {
+        let n = 6;
+        let mut next = 0;
+        let mut p = |ctx: &mut Ctx| {
+            next += 1;
+            ctx.sym(Sym::P(next - 1))
+        };
+        let mut l = vec![vec![ctx.zero(); n]; n];
+        for k in 1..n {
+            for i in 0..k {
+                l[k][i] = if (k, i) == (5, 4) { ctx.zero() } else { p(ctx) };
+            }
+        }
+        for k in [4, 5] {
+            for i in 2..=3 {
+                l[k][i] = l[k][1];
+            }
+        }
+        let inv_d = (0..n).map(|_| p(ctx)).collect();
+        let mut b: Vec<Expr> = (0..n).map(|i| ctx.sym(Sym::V(i as u32))).collect();
+        b[2] = ctx.zero();
+        (Ltdl { l, inv_d }, b)
+    }
+
+    /// `solve_shared` and `inverse_columns` give `solve`'s values at random
+    /// factors, and `solve_shared` takes fewer operations on repeated entries.
+    #[test]
+    fn shared_solve_and_inverse_columns_agree_with_solve() {
+        let mut ctx = Ctx::new();
+        let (f, b) = factors(&mut ctx);
+        let plain = f.solve(&mut ctx, &b);
+        let shared = f.solve_shared(&mut ctx, &b);
+        let (ops_plain, ops_shared) =
+            (crate::outputs::op_counts(&ctx, &plain).total(), crate::outputs::op_counts(&ctx, &shared).total());
+        assert!(ops_shared < ops_plain, "shared solve {ops_shared} ops, plain {ops_plain}");
+        let units: Vec<Vec<Expr>> =
+            (0..6).map(|j| (0..6).map(|i| if i == j { ctx.one() } else { ctx.zero() }).collect()).collect();
+        let by_solve: Vec<Expr> = units.iter().flat_map(|e| f.solve(&mut ctx, e)).collect();
+        let by_inverse: Vec<Expr> = f.inverse_columns_shared(&mut ctx, &[0, 1, 2, 3, 4, 5]).concat();
+        let (want, got) = ([plain, by_solve].concat(), [shared, by_inverse].concat());
+        let (tw, tg) = (Tape::new(&ctx, &want), Tape::new(&ctx, &got));
+        let mut state = 7_u64;
+        let mut rand = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        for _ in 0..5 {
+            let p: Vec<f64> = (0..40).map(|_| rand()).collect();
+            let v: Vec<f64> = (0..6).map(|_| rand()).collect();
+            let env = Env { p: &p, v: &v, ..Default::default() };
+            for (k, (w, g)) in tw.eval(&env).iter().zip(tg.eval(&env)).enumerate() {
+                let ok = (w - g).abs() <= 1e-12 * (1.0 + w.abs());
+                assert!(ok, "entry {k}: want {w}, got {g}");
+            }
+        }
     }
 }
