@@ -15,8 +15,9 @@
 //! `vdot = FD`, solved with the `L^T D L` factors of the mass matrix that the
 //! direct forward dynamics already computes (shared nodes, so CSE computes
 //! them once; an input acting on one coordinate takes its column of `M^-1`
-//! from the same factors where that is cheaper); `dQ` (inputs, springs,
-//! dampers, loads) is forward mode. Two exact identities keep work out of
+//! from the same factors where that is cheaper; the back substitutions
+//! collect equal entries of `L` where that is cheaper, [`Ltdl::solve_shared`]);
+//! `dQ` (inputs, springs, dampers, loads) is forward mode. Two exact identities keep work out of
 //! the solves: the part `Phi^T M_nu dnu'` of `dID` (the local accelerations'
 //! own change at fixed `vdot`, nonzero along a free joint's attitude) comes
 //! back from `M_nu^-1` as `dnu'` itself, so it is subtracted after the solve
