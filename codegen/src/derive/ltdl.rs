@@ -203,9 +203,9 @@ mod tests {
             ctx.sym(Sym::P(next - 1))
         };
         let mut l = vec![vec![ctx.zero(); n]; n];
-        for k in 1..n {
-            for i in 0..k {
-                l[k][i] = if (k, i) == (5, 4) { ctx.zero() } else { p(ctx) };
+        for (k, row) in l.iter_mut().enumerate() {
+            for (i, e) in row.iter_mut().enumerate().take(k) {
+                *e = if (k, i) == (5, 4) { ctx.zero() } else { p(ctx) };
             }
         }
         for k in [4, 5] {
