@@ -17,7 +17,7 @@
 //! --bench trig`).
 //!
 //! Every intermediate of the reduction and the kernels passes through
-//! [`scalar`], an identity that LLVM cannot see through. Without it LLVM's
+//! `scalar`, an identity that LLVM cannot see through. Without it LLVM's
 //! SLP vectorizer packs the sine and cosine polynomials into `mulpd`/`addpd`
 //! pairs, whose shuffles put about 13 cycles on the path of the pair (60
 //! cycles instead of 47) and cost 15 % of throughput; the results are the
