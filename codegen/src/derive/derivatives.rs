@@ -16,7 +16,7 @@
 //! direct forward dynamics already computes (shared nodes, so CSE computes
 //! them once; an input acting on one coordinate takes its column of `M^-1`
 //! from the same factors where that is cheaper; the back substitutions
-//! collect equal entries of `L` where that is cheaper, [`Ltdl::solve_shared`]);
+//! collect equal entries of `L` where that is cheaper, `Ltdl::solve_shared`);
 //! `dQ` (inputs, springs, dampers, loads) is forward mode. Two exact identities keep work out of
 //! the solves: the part `Phi^T M_nu dnu'` of `dID` (the local accelerations'
 //! own change at fixed `vdot`, nonzero along a free joint's attitude) comes
