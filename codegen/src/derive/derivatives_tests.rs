@@ -7,18 +7,6 @@ use crate::derive::{DeriveOptions, derive_with};
 use crate::model::{JointKind, Model};
 use crate::symbolic::{Env, Expr, Tape};
 
-/// The bundled models (models/*.toml).
-fn bundled() -> Vec<(String, Model)> {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../models");
-    let mut files: Vec<_> = std::fs::read_dir(&dir)
-        .expect("models/ exists")
-        .map(|e| e.expect("readable entry").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml") && p.file_name().is_some_and(|n| n != "Cargo.toml"))
-        .collect();
-    files.sort();
-    assert!(files.len() >= 7, "expected the bundled models in {}", dir.display());
-    files.iter().map(|f| (f.display().to_string(), crate::model::load_file(f).expect("bundled model loads"))).collect()
-}
 
 fn lcg(state: &mut u64) -> f64 {
     *state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
@@ -51,7 +39,7 @@ fn random_state(model: &Model, seed: &mut u64) -> (Vec<f64>, Vec<f64>, Vec<f64>)
 /// states of every bundled model ([`agree`]).
 #[test]
 fn forward_dynamics_derivatives_match_forward_mode_on_bundled_models() {
-    for (name, model) in bundled() {
+    for (name, model) in crate::derive::tests::bundled_models() {
         let mut d = derive_with(&model, &DeriveOptions { derivatives: true, ..Default::default() });
         let (nq, nv, nu) = (model.nq(), model.nv(), model.nu());
         let fd = d.forward_dynamics.clone();

@@ -42,9 +42,10 @@ impl Ltdl {
         Ltdl { l: h, inv_d }
     }
 
-    /// `x = m^-1 b`: `L^T z = b` (upward), `y = D^-1 z`, `L x = y` (downward).
+    /// `y = D^-1 z` with `L^T z = b` (upward), each `y_i` kept whole where
+    /// `n > 1`: the back substitution multiplies it by `L`.
     #[allow(clippy::needless_range_loop)]
-    pub fn solve(&self, ctx: &mut Ctx, b: &[Expr]) -> Vec<Expr> {
+    fn upward_scaled(&self, ctx: &mut Ctx, b: &[Expr]) -> Vec<Expr> {
         let n = b.len();
         let l = &self.l;
         let mut z = b.to_vec();
@@ -56,11 +57,19 @@ impl Ltdl {
                 }
             }
         }
-        let mut x: Vec<Expr> = (0..n).map(|i| ctx.mul(z[i], self.inv_d[i])).collect();
+        let mut y: Vec<Expr> = (0..n).map(|i| ctx.mul(z[i], self.inv_d[i])).collect();
         if n > 1 {
-            // y = D^-1 z kept whole: the back substitution multiplies it by L
-            x.iter_mut().for_each(|xi| *xi = ctx.whole(*xi));
+            y.iter_mut().for_each(|yi| *yi = ctx.whole(*yi));
         }
+        y
+    }
+
+    /// `x = m^-1 b`: `L^T z = b` (upward), `y = D^-1 z`, `L x = y` (downward).
+    #[allow(clippy::needless_range_loop)]
+    pub fn solve(&self, ctx: &mut Ctx, b: &[Expr]) -> Vec<Expr> {
+        let n = b.len();
+        let l = &self.l;
+        let mut x = self.upward_scaled(ctx, b);
         for i in 0..n {
             for j in 0..i {
                 if !ctx.is_zero(l[i][j]) {
@@ -83,20 +92,7 @@ impl Ltdl {
     pub fn solve_shared(&self, ctx: &mut Ctx, b: &[Expr]) -> Vec<Expr> {
         let n = b.len();
         let l = &self.l;
-        let mut z = b.to_vec();
-        for k in (0..n).rev() {
-            for i in 0..k {
-                if !ctx.is_zero(l[k][i]) {
-                    let p = ctx.mul(l[k][i], z[k]);
-                    z[i] = ctx.sub(z[i], p);
-                }
-            }
-        }
-        let mut x: Vec<Expr> = (0..n).map(|i| ctx.mul(z[i], self.inv_d[i])).collect();
-        if n > 1 {
-            // y = D^-1 z kept whole: the back substitution multiplies it by L
-            x.iter_mut().for_each(|xi| *xi = ctx.whole(*xi));
-        }
+        let mut x = self.upward_scaled(ctx, b);
         for i in 0..n {
             let row: Vec<(Expr, Expr)> = (0..i).filter(|&j| !ctx.is_zero(l[i][j])).map(|j| (l[i][j], x[j])).collect();
             let terms = grouped_products(ctx, &row);

@@ -310,21 +310,6 @@ mod tests {
     use crate::model::Model;
     use crate::symbolic::{Ctx, Env, Expr, Sym, Tape};
 
-    /// The bundled models (models/*.toml).
-    fn bundled() -> Vec<(String, Model)> {
-        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../models");
-        let mut files: Vec<_> = std::fs::read_dir(&dir)
-            .expect("models/ exists")
-            .map(|e| e.expect("readable entry").path())
-            .filter(|p| p.extension().is_some_and(|e| e == "toml") && p.file_name().is_some_and(|n| n != "Cargo.toml"))
-            .collect();
-        files.sort();
-        assert!(files.len() >= 7, "expected the bundled models in {}", dir.display());
-        files
-            .iter()
-            .map(|f| (f.display().to_string(), crate::model::load_file(f).expect("bundled model loads")))
-            .collect()
-    }
 
     /// Forward-mode `d ID / d q~` and `d ID / d v` of the unrolled RNEA, row-major.
     fn forward_mode(ctx: &mut Ctx, model: &Model, inverse: &[Expr]) -> Vec<Expr> {
@@ -366,7 +351,7 @@ mod tests {
     /// random states of every bundled model.
     #[test]
     fn closed_form_matches_forward_mode_on_bundled_models() {
-        for (name, model) in bundled() {
+        for (name, model) in crate::derive::tests::bundled_models() {
             let mut d = derive(&model);
             let inverse = d.inverse_dynamics.clone();
             let mut closed = closed_form(&mut d.ctx, &model, &inverse, Rates::PerBody);

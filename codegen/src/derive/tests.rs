@@ -9,6 +9,19 @@ use super::*;
 use crate::model::*;
 use crate::symbolic::{Env, Tape};
 
+/// The bundled models (models/*.toml), with their paths.
+pub(crate) fn bundled_models() -> Vec<(String, Model)> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../models");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .expect("models/ exists")
+        .map(|e| e.expect("readable entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml") && p.file_name().is_some_and(|n| n != "Cargo.toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 7, "expected the bundled models in {}", dir.display());
+    files.iter().map(|f| (f.display().to_string(), crate::model::load_file(f).expect("bundled model loads"))).collect()
+}
+
 fn body(name: &str, mass: f64, com: [f64; 3], inertia: Inertia) -> Body {
     Body { name: name.into(), mass, com, inertia, shape: None }
 }
