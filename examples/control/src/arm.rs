@@ -17,7 +17,7 @@
 
 use eomgen_models::satellite_three_link_arm::SatelliteThreeLinkArm;
 use eomgen_runtime::linalg::max_abs;
-use eomgen_runtime::simulate::{Integrator, SimulationOptions, simulate};
+use eomgen_runtime::simulate::{Integrator, SimulationOptions, Trajectory, simulate};
 use eomgen_runtime::{Dynamics, DynamicsSystem};
 use nalgebra::{SMatrix, SVector};
 
@@ -155,25 +155,7 @@ pub fn run(
     transient: f64,
 ) -> Result<ArmFigures, String> {
     let model = Model::new();
-    // The input must enter as Q = Q₀ + [0; u] for the elimination above.
-    let probe_q = {
-        let mut q = [0.0; NQ];
-        q[QUAT + 3] = 1.0;
-        q
-    };
-    for k in 0..NU {
-        let mut unit = [0.0; NU];
-        unit[k] = 1.0;
-        let f = model.generalized_forces(&probe_q, &[0.0; NV], &unit);
-        let expected: Vec<f64> = (0..NV)
-            .map(|i| if i == ARM_V + k { 1.0 } else { 0.0 })
-            .collect();
-        if f.iter().zip(&expected).any(|(a, b)| (a - b).abs() > 1e-12) {
-            return Err(format!(
-                "input {k} is not the generalized force of arm joint {k}"
-            ));
-        }
-    }
+    check_input_map(&model)?;
     let (kp, kd) = (
         natural_frequency * natural_frequency,
         2.0 * natural_frequency,
@@ -203,6 +185,41 @@ pub fn run(
     )
     .map_err(|e| e.to_string())?;
 
+    Ok(figures(&controller, &traj, &x0, initial_error, transient))
+}
+
+/// The input must enter as `Q = Q₀ + [0; u]` for the elimination above.
+fn check_input_map(model: &Model) -> Result<(), String> {
+    let probe_q = {
+        let mut q = [0.0; NQ];
+        q[QUAT + 3] = 1.0;
+        q
+    };
+    for k in 0..NU {
+        let mut unit = [0.0; NU];
+        unit[k] = 1.0;
+        let f = model.generalized_forces(&probe_q, &[0.0; NV], &unit);
+        let expected: Vec<f64> = (0..NV)
+            .map(|i| if i == ARM_V + k { 1.0 } else { 0.0 })
+            .collect();
+        if f.iter().zip(&expected).any(|(a, b)| (a - b).abs() > 1e-12) {
+            return Err(format!(
+                "input {k} is not the generalized force of arm joint {k}"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The figures of the tracking run `traj` of `controller` from `x0`.
+fn figures(
+    controller: &ComputedTorque,
+    traj: &Trajectory,
+    x0: &[f64; NQ + NV],
+    initial_error: f64,
+    transient: f64,
+) -> ArmFigures {
+    let (model, reference) = (&controller.model, &controller.reference);
     let error_at = |i: usize| {
         let (qd, _, _) = reference.at(traj.times[i]);
         let q = traj.q(i);
@@ -233,9 +250,9 @@ pub fn run(
         let row = |r: usize| (0..NA).map(|k| m[r][ARM_V + k] * v[ARM_V + k]).sum::<f64>();
         norm(&[row(3), row(4), row(5)])
     }));
-    Ok(ArmFigures {
-        kp,
-        kd,
+    ArmFigures {
+        kp: controller.kp,
+        kd: controller.kd,
         initial_error,
         transient,
         tracking_error_after_transient,
@@ -247,5 +264,5 @@ pub fn run(
         linear_momentum_max,
         arm_momentum_scale,
         steps: traj.stats.steps,
-    })
+    }
 }

@@ -86,16 +86,7 @@ pub fn solve_care(
     q: &DMatrix<f64>,
     r: &DMatrix<f64>,
 ) -> Result<CareSolution, CareError> {
-    let (n, m) = (a.nrows(), b.ncols());
-    if a.ncols() != n || b.nrows() != n || q.shape() != (n, n) || r.shape() != (m, m) || n == 0 {
-        return Err(CareError::Dimensions(format!(
-            "A {:?}, B {:?}, Q {:?}, R {:?}",
-            a.shape(),
-            b.shape(),
-            q.shape(),
-            r.shape()
-        )));
-    }
+    check_dimensions(a, b, q, r)?;
     if (r - r.transpose()).amax() > 1e-12 * r.amax().max(1.0) {
         return Err(CareError::RNotPositiveDefinite);
     }
@@ -107,19 +98,63 @@ pub fn solve_care(
     let g = b * &r_inv_bt;
     let q_sym = (q + q.transpose()) * 0.5;
 
-    // Hamiltonian H = [A, −G; −Q, −Aᵀ].
+    let (w, sign_iterations) = matrix_sign(hamiltonian(a, &g, &q_sym))?;
+    let p0 = stable_subspace(&w)?;
+    let (p, newton_iterations) = newton_kleinman(a, b, r, &r_inv_bt, &q_sym, p0);
+
+    let k = &r_inv_bt * &p;
+    let residual = a.transpose() * &p + &p * a - &p * &g * &p + &q_sym;
+    let relative_residual = residual.norm() / q_sym.norm().max(1.0);
+    check_solution(a, b, &k, relative_residual)?;
+    Ok(CareSolution {
+        p,
+        k,
+        relative_residual,
+        sign_iterations,
+        newton_iterations,
+    })
+}
+
+/// `A` n×n, `B` n×m, `Q` n×n, `R` m×m with n > 0.
+fn check_dimensions(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> Result<(), CareError> {
+    let (n, m) = (a.nrows(), b.ncols());
+    if a.ncols() != n || b.nrows() != n || q.shape() != (n, n) || r.shape() != (m, m) || n == 0 {
+        return Err(CareError::Dimensions(format!(
+            "A {:?}, B {:?}, Q {:?}, R {:?}",
+            a.shape(),
+            b.shape(),
+            q.shape(),
+            r.shape()
+        )));
+    }
+    Ok(())
+}
+
+/// The Hamiltonian matrix `H = [A, −G; −Q, −Aᵀ]`.
+fn hamiltonian(a: &DMatrix<f64>, g: &DMatrix<f64>, q_sym: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = a.nrows();
     let mut h = DMatrix::<f64>::zeros(2 * n, 2 * n);
     h.view_mut((0, 0), (n, n)).copy_from(a);
-    h.view_mut((0, n), (n, n)).copy_from(&(-&g));
-    h.view_mut((n, 0), (n, n)).copy_from(&(-&q_sym));
+    h.view_mut((0, n), (n, n)).copy_from(&(-g));
+    h.view_mut((n, 0), (n, n)).copy_from(&(-q_sym));
     h.view_mut((n, n), (n, n)).copy_from(&(-a.transpose()));
+    h
+}
 
-    // Scaled Newton iteration for sign(H).
+/// `sign(H)` by the scaled Newton iteration `Z ← (c Z + (c Z)⁻¹) / 2`,
+/// `c = |det Z|^(−1/2n)` (Byers 1987), and the number of iterations.
+fn matrix_sign(h: DMatrix<f64>) -> Result<(DMatrix<f64>, usize), CareError> {
+    let n = h.nrows() / 2;
     let mut z = h;
-    let mut sign_iterations = 0;
+    let mut iterations = 0;
     loop {
-        sign_iterations += 1;
-        if sign_iterations > 100 {
+        iterations += 1;
+        if iterations > 100 {
             return Err(CareError::NoStabilizingSolution(
                 "sign iteration did not converge",
             ));
@@ -138,38 +173,52 @@ pub fn solve_care(
         let size = next.norm();
         z = next;
         if change <= 1e-13 * size {
-            break;
+            return Ok((z, iterations));
         }
     }
+}
 
-    // [W12; W22 + I] P = −[W11 + I; W21]
+/// `P` of the stable invariant subspace `[I; P]` of `W = sign(H)`:
+/// `[W12; W22 + I] P = −[W11 + I; W21]` in least squares (Roberts 1971).
+fn stable_subspace(w: &DMatrix<f64>) -> Result<DMatrix<f64>, CareError> {
+    let n = w.nrows() / 2;
     let eye = DMatrix::<f64>::identity(n, n);
     let mut lhs = DMatrix::<f64>::zeros(2 * n, n);
     lhs.view_mut((0, 0), (n, n))
-        .copy_from(&z.view((0, n), (n, n)));
+        .copy_from(&w.view((0, n), (n, n)));
     lhs.view_mut((n, 0), (n, n))
-        .copy_from(&(z.view((n, n), (n, n)) + &eye));
+        .copy_from(&(w.view((n, n), (n, n)) + &eye));
     let mut rhs = DMatrix::<f64>::zeros(2 * n, n);
     rhs.view_mut((0, 0), (n, n))
-        .copy_from(&(-(z.view((0, 0), (n, n)) + &eye)));
+        .copy_from(&(-(w.view((0, 0), (n, n)) + &eye)));
     rhs.view_mut((n, 0), (n, n))
-        .copy_from(&(-z.view((n, 0), (n, n))));
+        .copy_from(&(-w.view((n, 0), (n, n))));
     let p0 = lhs
         .svd(true, true)
         .solve(&rhs, 1e-14)
         .map_err(|_| CareError::NoStabilizingSolution("least squares for P failed"))?;
-    let mut p = (&p0 + p0.transpose()) * 0.5;
+    Ok((&p0 + p0.transpose()) * 0.5)
+}
 
-    // Newton-Kleinman refinement.
-    let mut newton_iterations = 0;
+/// Newton-Kleinman refinement of `p` (Kleinman 1968), and the number of
+/// Lyapunov solves taken.
+fn newton_kleinman(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    r_inv_bt: &DMatrix<f64>,
+    q_sym: &DMatrix<f64>,
+    mut p: DMatrix<f64>,
+) -> (DMatrix<f64>, usize) {
+    let mut iterations = 0;
     for _ in 0..10 {
-        let k = &r_inv_bt * &p;
+        let k = r_inv_bt * &p;
         let a_cl = a - b * &k;
-        let c = &q_sym + k.transpose() * r * &k;
+        let c = q_sym + k.transpose() * r * &k;
         let Some(next) = lyapunov(&a_cl, &c) else {
             break;
         };
-        newton_iterations += 1;
+        iterations += 1;
         let change = (&next - &p).norm();
         let size = next.norm().max(1.0);
         p = next;
@@ -178,16 +227,22 @@ pub fn solve_care(
             break;
         }
     }
+    (p, iterations)
+}
 
-    let k = &r_inv_bt * &p;
-    let residual = a.transpose() * &p + &p * a - &p * &g * &p + &q_sym;
-    let relative_residual = residual.norm() / q_sym.norm().max(1.0);
+/// A finite, stabilizing solution with a small residual.
+fn check_solution(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+    relative_residual: f64,
+) -> Result<(), CareError> {
     if !relative_residual.is_finite() {
         return Err(CareError::NoStabilizingSolution("non-finite solution"));
     }
     // An uncontrollable unstable mode leaves [W12; W22 + I] rank deficient and
     // the least-squares P not stabilizing: check the closed loop.
-    if (a - b * &k)
+    if (a - b * k)
         .complex_eigenvalues()
         .iter()
         .any(|ev| ev.re.is_nan() || ev.re >= 0.0)
@@ -199,13 +254,7 @@ pub fn solve_care(
             "Riccati residual too large",
         ));
     }
-    Ok(CareSolution {
-        p,
-        k,
-        relative_residual,
-        sign_iterations,
-        newton_iterations,
-    })
+    Ok(())
 }
 
 #[cfg(test)]

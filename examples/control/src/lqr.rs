@@ -9,7 +9,7 @@
 
 use eomgen_models::planar_2dof_manipulator::Planar2dofManipulator;
 use eomgen_runtime::linalg::max_abs;
-use eomgen_runtime::simulate::{Integrator, SimulationOptions, simulate};
+use eomgen_runtime::simulate::{Integrator, SimulationOptions, Trajectory, simulate};
 use eomgen_runtime::{Dynamics, DynamicsSystem};
 use nalgebra::DMatrix;
 
@@ -67,17 +67,7 @@ pub fn run(
     let model = Model::new();
     let equilibrium_bias = crate::norm(&model.bias(&UPRIGHT, &[0.0; NV]));
     let (a, b) = linearize(&UPRIGHT, &[0.0; NV], &[0.0; NU]);
-    let open_loop_max_real =
-        a.complex_eigenvalues()
-            .iter()
-            .map(|e| e.re)
-            .fold(f64::NEG_INFINITY, |m, x| {
-                if m.is_nan() || x.is_nan() {
-                    f64::NAN
-                } else {
-                    m.max(x)
-                }
-            });
+    let open_loop_max_real = max_real_part(&a);
     let q = DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(&q_weights));
     let r = DMatrix::identity(NU, NU) * r_weight;
     let care = solve_care(&a, &b, &q, &r).map_err(|e| e.to_string())?;
@@ -87,26 +77,7 @@ pub fn run(
         .map(|e| (e.re, e.im))
         .collect();
 
-    let k = care.k.clone();
-    let control = move |x: &[f64], u: &mut [f64]| {
-        // u = u_eq − K x~, u_eq = 0 (h(q_eq, 0) = 0 and no springs)
-        let dx: Vec<f64> = (0..NQ)
-            .map(|i| x[i] - UPRIGHT[i])
-            .chain(x[NQ..].iter().copied())
-            .collect();
-        for (i, ui) in u.iter_mut().enumerate() {
-            *ui = -(0..2 * NV).map(|j| k[(i, j)] * dx[j]).sum::<f64>();
-        }
-    };
-    let mut x0 = [0.0; NQ + NV];
-    x0[..NQ].copy_from_slice(&UPRIGHT);
-    x0[0] += disturbance_deg.to_radians();
-    let options = SimulationOptions::new(duration, Integrator::adaptive(1e-11))
-        .with_output_interval(0.01)
-        .with_interpolated_output(true);
-    let mut sys = DynamicsSystem::new(model);
-    let traj =
-        simulate(&mut sys, &x0, |_t, x, u| control(x, u), &options).map_err(|e| e.to_string())?;
+    let traj = recover(model, care.k.clone(), disturbance_deg, duration)?;
 
     let error_at = |i: usize| {
         let x = traj.state(i);
@@ -138,4 +109,46 @@ pub fn run(
         peak_torque,
         max_shoulder_excursion_deg,
     })
+}
+
+/// The largest real part of the eigenvalues of `a`, NaN if any is NaN.
+fn max_real_part(a: &DMatrix<f64>) -> f64 {
+    a.complex_eigenvalues()
+        .iter()
+        .map(|e| e.re)
+        .fold(f64::NEG_INFINITY, |m, x| {
+            if m.is_nan() || x.is_nan() {
+                f64::NAN
+            } else {
+                m.max(x)
+            }
+        })
+}
+
+/// Simulate the closed loop `u = −K x~` from upright with the shoulder
+/// displaced by `disturbance_deg`.
+fn recover(
+    model: Model,
+    k: DMatrix<f64>,
+    disturbance_deg: f64,
+    duration: f64,
+) -> Result<Trajectory, String> {
+    let control = move |x: &[f64], u: &mut [f64]| {
+        // u = u_eq − K x~, u_eq = 0 (h(q_eq, 0) = 0 and no springs)
+        let dx: Vec<f64> = (0..NQ)
+            .map(|i| x[i] - UPRIGHT[i])
+            .chain(x[NQ..].iter().copied())
+            .collect();
+        for (i, ui) in u.iter_mut().enumerate() {
+            *ui = -(0..2 * NV).map(|j| k[(i, j)] * dx[j]).sum::<f64>();
+        }
+    };
+    let mut x0 = [0.0; NQ + NV];
+    x0[..NQ].copy_from_slice(&UPRIGHT);
+    x0[0] += disturbance_deg.to_radians();
+    let options = SimulationOptions::new(duration, Integrator::adaptive(1e-11))
+        .with_output_interval(0.01)
+        .with_interpolated_output(true);
+    let mut sys = DynamicsSystem::new(model);
+    simulate(&mut sys, &x0, |_t, x, u| control(x, u), &options).map_err(|e| e.to_string())
 }

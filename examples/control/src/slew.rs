@@ -136,24 +136,8 @@ pub fn run(spec: &SlewSpec) -> Result<SlewFigures, String> {
     x0[NQ + WHEELS..].copy_from_slice(&spec.wheel_bias);
     let q0: [f64; NQ] = x0[..NQ].try_into().map_err(|_| "state size")?;
 
-    let axes = wheel_axes(&model, &q0);
-    let axes_inv = axes.try_inverse().ok_or("wheel axes are not independent")?;
-    let m = model.mass_matrix(&q0);
-    let inertia = (m[OMEGA][OMEGA] + m[OMEGA + 1][OMEGA + 1] + m[OMEGA + 2][OMEGA + 2]) / 3.0;
-    let wn = spec.natural_frequency;
-    let (kp, kd) = (2.0 * inertia * wn * wn, 2.0 * spec.damping * wn * inertia);
-
-    let axis = Vector3::from(spec.axis).normalize();
-    let target = axis_angle_to_quat(&AxisAngle {
-        axis: [axis.x, axis.y, axis.z],
-        angle: spec.angle_deg.to_radians(),
-    });
-    let controller = SlewController {
-        target,
-        kp,
-        kd,
-        axes_inv,
-    };
+    let (controller, inertia) = design(spec, &model, &q0)?;
+    let (kp, kd, target) = (controller.kp, controller.kd, controller.target);
 
     let options = SimulationOptions::new(spec.duration, Integrator::adaptive(1e-11))
         .with_output_interval(0.05)
@@ -200,4 +184,27 @@ pub fn run(spec: &SlewSpec) -> Result<SlewFigures, String> {
         linear_momentum_max,
         steps: traj.stats.steps,
     })
+}
+
+/// The slew controller of `spec` and the mean bus inertia its gains use.
+fn design(spec: &SlewSpec, model: &Model, q0: &[f64; NQ]) -> Result<(SlewController, f64), String> {
+    let axes = wheel_axes(model, q0);
+    let axes_inv = axes.try_inverse().ok_or("wheel axes are not independent")?;
+    let m = model.mass_matrix(q0);
+    let inertia = (m[OMEGA][OMEGA] + m[OMEGA + 1][OMEGA + 1] + m[OMEGA + 2][OMEGA + 2]) / 3.0;
+    let wn = spec.natural_frequency;
+    let (kp, kd) = (2.0 * inertia * wn * wn, 2.0 * spec.damping * wn * inertia);
+
+    let axis = Vector3::from(spec.axis).normalize();
+    let target = axis_angle_to_quat(&AxisAngle {
+        axis: [axis.x, axis.y, axis.z],
+        angle: spec.angle_deg.to_radians(),
+    });
+    let controller = SlewController {
+        target,
+        kp,
+        kd,
+        axes_inv,
+    };
+    Ok((controller, inertia))
 }
