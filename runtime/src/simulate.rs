@@ -815,15 +815,20 @@ where
             (run.controller)(t0, &run.x, &mut run.u);
         }
         run.record(t0, false);
-        // A derivative that is not finite at the start would only show as a
-        // collapsed first step; say what it is.
-        let mut dx = vec![0.0; run.x.len()];
-        let (sys, controller, u) = (&mut *run.sys, &mut run.controller, &mut run.u);
-        ClosedLoop { sys, controller, u, continuous: run.continuous }.rhs(t0, &run.x, &mut dx);
+        run.check_initial_derivative()
+    }
+
+    /// A derivative that is not finite at the start would only show as a
+    /// collapsed first step; say what it is.
+    fn check_initial_derivative(mut self) -> Result<Self, SimulationError> {
+        let t0 = self.t0;
+        let mut dx = vec![0.0; self.x.len()];
+        let (sys, controller, u) = (&mut *self.sys, &mut self.controller, &mut self.u);
+        ClosedLoop { sys, controller, u, continuous: self.continuous }.rhs(t0, &self.x, &mut dx);
         if dx.iter().any(|d| !d.is_finite()) {
-            return Err(run.fail(SimulationErrorKind::Integration(IntegrationError::NonFinite { t: t0 })));
+            return Err(self.fail(SimulationErrorKind::Integration(IntegrationError::NonFinite { t: t0 })));
         }
-        Ok(run)
+        Ok(self)
     }
 
     /// The `k`-th point of a grid of period `dt` from `t0` (infinity without one).

@@ -96,6 +96,23 @@ pub fn summary(model: &Model) -> String {
     for b in &model.bodies {
         let _ = writeln!(s, "  {:<16} {} kg", b.name, human(b.mass));
     }
+    write_joints_and_loads(&mut s, model);
+    let _ = writeln!(s, "nq = {}, nv = {}, nu = {}", model.nq(), model.nv(), model.nu());
+    let _ = writeln!(s, "q: {}", model.q_names().join(", "));
+    let _ = writeln!(s, "v: {}", model.v_names().join(", "));
+    let u = model.u_names();
+    let _ = writeln!(s, "u: {}", if u.is_empty() { "(none)".to_string() } else { u.join(", ") });
+    let params = model.parameters();
+    if !params.is_empty() {
+        let names: Vec<&str> = params.iter().map(|p| p.path.as_str()).collect();
+        let _ = writeln!(s, "symbolic: {}", names.join(", "));
+    }
+    write_mass_properties(&mut s, model);
+    s
+}
+
+/// The `joints` and `loads` sections of the summary.
+fn write_joints_and_loads(s: &mut String, model: &Model) {
     let _ = writeln!(s, "joints ({}):", model.joints.len());
     for j in &model.joints {
         let parent = match j.parent {
@@ -127,16 +144,10 @@ pub fn summary(model: &Model) -> String {
             let _ = writeln!(s, "  {:<16} {kind:<9} on {}", l.name, model.bodies[l.body].name);
         }
     }
-    let _ = writeln!(s, "nq = {}, nv = {}, nu = {}", model.nq(), model.nv(), model.nu());
-    let _ = writeln!(s, "q: {}", model.q_names().join(", "));
-    let _ = writeln!(s, "v: {}", model.v_names().join(", "));
-    let u = model.u_names();
-    let _ = writeln!(s, "u: {}", if u.is_empty() { "(none)".to_string() } else { u.join(", ") });
-    let params = model.parameters();
-    if !params.is_empty() {
-        let names: Vec<&str> = params.iter().map(|p| p.path.as_str()).collect();
-        let _ = writeln!(s, "symbolic: {}", names.join(", "));
-    }
+}
+
+/// Total mass, centre of mass and inertia at `q = 0`.
+fn write_mass_properties(s: &mut String, model: &Model) {
     let q0 = zero_configuration(model);
     let (mass, com, inertia) = model.mass_properties(&q0);
     let _ = writeln!(s, "total mass {} kg", human(mass));
@@ -145,7 +156,6 @@ pub fn summary(model: &Model) -> String {
     for row in inertia {
         let _ = writeln!(s, "  {}", vec3(row));
     }
-    s
 }
 
 /// `q = 0` with identity quaternions (the configuration where every joint's frames coincide).

@@ -212,16 +212,8 @@ fn name_value<'a>(flag: &str, text: &'a str) -> Result<(&'a str, f64), SimulateE
     Ok((name.trim(), value))
 }
 
-/// Checks the command line against the model and turns it into simulation options.
-pub fn plan(args: &SimulateArgs, model: &Model) -> Result<Plan, SimulateError> {
-    let duration = positive("--duration", args.duration)?;
-    let output_interval = positive("--output-interval", args.output_interval)?;
-    if duration / output_interval > MAX_SAMPLES {
-        return Err(SimulateError::Usage(format!(
-            "--duration {duration} with --output-interval {output_interval} would record {:.0} samples (limit {MAX_SAMPLES:.0})",
-            duration / output_interval
-        )));
-    }
+/// `--method`, `--step` and `--tol` as the integrator (RK4 when only `--step` is given).
+fn integrator(args: &SimulateArgs) -> Result<(Method, Integrator), SimulateError> {
     let method = args.method.unwrap_or(if args.step.is_some() { Method::Rk4 } else { Method::Dop853 });
     let integrator = match method {
         Method::Rk4 => {
@@ -245,6 +237,35 @@ pub fn plan(args: &SimulateArgs, model: &Model) -> Result<Plan, SimulateError> {
             Integrator::Adaptive { method, rtol: tol, atol: tol }
         }
     };
+    Ok((method, integrator))
+}
+
+/// The constant inputs `--input name=value`, zero where not given.
+fn constant_inputs(args: &SimulateArgs, model: &Model) -> Result<Vec<f64>, SimulateError> {
+    let u_names = model.u_names();
+    let mut inputs = vec![0.0; u_names.len()];
+    for text in &args.inputs {
+        let (name, value) = name_value("--input", text)?;
+        let i = u_names.iter().position(|n| n == name).ok_or_else(|| {
+            let known = if u_names.is_empty() { "it has none".to_string() } else { u_names.join(", ") };
+            SimulateError::Usage(format!("--input: model `{}` has no input `{name}` ({known})", model.name))
+        })?;
+        inputs[i] = value;
+    }
+    Ok(inputs)
+}
+
+/// Checks the command line against the model and turns it into simulation options.
+pub fn plan(args: &SimulateArgs, model: &Model) -> Result<Plan, SimulateError> {
+    let duration = positive("--duration", args.duration)?;
+    let output_interval = positive("--output-interval", args.output_interval)?;
+    if duration / output_interval > MAX_SAMPLES {
+        return Err(SimulateError::Usage(format!(
+            "--duration {duration} with --output-interval {output_interval} would record {:.0} samples (limit {MAX_SAMPLES:.0})",
+            duration / output_interval
+        )));
+    }
+    let (method, integrator) = integrator(args)?;
     let min_step = match args.min_step {
         Some(h) if !(h >= 0.0 && h.is_finite()) => {
             return Err(SimulateError::Usage(format!("--min-step must be a number of seconds >= 0, got {h}")));
@@ -262,16 +283,7 @@ pub fn plan(args: &SimulateArgs, model: &Model) -> Result<Plan, SimulateError> {
         // Natural adaptive steps, samples from the continuous extension.
         .with_interpolated_output(true);
 
-    let u_names = model.u_names();
-    let mut inputs = vec![0.0; u_names.len()];
-    for text in &args.inputs {
-        let (name, value) = name_value("--input", text)?;
-        let i = u_names.iter().position(|n| n == name).ok_or_else(|| {
-            let known = if u_names.is_empty() { "it has none".to_string() } else { u_names.join(", ") };
-            SimulateError::Usage(format!("--input: model `{}` has no input `{name}` ({known})", model.name))
-        })?;
-        inputs[i] = value;
-    }
+    let inputs = constant_inputs(args, model)?;
     let overrides = super::params::parse_all(model, &args.params).map_err(SimulateError::Usage)?;
     super::params::validate(model, &args.model.display().to_string(), &overrides)
         .map_err(|e| SimulateError::Model(Box::new(e)))?;

@@ -63,21 +63,28 @@ pub(super) struct Converter<'a> {
     limited: usize,
 }
 
+/// `--floating`, `--mount`, `--at` and `--rpy` fit together.
+fn check_options(options: &UrdfOptions, file: &str) -> Result<(), ImportError> {
+    let err = |message: String, hint: &str| ImportError::convert(file, None, message, hint);
+    if options.floating && options.mount.is_some() {
+        return Err(err("a floating base cannot also be mounted".into(), "use either --floating or --mount"));
+    }
+    if options.floating && (options.at != [0.0; 3] || options.rpy != [0.0; 3]) {
+        return Err(err(
+            "--at / --rpy place a fixed root; a floating root starts where [initial] puts it".into(),
+            "drop --at / --rpy with --floating",
+        ));
+    }
+    if !options.at.iter().chain(&options.rpy).all(|x| x.is_finite()) {
+        return Err(err("--at / --rpy must be finite numbers".into(), "e.g. --at 0.5,0,0"));
+    }
+    Ok(())
+}
+
 impl<'a> Converter<'a> {
     pub fn new(robot: &'a urdf_rs::Robot, text: &'a str, file: &'a str, options: &'a UrdfOptions) -> Result<Self, ImportError> {
+        check_options(options, file)?;
         let err = |message: String, hint: &str| ImportError::convert(file, None, message, hint);
-        if options.floating && options.mount.is_some() {
-            return Err(err("a floating base cannot also be mounted".into(), "use either --floating or --mount"));
-        }
-        if options.floating && (options.at != [0.0; 3] || options.rpy != [0.0; 3]) {
-            return Err(err(
-                "--at / --rpy place a fixed root; a floating root starts where [initial] puts it".into(),
-                "drop --at / --rpy with --floating",
-            ));
-        }
-        if !options.at.iter().chain(&options.rpy).all(|x| x.is_finite()) {
-            return Err(err("--at / --rpy must be finite numbers".into(), "e.g. --at 0.5,0,0"));
-        }
         if robot.links.is_empty() {
             return Err(err("the URDF has no links".into(), "a URDF robot needs at least one <link>"));
         }
@@ -338,24 +345,7 @@ impl<'a> Converter<'a> {
         let (mut kind, type_name) = self.kind(uj)?;
         let mut comments = Comments::new();
         if let Some(m) = uj.mimic.as_ref().filter(|_| kind != JointKind::Fixed) {
-            match self.options.mimic {
-                MimicMode::Independent => self.note(
-                    &mut comments,
-                    format!("joint `{}` mimics `{}` in the URDF: imported as an independent coordinate (--mimic independent)", uj.name, m.joint),
-                ),
-                MimicMode::Fixed => {
-                    self.note(&mut comments, format!("joint `{}` mimics `{}` in the URDF: locked at zero (--mimic fixed)", uj.name, m.joint));
-                    kind = JointKind::Fixed;
-                }
-                MimicMode::Refuse => {
-                    return Err(self.error_at(
-                        "joint",
-                        &uj.name,
-                        format!("joint `{}` mimics joint `{}`: model files have no coupled coordinates", uj.name, m.joint),
-                        "use --mimic independent (a coordinate of its own) or --mimic fixed (locked at zero)",
-                    ));
-                }
-            }
+            kind = self.mimic(uj, m, kind, &mut comments)?;
         }
         // A link on a fixed joint is lumped into its parent's host (unless that is world).
         let lump_into = match (kind, self.host[parent_link]) {
@@ -392,6 +382,35 @@ impl<'a> Converter<'a> {
             comments,
         );
         Ok(Placement { anchor: Parent::Body(id), frame: Frame::IDENTITY })
+    }
+
+    /// The kind of a joint that mimics another in the URDF, per `--mimic`.
+    fn mimic(
+        &mut self,
+        uj: &urdf_rs::Joint,
+        m: &urdf_rs::Mimic,
+        kind: JointKind,
+        comments: &mut Comments,
+    ) -> Result<JointKind, ImportError> {
+        match self.options.mimic {
+            MimicMode::Independent => {
+                self.note(
+                    comments,
+                    format!("joint `{}` mimics `{}` in the URDF: imported as an independent coordinate (--mimic independent)", uj.name, m.joint),
+                );
+                Ok(kind)
+            }
+            MimicMode::Fixed => {
+                self.note(comments, format!("joint `{}` mimics `{}` in the URDF: locked at zero (--mimic fixed)", uj.name, m.joint));
+                Ok(JointKind::Fixed)
+            }
+            MimicMode::Refuse => Err(self.error_at(
+                "joint",
+                &uj.name,
+                format!("joint `{}` mimics joint `{}`: model files have no coupled coordinates", uj.name, m.joint),
+                "use --mimic independent (a coordinate of its own) or --mimic fixed (locked at zero)",
+            )),
+        }
     }
 
     fn kind(&self, uj: &urdf_rs::Joint) -> Result<(JointKind, &'static str), ImportError> {

@@ -297,17 +297,7 @@ pub(super) fn primitive_shape(conv: &mut Converter, l: &urdf_rs::Link, com: [f64
     }
     // R_{link, shape}: which link axis each shape axis lies along (signed permutation), if any.
     let r = quat_to_matrix(rpy_quat(*origin.rpy));
-    let along: Option<[usize; 3]> = {
-        let mut shape_axis_of = [usize::MAX; 3];
-        for (i, row) in r.iter().enumerate() {
-            if let Some(k) = (0..3).find(|&k| (row[k].abs() - 1.0).abs() < 1e-9) {
-                shape_axis_of[i] = k;
-            }
-        }
-        let mut seen = shape_axis_of;
-        seen.sort();
-        (seen == [0, 1, 2]).then_some(shape_axis_of)
-    };
+    let along = link_axes_of_shape(&r);
     let perm = along.unwrap_or([0, 1, 2]);
     if along.is_none() {
         note(
@@ -323,21 +313,7 @@ pub(super) fn primitive_shape(conv: &mut Converter, l: &urdf_rs::Link, com: [f64
             vec_text(&*origin.xyz)
         ));
     }
-    let axis_of = |shape_axis: usize| match perm.iter().position(|&k| k == shape_axis) {
-        Some(0) => Axis::X,
-        Some(1) => Axis::Y,
-        _ => Axis::Z,
-    };
-    let shape = match geometry {
-        G::Box { size } => Shape::Box { size: perm.map(|k| size[k]) },
-        G::Cylinder { radius, length } => Shape::Cylinder { radius: *radius, length: *length, axis: axis_of(2) },
-        G::Capsule { radius, length } => {
-            comments.push("URDF capsule drawn as its enclosing cylinder".into());
-            Shape::Cylinder { radius: *radius, length: *length + 2.0 * *radius, axis: axis_of(2) }
-        }
-        G::Sphere { radius } => Shape::Sphere { radius: *radius },
-        G::Mesh { .. } => return None,
-    };
+    let shape = drawn_shape(geometry, perm, comments)?;
     let sizes_ok = match shape {
         Shape::Box { size } => size.iter().all(|&s| s > 0.0),
         Shape::Cylinder { radius, length, .. } => radius > 0.0 && length > 0.0,
@@ -354,6 +330,41 @@ pub(super) fn primitive_shape(conv: &mut Converter, l: &urdf_rs::Link, com: [f64
     Some(shape)
 }
 
+
+/// For a rotation `R_{link, shape}` that is a signed permutation, the shape
+/// axis that each link axis lies along; `None` for any other rotation.
+fn link_axes_of_shape(r: &[[f64; 3]; 3]) -> Option<[usize; 3]> {
+    let mut shape_axis_of = [usize::MAX; 3];
+    for (i, row) in r.iter().enumerate() {
+        if let Some(k) = (0..3).find(|&k| (row[k].abs() - 1.0).abs() < 1e-9) {
+            shape_axis_of[i] = k;
+        }
+    }
+    let mut seen = shape_axis_of;
+    seen.sort();
+    (seen == [0, 1, 2]).then_some(shape_axis_of)
+}
+
+/// The primitive `geometry` with its axes permuted by `perm` (link axis `i`
+/// along shape axis `perm[i]`); `None` for a mesh.
+fn drawn_shape(geometry: &urdf_rs::Geometry, perm: [usize; 3], comments: &mut Comments) -> Option<Shape> {
+    use urdf_rs::Geometry as G;
+    let axis_of = |shape_axis: usize| match perm.iter().position(|&k| k == shape_axis) {
+        Some(0) => Axis::X,
+        Some(1) => Axis::Y,
+        _ => Axis::Z,
+    };
+    Some(match geometry {
+        G::Box { size } => Shape::Box { size: perm.map(|k| size[k]) },
+        G::Cylinder { radius, length } => Shape::Cylinder { radius: *radius, length: *length, axis: axis_of(2) },
+        G::Capsule { radius, length } => {
+            comments.push("URDF capsule drawn as its enclosing cylinder".into());
+            Shape::Cylinder { radius: *radius, length: *length + 2.0 * *radius, axis: axis_of(2) }
+        }
+        G::Sphere { radius } => Shape::Sphere { radius: *radius },
+        G::Mesh { .. } => return None,
+    })
+}
 
 fn note(conv: &mut Converter, comments: &mut Comments, text: String) {
     conv.notes.push(text.clone());

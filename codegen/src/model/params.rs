@@ -100,11 +100,24 @@ impl Model {
     /// The scalars a `[parameters] symbolic` path names, or `None` if it names nothing.
     pub fn expand_param_path(&self, path: &str) -> Option<Vec<ParamRef>> {
         let parts: Vec<&str> = path.split('.').collect();
-        if parts[0] == "gravity"
-            && let Some(c) = self.central_gravity
+        if parts[0] == "gravity" {
+            return self.gravity_params(&parts);
+        }
+        // Body and joint names are separate namespaces (a wheel's joint is
+        // often named like the wheel), and their fields are disjoint.
+        if let Some(b) = self.body_index(parts[0])
+            && let Some(found) = self.body_params(b, &parts[1..])
         {
+            return Some(found);
+        }
+        self.joint_index(parts[0]).and_then(|j| self.joint_params(j, &parts[1..]))
+    }
+
+    /// `gravity`, `gravity.x`, or the central field's `gravity.mu` and `gravity.j2...`.
+    fn gravity_params(&self, parts: &[&str]) -> Option<Vec<ParamRef>> {
+        if let Some(c) = self.central_gravity {
             let j2 = if c.j2.is_some() { vec![ParamRef::J2Coefficient, ParamRef::J2Radius] } else { Vec::new() };
-            return match parts.as_slice() {
+            return match parts {
                 [_] => Some([vec![ParamRef::GravityMu], j2].concat()),
                 [_, "mu"] => Some(vec![ParamRef::GravityMu]),
                 [_, "j2"] if !j2.is_empty() => Some(j2),
@@ -113,59 +126,55 @@ impl Model {
                 _ => None,
             };
         }
-        if parts[0] == "gravity" {
-            return match parts.as_slice() {
-                [_] => Some((0..3).map(ParamRef::Gravity).collect()),
-                [_, c] => XYZ.iter().position(|x| x == c).map(|k| vec![ParamRef::Gravity(k)]),
-                _ => None,
-            };
+        match parts {
+            [_] => Some((0..3).map(ParamRef::Gravity).collect()),
+            [_, c] => XYZ.iter().position(|x| x == c).map(|k| vec![ParamRef::Gravity(k)]),
+            _ => None,
         }
-        if let Some(b) = self.body_index(parts[0]) {
-            let principal = self.bodies[b].inertia.principal;
-            let found = match parts[1..] {
-                ["mass"] => Some(vec![ParamRef::Mass(b)]),
-                ["com"] => Some((0..3).map(|k| ParamRef::Com(b, k)).collect()),
-                ["com", c] => XYZ.iter().position(|x| *x == c).map(|k| vec![ParamRef::Com(b, k)]),
-                ["inertia"] => Some(
-                    INERTIA_KEYS
-                        .iter()
-                        .filter(|e| !principal || e.1 == e.2)
-                        .map(|e| ParamRef::Inertia(b, e.1, e.2))
-                        .collect(),
-                ),
-                ["inertia", key] => INERTIA_KEYS
+    }
+
+    /// The fields of body `b` (`mass`, `com[.x]`, `inertia[.ixx]`).
+    fn body_params(&self, b: BodyId, fields: &[&str]) -> Option<Vec<ParamRef>> {
+        let principal = self.bodies[b].inertia.principal;
+        match *fields {
+            ["mass"] => Some(vec![ParamRef::Mass(b)]),
+            ["com"] => Some((0..3).map(|k| ParamRef::Com(b, k)).collect()),
+            ["com", c] => XYZ.iter().position(|x| *x == c).map(|k| vec![ParamRef::Com(b, k)]),
+            ["inertia"] => Some(
+                INERTIA_KEYS
                     .iter()
-                    .find(|e| e.0 == key && (!principal || e.1 == e.2))
-                    .map(|e| vec![ParamRef::Inertia(b, e.1, e.2)]),
-                _ => None,
-            };
-            // Body and joint names are separate namespaces (a wheel's joint is
-            // often named like the wheel), and their fields are disjoint.
-            if found.is_some() {
-                return found;
+                    .filter(|e| !principal || e.1 == e.2)
+                    .map(|e| ParamRef::Inertia(b, e.1, e.2))
+                    .collect(),
+            ),
+            ["inertia", key] => INERTIA_KEYS
+                .iter()
+                .find(|e| e.0 == key && (!principal || e.1 == e.2))
+                .map(|e| vec![ParamRef::Inertia(b, e.1, e.2)]),
+            _ => None,
+        }
+    }
+
+    /// The fields of joint `j` (`parent_point[.x]`, `child_point[.x]`, `spring[.stiffness]`).
+    fn joint_params(&self, j: usize, fields: &[&str]) -> Option<Vec<ParamRef>> {
+        let has_spring = self.joints[j].spring.is_some();
+        match *fields {
+            ["parent_point"] => Some((0..3).map(|k| ParamRef::ParentPoint(j, k)).collect()),
+            ["child_point"] => Some((0..3).map(|k| ParamRef::ChildPoint(j, k)).collect()),
+            ["parent_point", c] => {
+                XYZ.iter().position(|x| *x == c).map(|k| vec![ParamRef::ParentPoint(j, k)])
             }
+            ["child_point", c] => {
+                XYZ.iter().position(|x| *x == c).map(|k| vec![ParamRef::ChildPoint(j, k)])
+            }
+            ["spring"] if has_spring => {
+                Some(vec![ParamRef::Stiffness(j), ParamRef::Damping(j), ParamRef::Rest(j)])
+            }
+            ["spring", "stiffness"] if has_spring => Some(vec![ParamRef::Stiffness(j)]),
+            ["spring", "damping"] if has_spring => Some(vec![ParamRef::Damping(j)]),
+            ["spring", "rest"] if has_spring => Some(vec![ParamRef::Rest(j)]),
+            _ => None,
         }
-        if let Some(j) = self.joint_index(parts[0]) {
-            let has_spring = self.joints[j].spring.is_some();
-            return match parts[1..] {
-                ["parent_point"] => Some((0..3).map(|k| ParamRef::ParentPoint(j, k)).collect()),
-                ["child_point"] => Some((0..3).map(|k| ParamRef::ChildPoint(j, k)).collect()),
-                ["parent_point", c] => {
-                    XYZ.iter().position(|x| *x == c).map(|k| vec![ParamRef::ParentPoint(j, k)])
-                }
-                ["child_point", c] => {
-                    XYZ.iter().position(|x| *x == c).map(|k| vec![ParamRef::ChildPoint(j, k)])
-                }
-                ["spring"] if has_spring => {
-                    Some(vec![ParamRef::Stiffness(j), ParamRef::Damping(j), ParamRef::Rest(j)])
-                }
-                ["spring", "stiffness"] if has_spring => Some(vec![ParamRef::Stiffness(j)]),
-                ["spring", "damping"] if has_spring => Some(vec![ParamRef::Damping(j)]),
-                ["spring", "rest"] if has_spring => Some(vec![ParamRef::Rest(j)]),
-                _ => None,
-            };
-        }
-        None
     }
 
     /// The symbolic parameters, deduplicated, in a stable order (the order of

@@ -241,21 +241,7 @@ pub(crate) fn validate(spec: &ModelSpec, file_span: &Span) -> Result<Model, Vec<
     let gravity = v.vec3(&spec.gravity, [0.0; 3], "gravity.uniform").unwrap_or([0.0; 3]);
     let central_gravity = gravity::central(&mut v, spec);
 
-    // --- bodies ---
-    if spec.bodies.is_empty() && !spec.bodies_bad {
-        v.err(
-            ModelError::new(ErrorKind::MissingKey, "the model has no bodies")
-                .key("bodies")
-                .span(file_span)
-                .hint("add at least one `[[bodies]]` entry and a joint connecting it to `world`"),
-        );
-    }
-    let mut body_names = Names::default();
-    let mut bodies = Vec::new();
-    for (i, b) in spec.bodies.iter().enumerate() {
-        let body = validate_body(&mut v, &mut body_names, b, i);
-        bodies.push(body);
-    }
+    let bodies = validate_bodies(&mut v, spec, file_span);
     let body_index: HashMap<&str, usize> = spec
         .bodies
         .iter()
@@ -265,27 +251,10 @@ pub(crate) fn validate(spec: &ModelSpec, file_span: &Span) -> Result<Model, Vec<
         .collect();
     let all_body_names: Vec<&str> = bodies.iter().map(|b: &Body| b.name.as_str()).collect();
 
-    // --- joints ---
-    let mut joint_names = Names::default();
-    let mut joints = Vec::new();
-    // (parent, child) as resolved, for the topology checks.
-    let mut links: Vec<(Option<Parent>, Option<BodyId>)> = Vec::new();
-    for (i, j) in spec.joints.iter().enumerate() {
-        let (joint, parent, child) =
-            validate_joint(&mut v, &mut joint_names, j, i, &body_index, &all_body_names);
-        joints.push(joint);
-        links.push((parent, child));
-    }
+    let (joints, links) = validate_joints(&mut v, spec, &body_index, &all_body_names);
     check_topology(&mut v, spec, &links, &bodies);
 
-    // --- loads ---
-    let mut load_names = Names::default();
-    let mut loads = Vec::new();
-    for (i, l) in spec.loads.iter().enumerate() {
-        if let Some(load) = validate_load(&mut v, &mut load_names, l, i, &body_index, &all_body_names) {
-            loads.push(load);
-        }
-    }
+    let loads = validate_loads(&mut v, spec, &body_index, &all_body_names);
 
     scale::check_magnitudes(&mut v, spec, &bodies, &joints, &loads, gravity);
 
@@ -309,6 +278,62 @@ pub(crate) fn validate(spec: &ModelSpec, file_span: &Span) -> Result<Model, Vec<
         v.errors.extend(super::composite::check_composites(&model, spec));
     }
     if v.errors.is_empty() { Ok(model) } else { Err(v.errors) }
+}
+
+/// Every `[[bodies]]` entry (at least one must exist).
+fn validate_bodies(v: &mut Validator, spec: &ModelSpec, file_span: &Span) -> Vec<Body> {
+    if spec.bodies.is_empty() && !spec.bodies_bad {
+        v.err(
+            ModelError::new(ErrorKind::MissingKey, "the model has no bodies")
+                .key("bodies")
+                .span(file_span)
+                .hint("add at least one `[[bodies]]` entry and a joint connecting it to `world`"),
+        );
+    }
+    let mut body_names = Names::default();
+    let mut bodies = Vec::new();
+    for (i, b) in spec.bodies.iter().enumerate() {
+        let body = validate_body(v, &mut body_names, b, i);
+        bodies.push(body);
+    }
+    bodies
+}
+
+/// Every `[[joints]]` entry, and its (parent, child) as resolved for the
+/// topology checks.
+fn validate_joints(
+    v: &mut Validator,
+    spec: &ModelSpec,
+    body_index: &HashMap<&str, usize>,
+    all_body_names: &[&str],
+) -> (Vec<Joint>, Vec<Link>) {
+    let mut joint_names = Names::default();
+    let mut joints = Vec::new();
+    let mut links: Vec<Link> = Vec::new();
+    for (i, j) in spec.joints.iter().enumerate() {
+        let (joint, parent, child) =
+            validate_joint(v, &mut joint_names, j, i, body_index, all_body_names);
+        joints.push(joint);
+        links.push((parent, child));
+    }
+    (joints, links)
+}
+
+/// Every `[[loads]]` entry that validates.
+fn validate_loads(
+    v: &mut Validator,
+    spec: &ModelSpec,
+    body_index: &HashMap<&str, usize>,
+    all_body_names: &[&str],
+) -> Vec<Load> {
+    let mut load_names = Names::default();
+    let mut loads = Vec::new();
+    for (i, l) in spec.loads.iter().enumerate() {
+        if let Some(load) = validate_load(v, &mut load_names, l, i, body_index, all_body_names) {
+            loads.push(load);
+        }
+    }
+    loads
 }
 
 /// The model's `name`: present, snake_case and not a Rust keyword.
@@ -374,28 +399,7 @@ fn validate_body(v: &mut Validator, names: &mut Names, b: &BodySpec, i: usize) -
         }
         names.add(v, &name, i, "body", key("name"), &b.name.span());
     }
-    let mass = match &b.mass {
-        Field::Absent => {
-            v.missing(&label, key("mass"), &b.span, "give the mass in kg, e.g. `mass = 10.0`");
-            None
-        }
-        Field::Bad => None,
-        Field::Given(m, s) => {
-            if !v.finite(&[*m], &key("mass"), s) {
-                None
-            } else if *m < 0.0 {
-                v.err(
-                    ModelError::new(ErrorKind::Mass, format!("{label} has mass {m}; it must be >= 0"))
-                        .key(key("mass"))
-                        .span(s)
-                        .hint("masses are >= 0 kg; only a body on a fixed joint may be massless (see the composite rule)"),
-                );
-                None
-            } else {
-                Some(*m)
-            }
-        }
-    };
+    let mass = body_mass(v, b, &label, &key("mass"));
     let com = v.vec3(&b.com, [0.0; 3], &key("com")).unwrap_or([0.0; 3]);
     let shape = match &b.shape {
         Field::Given(s, span) => validate_shape(v, s, &key("shape"), span, &label),
@@ -424,6 +428,32 @@ fn validate_body(v: &mut Validator, names: &mut Names, b: &BodySpec, i: usize) -
         com,
         inertia: inertia.unwrap_or(Inertia::principal(1.0, 1.0, 1.0)),
         shape,
+    }
+}
+
+/// A body's `mass`: given, finite and >= 0.
+fn body_mass(v: &mut Validator, b: &BodySpec, label: &str, key: &str) -> Option<f64> {
+    match &b.mass {
+        Field::Absent => {
+            v.missing(label, key.to_string(), &b.span, "give the mass in kg, e.g. `mass = 10.0`");
+            None
+        }
+        Field::Bad => None,
+        Field::Given(m, s) => {
+            if !v.finite(&[*m], key, s) {
+                None
+            } else if *m < 0.0 {
+                v.err(
+                    ModelError::new(ErrorKind::Mass, format!("{label} has mass {m}; it must be >= 0"))
+                        .key(key)
+                        .span(s)
+                        .hint("masses are >= 0 kg; only a body on a fixed joint may be massless (see the composite rule)"),
+                );
+                None
+            } else {
+                Some(*m)
+            }
+        }
     }
 }
 
@@ -495,6 +525,8 @@ fn validate_inertia(
 }
 
 type Resolved = (Joint, Option<Parent>, Option<BodyId>);
+/// A joint's (parent, child) as resolved; `None` where invalid.
+type Link = (Option<Parent>, Option<BodyId>);
 
 /// Where an entry's (a joint's, a load's) problems are reported: its label, key path and span.
 struct EntryAt<'a> {
@@ -725,7 +757,7 @@ fn joint_spring(v: &mut Validator, at: &EntryAt<'_>, f: &Field<Spring>, kind: Op
 fn check_topology(
     v: &mut Validator,
     spec: &ModelSpec,
-    links: &[(Option<Parent>, Option<BodyId>)],
+    links: &[Link],
     bodies: &[Body],
 ) {
     let t = Topology { spec, links, bodies };
@@ -743,7 +775,7 @@ fn check_topology(
 /// The resolved `(parent, child)` of every joint, with the spec for spans.
 struct Topology<'a> {
     spec: &'a ModelSpec,
-    links: &'a [(Option<Parent>, Option<BodyId>)],
+    links: &'a [Link],
     bodies: &'a [Body],
 }
 

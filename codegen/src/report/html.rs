@@ -87,10 +87,9 @@ const BOX_H: f64 = 34.0;
 const COL: f64 = 180.0;
 const ROW: f64 = 100.0;
 
-/// The topology as an SVG tree: one box per body and one for `world` at the
-/// top, edges labelled `joint (kind)`; a layered layout with leaves side by
-/// side and every parent centred over its children.
-pub fn topology_svg(m: &Model) -> String {
+/// The bodies and `world` (node 0) as a tree with depths and x positions in
+/// columns, and the number of leaf columns.
+fn tree_layout(m: &Model) -> (Vec<TreeNode>, f64) {
     let mut nodes: Vec<TreeNode> = std::iter::once("world".to_string())
         .chain(m.bodies.iter().map(|b| b.name.clone()))
         .map(|label| TreeNode { label, children: vec![], depth: 0, x: 0.0 })
@@ -127,8 +126,16 @@ pub fn topology_svg(m: &Model) -> String {
             }
         }
     }
+    (nodes, next_leaf)
+}
+
+/// The topology as an SVG tree: one box per body and one for `world` at the
+/// top, edges labelled `joint (kind)`; a layered layout with leaves side by
+/// side and every parent centred over its children.
+pub fn topology_svg(m: &Model) -> String {
+    let (nodes, leaves) = tree_layout(m);
     let depth = nodes.iter().map(|n| n.depth).max().unwrap_or(0);
-    let width = (next_leaf.max(1.0)) * COL + 20.0;
+    let width = (leaves.max(1.0)) * COL + 20.0;
     let height = depth as f64 * ROW + BOX_H + 20.0;
     let centre = |n: &TreeNode| (10.0 + n.x * COL + COL / 2.0, 10.0 + n.depth as f64 * ROW);
     let mut s = format!(

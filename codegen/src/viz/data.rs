@@ -60,68 +60,16 @@ impl Samples {
             return Err(VizError::csv(1, "the file is empty (expected a header row)"));
         };
         let header = split_csv_row(header_line);
-        let index: HashMap<&str, usize> = header.iter().enumerate().map(|(i, h)| (h.as_str(), i)).collect();
-
-        let column = |name: &str| index.get(name).copied();
-        let required: Vec<String> = std::iter::once("t".to_owned()).chain(model.q_names()).collect();
-        let missing: Vec<String> = required.iter().filter(|n| column(n).is_none()).cloned().collect();
-        if !missing.is_empty() {
-            return Err(VizError::MissingColumns { file: None, missing, found: header.clone() });
-        }
-        let t_col = column("t").unwrap_or(0);
-        let q_cols: Vec<usize> = model.q_names().iter().filter_map(|n| column(n)).collect();
-        let v_cols: Option<Vec<usize>> = model.v_names().iter().map(|n| column(n)).collect();
-        let energy_col = column("energy");
-        let triple = |prefix: &str| -> Option<[usize; 3]> {
-            Some([column(&format!("{prefix}.x"))?, column(&format!("{prefix}.y"))?, column(&format!("{prefix}.z"))?])
-        };
-        let (p_cols, h_cols) = (triple("linear_momentum"), triple("angular_momentum"));
-
+        let cols = CsvColumns::find(model, &header)?;
         let mut s = Samples {
-            v: v_cols.as_ref().map(|_| Vec::new()),
-            energy: energy_col.map(|_| Vec::new()),
-            linear_momentum: p_cols.map(|_| Vec::new()),
-            angular_momentum: h_cols.map(|_| Vec::new()),
+            v: cols.v.as_ref().map(|_| Vec::new()),
+            energy: cols.energy.map(|_| Vec::new()),
+            linear_momentum: cols.p.map(|_| Vec::new()),
+            angular_momentum: cols.h.map(|_| Vec::new()),
             ..Samples::default()
         };
         for (line_index, line) in lines {
-            let line_no = line_index + 1;
-            let fields = split_csv_row(line);
-            if fields.len() != header.len() {
-                return Err(VizError::csv(
-                    line_no,
-                    format!("{} fields, the header has {}", fields.len(), header.len()),
-                ));
-            }
-            let number = |col: usize| -> Result<f64, VizError> {
-                let field = fields[col].trim();
-                field.parse::<f64>().map_err(|_| {
-                    VizError::csv(line_no, format!("column `{}`: `{field}` is not a number", header[col]))
-                })
-            };
-            let t = number(t_col)?;
-            if !t.is_finite() {
-                return Err(VizError::csv(line_no, format!("time `{t}` is not finite")));
-            }
-            if let Some(&prev) = s.times.last()
-                && t < prev
-            {
-                return Err(VizError::csv(line_no, format!("time {t} is earlier than the previous sample's {prev}")));
-            }
-            s.times.push(t);
-            s.q.push(q_cols.iter().map(|&c| number(c)).collect::<Result<_, _>>()?);
-            if let (Some(cols), Some(v)) = (&v_cols, &mut s.v) {
-                v.push(cols.iter().map(|&c| number(c)).collect::<Result<_, _>>()?);
-            }
-            if let (Some(c), Some(e)) = (energy_col, &mut s.energy) {
-                e.push(number(c)?);
-            }
-            if let (Some(cols), Some(p)) = (p_cols, &mut s.linear_momentum) {
-                p.push([number(cols[0])?, number(cols[1])?, number(cols[2])?]);
-            }
-            if let (Some(cols), Some(h)) = (h_cols, &mut s.angular_momentum) {
-                h.push([number(cols[0])?, number(cols[1])?, number(cols[2])?]);
-            }
+            cols.push_row(&mut s, &split_csv_row(line), &header, line_index + 1)?;
         }
         if s.is_empty() {
             return Err(VizError::csv(1, "the file has a header but no samples"));
@@ -163,6 +111,79 @@ impl Samples {
             linear_momentum: complete(trajectory.linear_momentum.len()).then(|| trajectory.linear_momentum.clone()),
             angular_momentum: complete(trajectory.angular_momentum.len()).then(|| trajectory.angular_momentum.clone()),
         })
+    }
+}
+
+/// Where the trajectory's columns are in a CSV header.
+struct CsvColumns {
+    t: usize,
+    q: Vec<usize>,
+    v: Option<Vec<usize>>,
+    energy: Option<usize>,
+    p: Option<[usize; 3]>,
+    h: Option<[usize; 3]>,
+}
+
+impl CsvColumns {
+    /// The columns of `model` in `header`; `t` and every `q` are required.
+    fn find(model: &Model, header: &[String]) -> Result<Self, VizError> {
+        let index: HashMap<&str, usize> = header.iter().enumerate().map(|(i, h)| (h.as_str(), i)).collect();
+
+        let column = |name: &str| index.get(name).copied();
+        let required: Vec<String> = std::iter::once("t".to_owned()).chain(model.q_names()).collect();
+        let missing: Vec<String> = required.iter().filter(|n| column(n).is_none()).cloned().collect();
+        if !missing.is_empty() {
+            return Err(VizError::MissingColumns { file: None, missing, found: header.to_vec() });
+        }
+        let t_col = column("t").unwrap_or(0);
+        let q_cols: Vec<usize> = model.q_names().iter().filter_map(|n| column(n)).collect();
+        let v_cols: Option<Vec<usize>> = model.v_names().iter().map(|n| column(n)).collect();
+        let energy_col = column("energy");
+        let triple = |prefix: &str| -> Option<[usize; 3]> {
+            Some([column(&format!("{prefix}.x"))?, column(&format!("{prefix}.y"))?, column(&format!("{prefix}.z"))?])
+        };
+        let (p_cols, h_cols) = (triple("linear_momentum"), triple("angular_momentum"));
+        Ok(CsvColumns { t: t_col, q: q_cols, v: v_cols, energy: energy_col, p: p_cols, h: h_cols })
+    }
+
+    /// Appends the sample of one CSV row (`line_no` from 1) to `s`.
+    fn push_row(&self, s: &mut Samples, fields: &[String], header: &[String], line_no: usize) -> Result<(), VizError> {
+        if fields.len() != header.len() {
+            return Err(VizError::csv(
+                line_no,
+                format!("{} fields, the header has {}", fields.len(), header.len()),
+            ));
+        }
+        let number = |col: usize| -> Result<f64, VizError> {
+            let field = fields[col].trim();
+            field.parse::<f64>().map_err(|_| {
+                VizError::csv(line_no, format!("column `{}`: `{field}` is not a number", header[col]))
+            })
+        };
+        let t = number(self.t)?;
+        if !t.is_finite() {
+            return Err(VizError::csv(line_no, format!("time `{t}` is not finite")));
+        }
+        if let Some(&prev) = s.times.last()
+            && t < prev
+        {
+            return Err(VizError::csv(line_no, format!("time {t} is earlier than the previous sample's {prev}")));
+        }
+        s.times.push(t);
+        s.q.push(self.q.iter().map(|&c| number(c)).collect::<Result<_, _>>()?);
+        if let (Some(cols), Some(v)) = (&self.v, &mut s.v) {
+            v.push(cols.iter().map(|&c| number(c)).collect::<Result<_, _>>()?);
+        }
+        if let (Some(c), Some(e)) = (self.energy, &mut s.energy) {
+            e.push(number(c)?);
+        }
+        if let (Some(cols), Some(p)) = (self.p, &mut s.linear_momentum) {
+            p.push([number(cols[0])?, number(cols[1])?, number(cols[2])?]);
+        }
+        if let (Some(cols), Some(h)) = (self.h, &mut s.angular_momentum) {
+            h.push([number(cols[0])?, number(cols[1])?, number(cols[2])?]);
+        }
+        Ok(())
     }
 }
 
