@@ -111,66 +111,12 @@ fn build_random_model(seed: u64, floating: bool) -> Model {
             inertia: random_inertia(&mut rng, mass),
             shape: None,
         });
-        // Several roots unless floating; the first joint always hangs on the world.
-        let parent = if i == 0 || (!floating && rng.random_bool(0.2)) {
-            Parent::World
-        } else {
-            Parent::Body(rng.random_range(0..i))
-        };
-        let kind = if floating && i == 0 {
-            JointKind::Free
-        } else {
-            random_kind(&mut rng)
-        };
-        let one_dof = matches!(kind, JointKind::Revolute | JointKind::Prismatic);
-        let spring = (one_dof && rng.random_bool(0.5)).then(|| Spring {
-            stiffness: uniform(&mut rng, 0.0, 5.0),
-            damping: uniform(&mut rng, 0.0, 1.0),
-            rest: uniform(&mut rng, -1.0, 1.0),
-        });
-        joints.push(Joint {
-            name: format!("joint_{i}"),
-            kind,
-            parent,
-            child: i,
-            parent_point: random_vector(&mut rng, 1.0),
-            child_point: random_vector(&mut rng, 0.5),
-            axis: if one_dof {
-                random_unit_vector(&mut rng)
-            } else {
-                [0.0, 0.0, 1.0]
-            },
-            orientation: if rng.random_bool(0.3) {
-                [0.0, 0.0, 0.0, 1.0]
-            } else {
-                random_unit_quaternion(&mut rng)
-            },
-            actuated: one_dof && rng.random_bool(0.7),
-            spring,
-        });
+        joints.push(random_joint(&mut rng, i, floating));
     }
     if joints.iter().all(|j| j.kind == JointKind::Fixed) {
         joints[0].kind = JointKind::Spherical;
     }
-    let mut loads = Vec::new();
-    if !floating {
-        for k in 0..rng.random_range(0..=3usize) {
-            let body = rng.random_range(0..body_count);
-            let kind = if rng.random_bool(0.5) {
-                LoadKind::Force {
-                    point: random_vector(&mut rng, 1.0),
-                    direction: random_unit_vector(&mut rng),
-                }
-            } else {
-                LoadKind::Torque
-            };
-            loads.push(Load {
-                name: format!("load_{k}"),
-                body,
-                kind,
-            });
-        }
-    }
+    let loads = if floating { Vec::new() } else { random_loads(&mut rng, body_count) };
     let gravity = if !floating && rng.random_bool(0.7) {
         let g = Vec3::from(random_unit_vector(&mut rng)) * 9.81;
         [g.x, g.y, g.z]
@@ -188,6 +134,70 @@ fn build_random_model(seed: u64, floating: bool) -> Model {
         symbolic: Vec::new(),
         initial: Vec::new(),
     }
+}
+
+/// Joint `i` of a random tree (to `world` or an earlier body), with its
+/// child `body_i`; a free root when `floating`.
+fn random_joint<R: Rng + ?Sized>(rng: &mut R, i: usize, floating: bool) -> Joint {
+    // Several roots unless floating; the first joint always hangs on the world.
+    let parent = if i == 0 || (!floating && rng.random_bool(0.2)) {
+        Parent::World
+    } else {
+        Parent::Body(rng.random_range(0..i))
+    };
+    let kind = if floating && i == 0 {
+        JointKind::Free
+    } else {
+        random_kind(rng)
+    };
+    let one_dof = matches!(kind, JointKind::Revolute | JointKind::Prismatic);
+    let spring = (one_dof && rng.random_bool(0.5)).then(|| Spring {
+        stiffness: uniform(rng, 0.0, 5.0),
+        damping: uniform(rng, 0.0, 1.0),
+        rest: uniform(rng, -1.0, 1.0),
+    });
+    Joint {
+        name: format!("joint_{i}"),
+        kind,
+        parent,
+        child: i,
+        parent_point: random_vector(rng, 1.0),
+        child_point: random_vector(rng, 0.5),
+        axis: if one_dof {
+            random_unit_vector(rng)
+        } else {
+            [0.0, 0.0, 1.0]
+        },
+        orientation: if rng.random_bool(0.3) {
+            [0.0, 0.0, 0.0, 1.0]
+        } else {
+            random_unit_quaternion(rng)
+        },
+        actuated: one_dof && rng.random_bool(0.7),
+        spring,
+    }
+}
+
+/// Up to three random forces and torques on the bodies.
+fn random_loads<R: Rng + ?Sized>(rng: &mut R, body_count: usize) -> Vec<Load> {
+    let mut loads = Vec::new();
+    for k in 0..rng.random_range(0..=3usize) {
+        let body = rng.random_range(0..body_count);
+        let kind = if rng.random_bool(0.5) {
+            LoadKind::Force {
+                point: random_vector(rng, 1.0),
+                direction: random_unit_vector(rng),
+            }
+        } else {
+            LoadKind::Torque
+        };
+        loads.push(Load {
+            name: format!("load_{k}"),
+            body,
+            kind,
+        });
+    }
+    loads
 }
 
 /// A random state `(q, v)`: angles in [-π, π], displacements and positions
