@@ -1005,8 +1005,20 @@ impl Adaptive {
             }
             self.x_new[m] = x[m] + h * s;
         }
+        let err = self.error_norm(x, h);
+        if !all_finite(&self.x_new) || !all_finite(&self.k[..stages * n]) {
+            f64::NAN
+        } else {
+            err
+        }
+    }
+
+    /// The scaled norm of the embedded error estimate of the step just
+    /// attempted (`k` filled, candidate in `x_new`).
+    fn error_norm(&self, x: &[f64], h: f64) -> f64 {
+        let (n, k) = (self.n, &self.k);
         let (rtol, atol) = (self.options.rtol, self.options.atol);
-        let err = match self.method {
+        match self.method {
             AdaptiveMethod::Dopri5 => {
                 let mut sum = 0.0;
                 for m in 0..n {
@@ -1033,11 +1045,6 @@ impl Adaptive {
                 }
                 h.abs() * err5 * (1.0 / (n.max(1) as f64 * deno)).sqrt()
             }
-        };
-        if !all_finite(&self.x_new) || !all_finite(&self.k[..stages * n]) {
-            f64::NAN
-        } else {
-            err
         }
     }
 }
