@@ -22,7 +22,7 @@
 //! inline [`Infix`]) and recurse. [`OpCounts`] counts the operations of the
 //! program printed exactly that way.
 
-use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
+use rustc_hash::FxHashSet as HashSet;
 use std::ops::Range;
 
 use super::eval::Env;
@@ -85,7 +85,11 @@ pub struct Program {
     pub temps: Vec<Temp>,
     /// The outputs, in the order given (leaves, temporaries or inline nodes).
     pub outputs: Vec<Expr>,
-    temp_index: HashMap<Expr, usize>,
+    /// Index of the temporary holding each node, by node index ([`NOT_NAMED`]
+    /// for the others; nodes past the end are not named): printing and
+    /// counting look a node up for every operand, a hash lookup per operand
+    /// was a tenth of emitting small models.
+    temp_index: Vec<u32>,
     /// The free symbols the outputs read, ascending by node.
     symbols: Vec<Sym>,
 }
@@ -240,7 +244,7 @@ impl Program {
 
     /// Index of the temporary holding `e`, if `e` is named.
     pub fn temp_of(&self, e: Expr) -> Option<usize> {
-        self.temp_index.get(&e).copied()
+        self.temp_index.get(e.index()).filter(|&&i| i != NOT_NAMED).map(|&i| i as usize)
     }
 
     /// Name of the temporary holding `e`, if `e` is named.
@@ -250,7 +254,7 @@ impl Program {
 
     /// Is `e` printed by name?
     pub fn is_named(&self, e: Expr) -> bool {
-        self.temp_index.contains_key(&e)
+        self.temp_index.get(e.index()).is_some_and(|&i| i != NOT_NAMED)
     }
 
     /// The right-hand side of temporary `i`, its children named or inline.
@@ -474,7 +478,7 @@ impl Program {
         match self.operand(ctx, e) {
             Operand::Num(x) => x,
             Operand::Sym(s) => env_get(env, s),
-            Operand::Named(e) => values[self.temp_index[&e]],
+            Operand::Named(e) => values[self.temp_of(e).expect("a named operand is a temporary")],
             Operand::Inline(d) => self.eval_infix(ctx, &d, env, values),
         }
     }
@@ -696,6 +700,9 @@ fn reachable_slots(ctx: &Ctx, outputs: &[Expr], slot: &mut Vec<u32>) -> Vec<Expr
     found
 }
 
+/// A node without a temporary, in [`Program`]'s index of temporaries.
+const NOT_NAMED: u32 = u32::MAX;
+
 /// A node not reached, in the tables of [`reachable_slots`].
 const UNSEEN: u32 = u32::MAX;
 
@@ -703,9 +710,10 @@ const UNSEEN: u32 = u32::MAX;
 /// node: a node's own name (sanitized), `s_q3` / `c_q3` for sin/cos of a
 /// coordinate, else the next numbered name; each made unique against the
 /// reserved names and the names before it.
-fn name_temps(ctx: &Ctx, order: Vec<Expr>, opts: &CseOptions) -> (Vec<Temp>, HashMap<Expr, usize>) {
+fn name_temps(ctx: &Ctx, order: Vec<Expr>, opts: &CseOptions) -> (Vec<Temp>, Vec<u32>) {
     let mut names = Names::new(&opts.reserved, order.len());
-    let mut temp_index = HashMap::with_capacity_and_hasher(order.len(), Default::default());
+    let len = order.iter().map(|e| e.index() + 1).max().unwrap_or(0);
+    let mut temp_index = vec![NOT_NAMED; len];
     for &e in &order {
         let trig_of_q = match ctx.node(e) {
             Node::Sin(x) | Node::Cos(x) => match ctx.node(*x) {
@@ -722,7 +730,7 @@ fn name_temps(ctx: &Ctx, order: Vec<Expr>, opts: &CseOptions) -> (Vec<Temp>, Has
             }
             (None, None) => names.numbered(&opts.temp_prefix),
         };
-        temp_index.insert(e, names.len());
+        temp_index[e.index()] = names.len() as u32;
         names.push(name);
     }
     let temps = names.into_names().into_iter().zip(order).map(|(name, expr)| Temp { name, expr }).collect();

@@ -385,6 +385,10 @@ impl Ctx {
     /// pass sums through unchanged (a rotation's unit entry), and flattening
     /// them level after level would also copy O(n) terms per level.
     pub fn sum(&mut self, terms: &[Expr]) -> Expr {
+        if let Some(s) = self.sum_of_one(terms) {
+            debug_assert_eq!(s, self.sum_by_rules(terms), "one plain term");
+            return s;
+        }
         // The most common shape (a dot product, a difference) has nothing
         // to collect or flatten: built directly, without rebuilding terms.
         if let Some(s) = self.sum_of_distinct(terms) {
@@ -392,6 +396,24 @@ impl Ctx {
             return s;
         }
         self.sum_by_rules(terms)
+    }
+
+    /// The sum when no term but at most one is 0 and that one is neither a
+    /// sum nor a product (nothing to split, collect or flatten): 0 or that
+    /// term. Rotations about one axis make most terms of their products 0.
+    /// `None` otherwise. Builds no node, as the general rules build none then.
+    fn sum_of_one(&self, terms: &[Expr]) -> Option<Expr> {
+        let mut found = None;
+        for &t in terms {
+            if t != self.zero() && found.replace(t).is_some() {
+                return None;
+            }
+        }
+        match found.map(|t| (t, self.node(t))) {
+            None => Some(self.zero()),
+            Some((_, Node::Add(_) | Node::Mul(_))) => None,
+            Some((t, _)) => Some(t),
+        }
     }
 
     /// The sum when the general rules keep every term as it is: zeros
@@ -431,13 +453,27 @@ impl Ctx {
         if !nested.is_empty() && !self.keeps_nested(&mut nested, &kept, constant.is_some()) {
             return None;
         }
-        let mut out: SmallVec<[Expr; 8]> = constant.into_iter().collect();
-        out.extend(kept.iter().map(|p| p.1));
-        Some(match out.len() {
+        Some(self.sum_node(constant, &kept))
+    }
+
+    /// The sum of `constant` (first) and the terms of `kept`, in order:
+    /// 0, the one term, or the `Add` node of them. Up to eight terms are
+    /// gathered on the stack (most sums have two or three).
+    fn sum_node(&mut self, constant: Option<Expr>, kept: &[(Expr, Expr)]) -> Expr {
+        let mut buf = [self.zero(); 8];
+        let n = usize::from(constant.is_some()) + kept.len();
+        if n > buf.len() {
+            let out: SmallVec<[Expr; 16]> = constant.into_iter().chain(kept.iter().map(|p| p.1)).collect();
+            return self.intern_key(Key::Add(&out));
+        }
+        for (slot, t) in buf.iter_mut().zip(constant.into_iter().chain(kept.iter().map(|p| p.1))) {
+            *slot = t;
+        }
+        match n {
             0 => self.zero(),
-            1 => out[0],
-            _ => self.intern_key(Key::Add(&out)),
-        })
+            1 => buf[0],
+            _ => self.intern_key(Key::Add(&buf[..n])),
+        }
     }
 
     /// Does [`Ctx::term`] of `c rest` (split from `t`) give `t` back?
@@ -616,9 +652,12 @@ impl Ctx {
     /// form) into the same factors in the same order today? Not when a factor
     /// is a power marked [`Ctx::whole`]: it may have been marked after `e`
     /// was built (then `e` is ordered by its base, a product now by itself).
+    #[inline]
     fn collects_unchanged(&self, e: Expr) -> bool {
+        if !self.whole_powers {
+            return true;
+        }
         match self.node(e) {
-            _ if !self.whole_powers => true,
             Node::Mul(fs) if !self.whole.contains(&e) => {
                 fs.iter().all(|f| !(matches!(self.node(*f), Node::Pow(..)) && self.whole.contains(f)))
             }
@@ -627,6 +666,7 @@ impl Ctx {
     }
 
     /// `c * rest` with `c` numeric: the coefficient of a term.
+    #[inline]
     fn split_coefficient(&mut self, t: Expr) -> (f64, Expr) {
         if let Node::Mul(factors) = self.node(t)
             && let Node::Num(bits) = self.node(factors[0])
@@ -676,6 +716,16 @@ impl Ctx {
     /// `a b` when the general rules keep both as they are (`a b`, `a^2`,
     /// `c b` for a number `c`), built directly; `None` otherwise.
     fn product_of_two(&mut self, a: Expr, b: Expr) -> Option<Expr> {
+        // A factor 0 makes the general rules' coefficient 0 whatever the
+        // other factor is, and two numbers make a number: most products of
+        // a rotation's entries are one of these.
+        if a == self.zero() || b == self.zero() {
+            return Some(self.zero());
+        }
+        if let (Some(x), Some(y)) = (self.as_num(a), self.as_num(b)) {
+            let c = x * y;
+            return Some(if c == 0.0 || !c.is_finite() { self.zero() } else { self.num(c) });
+        }
         let (plain_a, plain_b) = (self.is_plain_factor(a), self.is_plain_factor(b));
         if plain_a && plain_b {
             return Some(if a == b {

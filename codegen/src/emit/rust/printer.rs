@@ -110,27 +110,27 @@ impl<'a> Printer<'a> {
     }
 
     fn num<S: Sink<'a>>(&self, x: f64, pos: Pos, sink: &mut S) -> Result<(), EmitError> {
-        let lit = Code::Word(Cow::Owned(self.literal(x)?));
+        let literals = self.literals(x)?;
+        let lit = &literals[&x.abs().to_bits()];
         match (x < 0.0, pos) {
-            (false, _) => sink.operand(lit),
+            (false, _) => sink.literal(lit),
             (true, Pos::Top) => {
                 sink.op(Tok::Minus);
-                sink.operand(lit);
+                sink.literal(lit);
             }
-            (true, _) => sink.operand(Code::Paren(Box::new(Code::Neg(Box::new(lit))))),
+            (true, _) => sink.operand(Code::Paren(Box::new(Code::Neg(Box::new(Code::Word(Cow::Owned(lit.clone()))))))),
         }
         Ok(())
     }
 
-    /// [`float_text`] of `x`, formatted once per magnitude.
-    fn literal(&self, x: f64) -> Result<String, EmitError> {
+    /// The literals, holding [`float_text`] of `x` (formatted once per magnitude).
+    fn literals(&self, x: f64) -> Result<std::cell::Ref<'_, HashMap<u64, String>>, EmitError> {
         let key = x.abs().to_bits();
-        if let Some(s) = self.literals.borrow().get(&key) {
-            return Ok(s.clone());
+        if !self.literals.borrow().contains_key(&key) {
+            let s = float_text(x, self.function)?;
+            self.literals.borrow_mut().insert(key, s);
         }
-        let s = float_text(x, self.function)?;
-        self.literals.borrow_mut().insert(key, s.clone());
-        Ok(s)
+        Ok(self.literals.borrow())
     }
 
     /// Operand `e` as [`Program::operand`] classifies it (a literal, a leaf,
@@ -290,6 +290,8 @@ enum Group<'a> {
 /// Where the printer writes: operands, operators and groups, in order.
 trait Sink<'a> {
     fn operand(&mut self, c: Code<'a>);
+    /// A float literal's text (the text sink copies it without a `Code`).
+    fn literal(&mut self, text: &str);
     /// A leaf's expression (borrowed: the text sink only reads it).
     fn code(&mut self, c: &Code<'a>);
     fn op(&mut self, t: Tok<'a>);
@@ -318,6 +320,10 @@ impl<'a> Run<'a> {
 impl<'a> Sink<'a> for Run<'a> {
     fn operand(&mut self, c: Code<'a>) {
         self.toks.push(Tok::Operand(c));
+    }
+
+    fn literal(&mut self, text: &str) {
+        self.toks.push(Tok::Operand(Code::Word(Cow::Owned(text.to_owned()))));
     }
 
     fn code(&mut self, c: &Code<'a>) {
@@ -368,6 +374,11 @@ impl<'o> Line<'o> {
 impl<'a> Sink<'a> for Line<'_> {
     fn operand(&mut self, c: Code<'a>) {
         self.code(&c);
+    }
+
+    fn literal(&mut self, text: &str) {
+        self.out.push_str(text);
+        self.after_operand = true;
     }
 
     fn code(&mut self, c: &Code<'a>) {
