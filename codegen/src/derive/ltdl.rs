@@ -57,11 +57,59 @@ impl Ltdl {
                 }
             }
         }
+        self.scale_by_inv_d(ctx, z)
+    }
+
+    /// `y = D^-1 z`, each `y_i` kept whole where `n > 1`: the back
+    /// substitution multiplies it by `L`.
+    fn scale_by_inv_d(&self, ctx: &mut Ctx, z: Vec<Expr>) -> Vec<Expr> {
+        let n = z.len();
         let mut y: Vec<Expr> = (0..n).map(|i| ctx.mul(z[i], self.inv_d[i])).collect();
         if n > 1 {
             y.iter_mut().for_each(|yi| *yi = ctx.whole(*yi));
         }
         y
+    }
+
+    /// [`Ltdl::upward_scaled`] with each row's products of `L^T z = b`
+    /// taken from the last column down, and a leading run of at least two
+    /// that another row repeats (equal entries of `L` at the same columns,
+    /// which parallel axes give: in UR5 rows 1..=3 all meet
+    /// `l_4_3 z_4 + l_5_3 z_5`) summed once and kept whole, so the rows share it.
+    fn upward_scaled_grouped(&self, ctx: &mut Ctx, b: &[Expr]) -> Vec<Expr> {
+        let n = b.len();
+        let mut z = b.to_vec();
+        let mut runs: Vec<(Vec<Expr>, Expr)> = Vec::new();
+        for i in (0..n).rev() {
+            let row = self.column_entries(ctx, i);
+            let run = (0..n).filter(|&j| j != i).map(|j| common_lead(&row, &self.column_entries(ctx, j))).max();
+            let run = run.unwrap_or(0);
+            let mut terms: Vec<Expr> = row.iter().map(|&(k, l)| ctx.mul(l, z[k])).collect();
+            if run >= 2 {
+                let lead: Vec<Expr> = terms.drain(..run).collect();
+                let s = match runs.iter().find(|(t, _)| *t == lead) {
+                    Some(&(_, s)) => s,
+                    None => {
+                        let s = signed_whole_sum(ctx, &lead);
+                        runs.push((lead, s));
+                        s
+                    }
+                };
+                z[i] = ctx.sub(z[i], s);
+            }
+            // term by term, as `upward_scaled`: the products' signs merge into the row
+            for p in terms {
+                z[i] = ctx.sub(z[i], p);
+            }
+        }
+        self.scale_by_inv_d(ctx, z)
+    }
+
+    /// The nonzero entries `(k, l_ki)` of column `i` of `L` below the
+    /// diagonal, from the last row up.
+    fn column_entries(&self, ctx: &Ctx, i: usize) -> Vec<(usize, Expr)> {
+        let n = self.inv_d.len();
+        (i + 1..n).rev().filter(|&k| !ctx.is_zero(self.l[k][i])).map(|k| (k, self.l[k][i])).collect()
     }
 
     /// `x = m^-1 b`: `L^T z = b` (upward), `y = D^-1 z`, `L x = y` (downward).
@@ -92,7 +140,7 @@ impl Ltdl {
     pub fn solve_shared(&self, ctx: &mut Ctx, b: &[Expr]) -> Vec<Expr> {
         let n = b.len();
         let l = &self.l;
-        let mut x = self.upward_scaled(ctx, b);
+        let mut x = self.upward_scaled_grouped(ctx, b);
         for i in 0..n {
             let row: Vec<(Expr, Expr)> = (0..i).filter(|&j| !ctx.is_zero(l[i][j])).map(|j| (l[i][j], x[j])).collect();
             let terms = grouped_products(ctx, &row);
@@ -160,6 +208,27 @@ impl Ltdl {
         };
         cols.iter().map(|&j| (0..n).map(|i| entry(ctx, i, j)).collect()).collect()
     }
+}
+
+/// `sum(terms)` kept whole, as `-(-sum)` where the sum's own terms are all
+/// negative: a whole sum of negative terms would cost a leading negation,
+/// which the row subtracting it absorbs instead.
+fn signed_whole_sum(ctx: &mut Ctx, terms: &[Expr]) -> Expr {
+    let s = ctx.sum(terms);
+    let negated: Vec<Expr> = terms.iter().map(|t| ctx.neg(*t)).collect();
+    let n = ctx.sum(&negated);
+    let ops = |ctx: &Ctx, e: Expr| crate::outputs::op_counts(ctx, &[e]).total();
+    if ops(ctx, n) < ops(ctx, s) {
+        let n = ctx.whole(n);
+        ctx.neg(n)
+    } else {
+        ctx.whole(s)
+    }
+}
+
+/// How many leading entries `a` and `b` have in common.
+fn common_lead(a: &[(usize, Expr)], b: &[(usize, Expr)]) -> usize {
+    a.iter().zip(b).take_while(|(x, y)| x == y).count()
 }
 
 /// The products `l x` of `pairs`, one per distinct `l` (in order of first
