@@ -412,8 +412,31 @@ fn input_columns(ctx: &mut Ctx, motion: &Motion, solver: Solver<'_>, dq_du: &[Ve
         })
         .collect();
     let ops = |ctx: &Ctx, cols: &[Vec<Expr>]| crate::outputs::op_counts(ctx, &cols.concat()).total();
-    let best = if ops(ctx, &by_inverse) < ops(ctx, &solved) { by_inverse } else { solved };
+    let mut best = if ops(ctx, &by_inverse) < ops(ctx, &solved) { by_inverse } else { solved };
+    if let Some(by_rows) = by_rows_of_inverse(ctx, motion, solver, &units) {
+        if ops(ctx, &by_rows) < ops(ctx, &best) {
+            best = by_rows;
+        }
+    }
     transpose(ctx, &best, nv)
+}
+
+/// `d vdot / d u` as [`input_columns`]'s columns of `M_nu^-1` taken from
+/// [`Ltdl::inverse_by_rows`] where every input acts on one coordinate
+/// (none: some input does not).
+fn by_rows_of_inverse(
+    ctx: &mut Ctx,
+    motion: &Motion,
+    solver: Solver<'_>,
+    units: &[Option<(usize, Expr)>],
+) -> Option<Vec<Vec<Expr>>> {
+    let units: Vec<(usize, Expr)> = units.iter().copied().collect::<Option<_>>()?;
+    let inv = solver.factors.inverse_by_rows(ctx);
+    let cols = units.into_iter().map(|(k, c)| {
+        let x: Vec<Expr> = inv[k].iter().map(|e| ctx.mul(c, *e)).collect();
+        to_contract_rates(ctx, motion, x)
+    });
+    Some(cols.collect())
 }
 
 /// `Phi^-1 M_nu^-1 b` for a local right-hand side `b` (`M^-1 = Phi^-1 M_nu^-1 Phi^-T`

@@ -167,6 +167,32 @@ impl Ltdl {
         self.columns_of_inverse(ctx, cols, true)
     }
 
+    /// All of `m^-1`, row by row from `m^-1 = L^-1 W` with `W = D^-1 L^-T`
+    /// upper triangular: below the diagonal `x_ij = -sum_{k<i} l_ik x_kj`,
+    /// on it `x_ii = 1/d_i - sum_{k<i} l_ik x_ki`, above it by symmetry.
+    /// Equal entries of a row of `L` multiply one sum of the rows above
+    /// ([`grouped_products`]), which the next row with the same entries
+    /// shares: UR5's rows 4 and 5 both take `x_1j + x_2j + x_3j`.
+    pub fn inverse_by_rows(&self, ctx: &mut Ctx) -> Vec<Vec<Expr>> {
+        let n = self.inv_d.len();
+        let mut x = vec![vec![ctx.zero(); n]; n];
+        for i in 0..n {
+            for j in 0..=i {
+                let pairs: Vec<(Expr, Expr)> = (0..i)
+                    .filter(|&k| !ctx.is_zero(self.l[i][k]) && !ctx.is_zero(x[k][j]))
+                    .map(|k| (self.l[i][k], x[k][j]))
+                    .collect();
+                let terms = grouped_products(ctx, &pairs);
+                let s = ctx.sum(&terms);
+                let e = if i == j { ctx.sub(self.inv_d[i], s) } else { ctx.neg(s) };
+                let e = if i == j { e } else { ctx.whole_unsigned(e) };
+                x[i][j] = e;
+                x[j][i] = e;
+            }
+        }
+        x
+    }
+
     // Indices i, j, k as in the formula: rows and columns of one matrix.
     #[allow(clippy::needless_range_loop)]
     fn columns_of_inverse(&self, ctx: &mut Ctx, cols: &[usize], grouped: bool) -> Vec<Vec<Expr>> {
@@ -284,8 +310,10 @@ mod tests {
         (Ltdl { l, inv_d }, b)
     }
 
-    /// `solve_shared` and `inverse_columns` give `solve`'s values at random
-    /// factors, and `solve_shared` takes fewer operations on repeated entries.
+    /// `solve_shared` (its upward pass sharing rows 1..=3's leading
+    /// `l_5_1 z_5 + l_4_1 z_4`), `inverse_columns_shared` and
+    /// `inverse_by_rows` give `solve`'s values at random factors, and
+    /// `solve_shared` takes fewer operations on repeated entries.
     #[test]
     fn shared_solve_and_inverse_columns_agree_with_solve() {
         let mut ctx = Ctx::new();
@@ -299,7 +327,8 @@ mod tests {
             (0..6).map(|j| (0..6).map(|i| if i == j { ctx.one() } else { ctx.zero() }).collect()).collect();
         let by_solve: Vec<Expr> = units.iter().flat_map(|e| f.solve(&mut ctx, e)).collect();
         let by_inverse: Vec<Expr> = f.inverse_columns_shared(&mut ctx, &[0, 1, 2, 3, 4, 5]).concat();
-        let (want, got) = ([plain, by_solve].concat(), [shared, by_inverse].concat());
+        let by_rows: Vec<Expr> = f.inverse_by_rows(&mut ctx).concat();
+        let (want, got) = ([plain, by_solve.clone(), by_solve].concat(), [shared, by_inverse, by_rows].concat());
         let (tw, tg) = (Tape::new(&ctx, &want), Tape::new(&ctx, &got));
         let mut state = 7_u64;
         let mut rand = || {
