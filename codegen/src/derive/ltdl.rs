@@ -182,10 +182,13 @@ impl Ltdl {
                     .filter(|&k| !ctx.is_zero(self.l[i][k]) && !ctx.is_zero(x[k][j]))
                     .map(|k| (self.l[i][k], x[k][j]))
                     .collect();
-                let terms = grouped_products(ctx, &pairs);
-                let s = ctx.sum(&terms);
-                let e = if i == j { ctx.sub(self.inv_d[i], s) } else { ctx.neg(s) };
-                let e = if i == j { e } else { ctx.whole_unsigned(e) };
+                // `-sum`, term by term and kept whole with the sign that
+                // costs no leading negation (`signed_whole_sum`)
+                let mut terms: Vec<Expr> = grouped_products(ctx, &pairs).into_iter().map(|t| ctx.neg(t)).collect();
+                if i == j {
+                    terms.insert(0, self.inv_d[i]);
+                }
+                let e = if terms.is_empty() { ctx.zero() } else { signed_whole_sum(ctx, &terms) };
                 x[i][j] = e;
                 x[j][i] = e;
             }
