@@ -413,10 +413,10 @@ fn input_columns(ctx: &mut Ctx, motion: &Motion, solver: Solver<'_>, dq_du: &[Ve
         .collect();
     let ops = |ctx: &Ctx, cols: &[Vec<Expr>]| crate::outputs::op_counts(ctx, &cols.concat()).total();
     let mut best = if ops(ctx, &by_inverse) < ops(ctx, &solved) { by_inverse } else { solved };
-    if let Some(by_rows) = by_rows_of_inverse(ctx, motion, solver, &units) {
-        if ops(ctx, &by_rows) < ops(ctx, &best) {
-            best = by_rows;
-        }
+    if let Some(by_rows) = by_rows_of_inverse(ctx, motion, solver, &units)
+        && ops(ctx, &by_rows) < ops(ctx, &best)
+    {
+        best = by_rows;
     }
     transpose(ctx, &best, nv)
 }

@@ -173,6 +173,8 @@ impl Ltdl {
     /// Equal entries of a row of `L` multiply one sum of the rows above
     /// ([`grouped_products`]), which the next row with the same entries
     /// shares: UR5's rows 4 and 5 both take `x_1j + x_2j + x_3j`.
+    // Indices i, j, k as in the formula: rows and columns of one matrix.
+    #[allow(clippy::needless_range_loop)]
     pub fn inverse_by_rows(&self, ctx: &mut Ctx) -> Vec<Vec<Expr>> {
         let n = self.inv_d.len();
         let mut x = vec![vec![ctx.zero(); n]; n];
