@@ -380,7 +380,9 @@ fn transpose(ctx: &Ctx, cols: &[Vec<Expr>], rows: usize) -> Vec<Vec<Expr>> {
 /// `d vdot / d u = M^-1 dQ/du` (nv x nu), from the columns of `dQ/du`: by
 /// one solve per column, or, where a column is local `c e_k` (an input
 /// acting on one coordinate), as `c` times column `k` of `M_nu^-1` built
-/// symmetrically ([`Ltdl::inverse_columns`]); the one with fewer operations.
+/// symmetrically ([`Ltdl::inverse_columns`]) or, where every input acts on
+/// one coordinate, row by row ([`Ltdl::inverse_by_rows`]); the one with
+/// fewer operations.
 fn input_columns(ctx: &mut Ctx, motion: &Motion, solver: Solver<'_>, dq_du: &[Vec<Expr>], nv: usize) -> Vec<Vec<Expr>> {
     let rhs: Vec<Vec<Expr>> = dq_du.iter().map(|col| motion.local_force(ctx, col)).collect();
     let solved: Vec<Vec<Expr>> = rhs.iter().map(|b| solve_local(ctx, motion, solver, b)).collect();
