@@ -380,7 +380,9 @@ fn transpose(ctx: &Ctx, cols: &[Vec<Expr>], rows: usize) -> Vec<Vec<Expr>> {
 /// `d vdot / d u = M^-1 dQ/du` (nv x nu), from the columns of `dQ/du`: by
 /// one solve per column, or, where a column is local `c e_k` (an input
 /// acting on one coordinate), as `c` times column `k` of `M_nu^-1` built
-/// symmetrically ([`Ltdl::inverse_columns`]); the one with fewer operations.
+/// symmetrically ([`Ltdl::inverse_columns`]) or, where every input acts on
+/// one coordinate, row by row ([`Ltdl::inverse_by_rows`]); the one with
+/// fewer operations.
 fn input_columns(ctx: &mut Ctx, motion: &Motion, solver: Solver<'_>, dq_du: &[Vec<Expr>], nv: usize) -> Vec<Vec<Expr>> {
     let rhs: Vec<Vec<Expr>> = dq_du.iter().map(|col| motion.local_force(ctx, col)).collect();
     let solved: Vec<Vec<Expr>> = rhs.iter().map(|b| solve_local(ctx, motion, solver, b)).collect();
@@ -412,8 +414,31 @@ fn input_columns(ctx: &mut Ctx, motion: &Motion, solver: Solver<'_>, dq_du: &[Ve
         })
         .collect();
     let ops = |ctx: &Ctx, cols: &[Vec<Expr>]| crate::outputs::op_counts(ctx, &cols.concat()).total();
-    let best = if ops(ctx, &by_inverse) < ops(ctx, &solved) { by_inverse } else { solved };
+    let mut best = if ops(ctx, &by_inverse) < ops(ctx, &solved) { by_inverse } else { solved };
+    if let Some(by_rows) = by_rows_of_inverse(ctx, motion, solver, &units)
+        && ops(ctx, &by_rows) < ops(ctx, &best)
+    {
+        best = by_rows;
+    }
     transpose(ctx, &best, nv)
+}
+
+/// `d vdot / d u` as [`input_columns`]'s columns of `M_nu^-1` taken from
+/// [`Ltdl::inverse_by_rows`] where every input acts on one coordinate
+/// (none: some input does not).
+fn by_rows_of_inverse(
+    ctx: &mut Ctx,
+    motion: &Motion,
+    solver: Solver<'_>,
+    units: &[Option<(usize, Expr)>],
+) -> Option<Vec<Vec<Expr>>> {
+    let units: Vec<(usize, Expr)> = units.iter().copied().collect::<Option<_>>()?;
+    let inv = solver.factors.inverse_by_rows(ctx);
+    let cols = units.into_iter().map(|(k, c)| {
+        let x: Vec<Expr> = inv[k].iter().map(|e| ctx.mul(c, *e)).collect();
+        to_contract_rates(ctx, motion, x)
+    });
+    Some(cols.collect())
 }
 
 /// `Phi^-1 M_nu^-1 b` for a local right-hand side `b` (`M^-1 = Phi^-1 M_nu^-1 Phi^-T`

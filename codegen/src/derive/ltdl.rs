@@ -57,11 +57,59 @@ impl Ltdl {
                 }
             }
         }
+        self.scale_by_inv_d(ctx, z)
+    }
+
+    /// `y = D^-1 z`, each `y_i` kept whole where `n > 1`: the back
+    /// substitution multiplies it by `L`.
+    fn scale_by_inv_d(&self, ctx: &mut Ctx, z: Vec<Expr>) -> Vec<Expr> {
+        let n = z.len();
         let mut y: Vec<Expr> = (0..n).map(|i| ctx.mul(z[i], self.inv_d[i])).collect();
         if n > 1 {
             y.iter_mut().for_each(|yi| *yi = ctx.whole(*yi));
         }
         y
+    }
+
+    /// [`Ltdl::upward_scaled`] with each row's products of `L^T z = b`
+    /// taken from the last column down, and a leading run of at least two
+    /// that another row repeats (equal entries of `L` at the same columns,
+    /// which parallel axes give: in UR5 rows 1..=3 all meet
+    /// `l_4_3 z_4 + l_5_3 z_5`) summed once and kept whole, so the rows share it.
+    fn upward_scaled_grouped(&self, ctx: &mut Ctx, b: &[Expr]) -> Vec<Expr> {
+        let n = b.len();
+        let mut z = b.to_vec();
+        let mut runs: Vec<(Vec<Expr>, Expr)> = Vec::new();
+        for i in (0..n).rev() {
+            let row = self.column_entries(ctx, i);
+            let run = (0..n).filter(|&j| j != i).map(|j| common_lead(&row, &self.column_entries(ctx, j))).max();
+            let run = run.unwrap_or(0);
+            let mut terms: Vec<Expr> = row.iter().map(|&(k, l)| ctx.mul(l, z[k])).collect();
+            if run >= 2 {
+                let lead: Vec<Expr> = terms.drain(..run).collect();
+                let s = match runs.iter().find(|(t, _)| *t == lead) {
+                    Some(&(_, s)) => s,
+                    None => {
+                        let s = signed_whole_sum(ctx, &lead);
+                        runs.push((lead, s));
+                        s
+                    }
+                };
+                z[i] = ctx.sub(z[i], s);
+            }
+            // term by term, as `upward_scaled`: the products' signs merge into the row
+            for p in terms {
+                z[i] = ctx.sub(z[i], p);
+            }
+        }
+        self.scale_by_inv_d(ctx, z)
+    }
+
+    /// The nonzero entries `(k, l_ki)` of column `i` of `L` below the
+    /// diagonal, from the last row up.
+    fn column_entries(&self, ctx: &Ctx, i: usize) -> Vec<(usize, Expr)> {
+        let n = self.inv_d.len();
+        (i + 1..n).rev().filter(|&k| !ctx.is_zero(self.l[k][i])).map(|k| (k, self.l[k][i])).collect()
     }
 
     /// `x = m^-1 b`: `L^T z = b` (upward), `y = D^-1 z`, `L x = y` (downward).
@@ -92,7 +140,7 @@ impl Ltdl {
     pub fn solve_shared(&self, ctx: &mut Ctx, b: &[Expr]) -> Vec<Expr> {
         let n = b.len();
         let l = &self.l;
-        let mut x = self.upward_scaled(ctx, b);
+        let mut x = self.upward_scaled_grouped(ctx, b);
         for i in 0..n {
             let row: Vec<(Expr, Expr)> = (0..i).filter(|&j| !ctx.is_zero(l[i][j])).map(|j| (l[i][j], x[j])).collect();
             let terms = grouped_products(ctx, &row);
@@ -117,6 +165,37 @@ impl Ltdl {
     /// axes) multiplying one sum of `G`'s entries ([`grouped_products`]).
     pub fn inverse_columns_shared(&self, ctx: &mut Ctx, cols: &[usize]) -> Vec<Vec<Expr>> {
         self.columns_of_inverse(ctx, cols, true)
+    }
+
+    /// All of `m^-1`, row by row from `m^-1 = L^-1 W` with `W = D^-1 L^-T`
+    /// upper triangular: below the diagonal `x_ij = -sum_{k<i} l_ik x_kj`,
+    /// on it `x_ii = 1/d_i - sum_{k<i} l_ik x_ki`, above it by symmetry.
+    /// Equal entries of a row of `L` multiply one sum of the rows above
+    /// ([`grouped_products`]), which the next row with the same entries
+    /// shares: UR5's rows 4 and 5 both take `x_1j + x_2j + x_3j`.
+    // Indices i, j, k as in the formula: rows and columns of one matrix.
+    #[allow(clippy::needless_range_loop)]
+    pub fn inverse_by_rows(&self, ctx: &mut Ctx) -> Vec<Vec<Expr>> {
+        let n = self.inv_d.len();
+        let mut x = vec![vec![ctx.zero(); n]; n];
+        for i in 0..n {
+            for j in 0..=i {
+                let pairs: Vec<(Expr, Expr)> = (0..i)
+                    .filter(|&k| !ctx.is_zero(self.l[i][k]) && !ctx.is_zero(x[k][j]))
+                    .map(|k| (self.l[i][k], x[k][j]))
+                    .collect();
+                // `-sum`, term by term and kept whole with the sign that
+                // costs no leading negation (`signed_whole_sum`)
+                let mut terms: Vec<Expr> = grouped_products(ctx, &pairs).into_iter().map(|t| ctx.neg(t)).collect();
+                if i == j {
+                    terms.insert(0, self.inv_d[i]);
+                }
+                let e = if terms.is_empty() { ctx.zero() } else { signed_whole_sum(ctx, &terms) };
+                x[i][j] = e;
+                x[j][i] = e;
+            }
+        }
+        x
     }
 
     // Indices i, j, k as in the formula: rows and columns of one matrix.
@@ -160,6 +239,27 @@ impl Ltdl {
         };
         cols.iter().map(|&j| (0..n).map(|i| entry(ctx, i, j)).collect()).collect()
     }
+}
+
+/// `sum(terms)` kept whole, as `-(-sum)` where the sum's own terms are all
+/// negative: a whole sum of negative terms would cost a leading negation,
+/// which the row subtracting it absorbs instead.
+fn signed_whole_sum(ctx: &mut Ctx, terms: &[Expr]) -> Expr {
+    let s = ctx.sum(terms);
+    let negated: Vec<Expr> = terms.iter().map(|t| ctx.neg(*t)).collect();
+    let n = ctx.sum(&negated);
+    let ops = |ctx: &Ctx, e: Expr| crate::outputs::op_counts(ctx, &[e]).total();
+    if ops(ctx, n) < ops(ctx, s) {
+        let n = ctx.whole(n);
+        ctx.neg(n)
+    } else {
+        ctx.whole(s)
+    }
+}
+
+/// How many leading entries `a` and `b` have in common.
+fn common_lead(a: &[(usize, Expr)], b: &[(usize, Expr)]) -> usize {
+    a.iter().zip(b).take_while(|(x, y)| x == y).count()
 }
 
 /// The products `l x` of `pairs`, one per distinct `l` (in order of first
@@ -215,8 +315,10 @@ mod tests {
         (Ltdl { l, inv_d }, b)
     }
 
-    /// `solve_shared` and `inverse_columns` give `solve`'s values at random
-    /// factors, and `solve_shared` takes fewer operations on repeated entries.
+    /// `solve_shared` (its upward pass sharing rows 1..=3's leading
+    /// `l_5_1 z_5 + l_4_1 z_4`), `inverse_columns_shared` and
+    /// `inverse_by_rows` give `solve`'s values at random factors, and
+    /// `solve_shared` takes fewer operations on repeated entries.
     #[test]
     fn shared_solve_and_inverse_columns_agree_with_solve() {
         let mut ctx = Ctx::new();
@@ -230,7 +332,8 @@ mod tests {
             (0..6).map(|j| (0..6).map(|i| if i == j { ctx.one() } else { ctx.zero() }).collect()).collect();
         let by_solve: Vec<Expr> = units.iter().flat_map(|e| f.solve(&mut ctx, e)).collect();
         let by_inverse: Vec<Expr> = f.inverse_columns_shared(&mut ctx, &[0, 1, 2, 3, 4, 5]).concat();
-        let (want, got) = ([plain, by_solve].concat(), [shared, by_inverse].concat());
+        let by_rows: Vec<Expr> = f.inverse_by_rows(&mut ctx).concat();
+        let (want, got) = ([plain, by_solve.clone(), by_solve].concat(), [shared, by_inverse, by_rows].concat());
         let (tw, tg) = (Tape::new(&ctx, &want), Tape::new(&ctx, &got));
         let mut state = 7_u64;
         let mut rand = || {
