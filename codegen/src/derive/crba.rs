@@ -3,16 +3,17 @@
 //! `(m, h, I)`, so a free root's translation block is exactly `m 1`.
 
 use super::motion::Motion;
-use super::spatial::Rbi;
+use super::spatial::{JointXform, Rbi, Xform};
 use crate::symbolic::{Ctx, Expr};
 
 /// `M_nu(q)` (nv x nv, symmetric, both triangles share nodes).
 pub fn crba(ctx: &mut Ctx, motion: &Motion, nv: usize) -> Vec<Vec<Expr>> {
+    let back: Vec<Vec<Xform>> = motion.links.iter().map(|l| back_stages(ctx, &l.x)).collect();
     let mut composite: Vec<Rbi> = motion.links.iter().map(|l| l.inertia).collect();
     for (i, link) in motion.links.iter().enumerate().rev() {
         // I^c_p += X_i^T I^c_i X_i
         if let Some(p) = link.parent {
-            let moved = ctx.jx_rbi_back(&link.x, &composite[i]);
+            let moved = back[i].iter().fold(composite[i], |b, x| ctx.rbi_back(x, &b));
             composite[p] = ctx.rbi_add(&composite[p], &moved);
         }
     }
@@ -26,7 +27,7 @@ pub fn crba(ctx: &mut Ctx, motion: &Motion, nv: usize) -> Vec<Vec<Expr>> {
             }
             let mut j = i;
             while let Some(p) = motion.links[j].parent {
-                f = ctx.jx_force_back(&motion.links[j].x, f);
+                f = back[j].iter().fold(f, |f, x| ctx.x_force_back(x, f));
                 j = p;
                 for (col2, &c) in motion.links[j].s.iter().zip(&motion.links[j].v_index) {
                     let e = ctx.sv_dot(*col2, f);
@@ -37,4 +38,33 @@ pub fn crba(ctx: &mut Ctx, motion: &Motion, nv: usize) -> Vec<Vec<Expr>> {
         }
     }
     m
+}
+
+/// The stages of `X^T` (child to parent), applied in order: `X_J^T`, then
+/// `X_T^T`. Where the joint does not translate and both rotations turn about
+/// the same frame axis (a constant orientation about the joint's own axis,
+/// as a URDF `rpy` about the joint axis gives), one transform
+/// `(E_J E_T, r_T)` instead, with the angle sum's cosine `c1 c2 - s1 s2` and
+/// sine `c1 s2 + s1 c2` formed once: each force and inertia moved through
+/// the joint then takes one plane rotation instead of two.
+pub(super) fn back_stages(ctx: &mut Ctx, x: &JointXform) -> Vec<Xform> {
+    let two_stage = vec![x.joint, x.tree];
+    if !x.joint.r.iter().all(|&c| ctx.is_zero(c)) {
+        return two_stage;
+    }
+    let (Some(pj), Some(pt)) = (ctx.plane_rotation(&x.joint.e), ctx.plane_rotation(&x.tree.e)) else {
+        return two_stage;
+    };
+    if pj.k != pt.k {
+        return two_stage;
+    }
+    let (c1c2, s1s2, c1s2, s1c2) = (ctx.mul(pj.c, pt.c), ctx.mul(pj.s, pt.s), ctx.mul(pj.c, pt.s), ctx.mul(pj.s, pt.c));
+    let c = ctx.sub(c1c2, s1s2);
+    let s = ctx.add(c1s2, s1c2);
+    let (c, s) = (ctx.whole(c), ctx.whole(s));
+    let (i, j, k) = (pj.i, pj.j, pj.k);
+    let mut e = [[ctx.zero(); 3]; 3];
+    e[k][k] = ctx.one();
+    (e[i][i], e[j][j], e[i][j], e[j][i]) = (c, c, s, ctx.neg(s));
+    vec![Xform { e, r: x.tree.r }]
 }

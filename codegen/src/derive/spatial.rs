@@ -237,7 +237,7 @@ impl Ctx {
     /// `E` as a rotation in the plane `(i, j)` about frame axis `k`, if it is one:
     /// `E_kk = 1`, `E_ii = E_jj = c`, `E_ij = -E_ji = s`, the rest 0
     /// (a revolute joint about a frame axis, Rodrigues' formula with a unit axis).
-    fn plane_rotation(&mut self, e: &M3) -> Option<PlaneRotation> {
+    pub(super) fn plane_rotation(&mut self, e: &M3) -> Option<PlaneRotation> {
         let (one, zero) = (self.one(), self.zero());
         let k = (0..3).find(|&k| e[k][k] == one && (0..3).all(|m| m == k || (e[k][m] == zero && e[m][k] == zero)))?;
         let (i, j) = ((k + 1) % 3, (k + 2) % 3);
@@ -449,12 +449,12 @@ pub struct JointXform {
 /// A rotation in the plane `(i, j)` about frame axis `k` by the angle with
 /// cosine `c` and sine `s` (see [`Ctx::congruence`]), with the products
 /// `cs`, `s^2`, `2 cs`, `2 s^2` shared by every block it rotates.
-struct PlaneRotation {
-    i: usize,
-    j: usize,
-    k: usize,
-    c: Expr,
-    s: Expr,
+pub(super) struct PlaneRotation {
+    pub(super) i: usize,
+    pub(super) j: usize,
+    pub(super) k: usize,
+    pub(super) c: Expr,
+    pub(super) s: Expr,
     cs: Expr,
     ss: Expr,
     s2: Expr,

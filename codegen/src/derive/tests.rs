@@ -484,3 +484,29 @@ fn inverse_columns_of_ltdl_invert_the_matrix() {
         }
     }
 }
+
+#[test]
+fn crba_folds_an_orientation_about_the_joint_axis_exactly() {
+    // The elbow turns about x; its constant orientation now turns about x too.
+    let mut m = mixed_model();
+    m.joints[2].orientation = [(0.35f64).sin(), 0.0, 0.0, (0.35f64).cos()];
+    let d = derive_with(&m, &DeriveOptions { direct: true, derivatives: false });
+    let mut ctx = crate::symbolic::Ctx::with_capacity(1024);
+    let params = params::ParamTable::new(&mut ctx, &m);
+    let motion = motion::Motion::new(&mut ctx, &m, &params, motion::Frame::Dynamics);
+    let folded: Vec<usize> = motion.links.iter().map(|l| crba::back_stages(&mut ctx, &l.x).len()).collect();
+    assert_eq!(folded[2], 1, "the elbow's X^T is one plane rotation: {folded:?}");
+    assert_eq!(folded[1], 2, "the shoulder (skew axis) keeps two stages: {folded:?}");
+    let direct = d.direct.as_ref().expect("asked for the direct model");
+    let flat = |mm: &[Vec<crate::symbolic::Expr>]| mm.iter().flatten().copied().collect::<Vec<_>>();
+    let mut rng = Lcg(7);
+    for _ in 0..10 {
+        let (q, v, u) = random_state(&d.model, &mut rng);
+        let env = Env { q: &q, v: &v, u: &u, ..Default::default() };
+        let crba = Tape::new(&d.ctx, &flat(&d.mass_matrix)).eval(&env);
+        let thesis = Tape::new(&d.ctx, &flat(&direct.mass_matrix)).eval(&env);
+        for (a, b) in crba.iter().zip(&thesis) {
+            assert!(close(*a, *b, 1e-12), "CRBA {a} vs direct {b}");
+        }
+    }
+}
