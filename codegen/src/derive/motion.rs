@@ -126,37 +126,11 @@ impl Motion {
         let tree = Xform { e: ctx.transpose(&r_o), r: tree_r };
         let x = JointXform { tree, joint: Xform { e: ctx.transpose(&calc.rotation), r: calc.translation } };
         let (nu, nu_bias) = local_velocities(ctx, &calc.phi, &v);
-        let mut v_joint = ctx.sv_zero();
-        for (col, n) in calc.s.iter().zip(&nu) {
-            let term = ctx.sv_scale(*n, *col);
-            v_joint = ctx.sv_add(v_joint, term);
-        }
-        let vel = match parent {
-            Some(p) => {
-                let carried = ctx.jx_motion(&x, links[p].vel);
-                ctx.sv_add(carried, v_joint)
-            }
-            None => v_joint,
-        };
-        // products kept whole: a velocity entry feeds many products
-        let vel = vel.map(|e| if matches!(ctx.node(e), crate::symbolic::Node::Mul(_)) { ctx.whole_unsigned(e) } else { e });
-        for (e, k) in vel.iter().zip(["wx", "wy", "wz", "vx", "vy", "vz"]) {
-            ctx.name(*e, format!("vel_{name}_{k}"));
-        }
+        let (v_joint, vel) = spatial_velocity(ctx, &x, parent.map(|p| links[p].vel), &calc.s, &nu, name);
         let child_point = params.vec3(ctx, model, |k| ParamRef::ChildPoint(j, k));
         let inertia = body_inertia(ctx, model, params, joint.child, child_point);
-        let (rot_p, origin_p) = match parent {
-            Some(p) => (links[p].rot, links[p].origin),
-            None => (ctx.m3_identity(), ctx.v3_zero()),
-        };
-        // R_{I,JI} = R_p R_o; o = o_p + R_p (r_T + R_o d); R_{I,JO} = R_{I,JI} R_J.
-        let rot_inner = ctx.mat_mul(&rot_p, &r_o);
-        let od = ctx.mat_vec(&r_o, calc.translation);
-        let arm = ctx.v_add(tree_r, od);
-        let arm_w = ctx.mat_vec(&rot_p, arm);
-        let origin = ctx.v_add(origin_p, arm_w);
-        let rot = ctx.mat_mul(&rot_inner, &calc.rotation);
-        name_matrix(ctx, &rot, &format!("r_{name}"));
+        let (rot_inner, rot, origin, arm_w) =
+            placement(ctx, parent.map(|p| &links[p]), &r_o, tree_r, calc.translation, &calc.rotation, name);
         let v_index = (slots.v..slots.v + v.len()).collect();
         Link {
             joint: j,
@@ -187,6 +161,55 @@ impl Motion {
         }
         out
     }
+}
+
+/// `v_J = S nu` and the link's spatial velocity `v = X v_parent + v_J`
+/// (RBDA table 5.1, `v_i = X_i v_p + S_i qdot_i`), its entries named.
+fn spatial_velocity(ctx: &mut Ctx, x: &JointXform, parent_vel: Option<SV>, s: &[SV], nu: &[Expr], name: &str) -> (SV, SV) {
+    let mut v_joint = ctx.sv_zero();
+    for (col, n) in s.iter().zip(nu) {
+        let term = ctx.sv_scale(*n, *col);
+        v_joint = ctx.sv_add(v_joint, term);
+    }
+    let vel = match parent_vel {
+        Some(pv) => {
+            let carried = ctx.jx_motion(x, pv);
+            ctx.sv_add(carried, v_joint)
+        }
+        None => v_joint,
+    };
+    // products kept whole: a velocity entry feeds many products
+    let vel = vel.map(|e| if matches!(ctx.node(e), crate::symbolic::Node::Mul(_)) { ctx.whole_unsigned(e) } else { e });
+    for (e, k) in vel.iter().zip(["wx", "wy", "wz", "vx", "vy", "vz"]) {
+        ctx.name(*e, format!("vel_{name}_{k}"));
+    }
+    (v_joint, vel)
+}
+
+/// The link's placement in the inertial frame: `R_{I,JI} = R_p R_o`,
+/// `o = o_p + R_p (r_T + R_o d)`, `R_{I,JO} = R_{I,JI} R_J`; also the arm
+/// `R_p (r_T + R_o d)` in inertial axes.
+fn placement(
+    ctx: &mut Ctx,
+    parent: Option<&Link>,
+    r_o: &M3,
+    tree_r: V3,
+    translation: V3,
+    rotation: &M3,
+    name: &str,
+) -> (M3, M3, V3, V3) {
+    let (rot_p, origin_p) = match parent {
+        Some(p) => (p.rot, p.origin),
+        None => (ctx.m3_identity(), ctx.v3_zero()),
+    };
+    let rot_inner = ctx.mat_mul(&rot_p, r_o);
+    let od = ctx.mat_vec(r_o, translation);
+    let arm = ctx.v_add(tree_r, od);
+    let arm_w = ctx.mat_vec(&rot_p, arm);
+    let origin = ctx.v_add(origin_p, arm_w);
+    let rot = ctx.mat_mul(&rot_inner, rotation);
+    name_matrix(ctx, &rot, &format!("r_{name}"));
+    (rot_inner, rot, origin, arm_w)
 }
 
 /// `nu = Phi v` and `Phi' v` of one joint.
