@@ -2,7 +2,11 @@
 //! `build.rs`, behind a small C interface that `bench.cpp` calls. Timing
 //! loops run here, over states the driver passes in, so that the generated
 //! functions are called as a Rust user calls them (inlined where rustc
-//! chooses, inputs and outputs through `black_box`).
+//! chooses, inputs and outputs through `black_box`). Outputs go to
+//! `black_box` by reference: by value, an inlined call's result was copied
+//! once more (9.8 KB per call for the 35-DoF mass matrix), a copy that
+//! neither a user's `let m = model.mass_matrix(&q);` nor Pinocchio's
+//! in-place `data.M` makes.
 
 use std::ffi::c_char;
 use std::hint::black_box;
@@ -125,24 +129,24 @@ macro_rules! model_entry {
                 let n = s.n;
                 match f {
                     Function::ForwardDynamics => super::time(n, loops, clock, |k| {
-                        black_box(m.forward_dynamics(
+                        black_box(&m.forward_dynamics(
                             black_box(&q[k]),
                             black_box(&v[k]),
                             black_box(&u[k]),
                         ));
                     }),
                     Function::MassMatrix => super::time(n, loops, clock, |k| {
-                        black_box(m.mass_matrix(black_box(&q[k])));
+                        black_box(&m.mass_matrix(black_box(&q[k])));
                     }),
                     Function::InverseDynamics => super::time(n, loops, clock, |k| {
-                        black_box(m.inverse_dynamics(
+                        black_box(&m.inverse_dynamics(
                             black_box(&q[k]),
                             black_box(&v[k]),
                             black_box(&a[k]),
                         ));
                     }),
                     Function::ForwardDynamicsDerivatives => super::time(n, loops, clock, |k| {
-                        black_box(m.forward_dynamics_derivatives(
+                        black_box(&m.forward_dynamics_derivatives(
                             black_box(&q[k]),
                             black_box(&v[k]),
                             black_box(&u[k]),
