@@ -113,71 +113,36 @@ pub fn derive_with(model: &Model, opts: &DeriveOptions) -> Derived {
     let ctx = &mut ctx;
     let params = ParamTable::new(ctx, model);
     let motion = Motion::new(ctx, model, &params, motion::Frame::Dynamics);
-    let f_ext = forces::external_forces(ctx, model, &motion);
-    let f_grav = gravity::Field::new(ctx, model, &params).wrenches(ctx, model, &params, &motion);
-    let f_applied = gravity::with_wrenches(ctx, &f_ext, f_grav.as_deref());
-    let tau_joint = forces::joint_forces(ctx, model, &params);
-
-    // M = Phi^T M_nu Phi (CRBA); h = Phi^T ID_nu(Phi' v); Q = tau + Phi^T J^T f_ext
-    let m_local = crba::crba(ctx, &motion, nv);
-    let mass_matrix = {
-        let m = motion.contract_mass_matrix(ctx, &m_local);
-        named_matrix(ctx, m, "m")
-    };
-    let (h_local, _) = rnea::rnea(ctx, &motion, &local_bias(&motion, nv, ctx), f_grav.as_deref());
-    let bias = {
-        let h = motion.contract_force(ctx, &h_local);
-        named(ctx, h, "h")
-    };
-    let loads_local = forces::projected_loads(ctx, &motion, &f_ext, nv);
-    let loads = motion.contract_force(ctx, &loads_local);
-    let q_terms: Vec<Expr> = tau_joint.iter().zip(&loads).map(|(a, b)| ctx.add(*a, *b)).collect();
-    let generalized_forces = named(ctx, q_terms, "q");
-
-    let vdot_syms: Vec<Expr> = (0..nv).map(|i| ctx.sym(Sym::A(i as u32))).collect();
-    let nu_dot = motion.local_acceleration(ctx, &vdot_syms);
-    let (id_local, _) = rnea::rnea(ctx, &motion, &nu_dot, f_grav.as_deref());
-    let inverse_dynamics = {
-        let t = motion.contract_force(ctx, &id_local);
-        named(ctx, t, "tau")
-    };
-    let joint_reactions = reactions::joint_reactions(ctx, model, &motion, &vdot_syms, &f_applied);
-
-    let tau_local = motion.local_force(ctx, &tau_joint);
-    let forward_dynamics = crba_forward(ctx, &motion, &m_local, &tau_local, &f_applied);
-    let nu_dot_aba = aba::aba(ctx, &motion, &tau_local, &f_applied);
-    let forward_dynamics_recursive = {
-        let a = motion.contract_acceleration(ctx, &nu_dot_aba);
-        named(ctx, a, "vdot_aba")
-    };
+    let loads = Loads::new(ctx, model, &params, &motion);
+    let eq = Equations::new(ctx, model, &motion, &loads);
 
     let state_motion = Motion::new(ctx, model, &params, motion::Frame::State);
     let energy = energy::Energies::new(ctx, model, &params, &state_motion);
     let bodies = (0..model.bodies.len()).map(|b| motion.body_outputs(ctx, b, nv)).collect();
     let direct = opts.direct.then(|| {
         let mut d = direct::derive_direct(ctx, model, &params);
-        gravity::add_to_direct(ctx, &motion, f_grav.as_deref(), &mut d);
+        gravity::add_to_direct(ctx, &motion, loads.gravity.as_deref(), &mut d);
         d
     });
     let derivatives = opts.derivatives.then(|| {
         let of = derivatives::DynamicsExprs {
-            inverse: &inverse_dynamics,
-            forces: &generalized_forces,
-            forward: &forward_dynamics,
-            m_local: &m_local,
+            inverse: &eq.inverse_dynamics,
+            forces: &eq.generalized_forces,
+            forward: &eq.forward_dynamics,
+            m_local: &eq.m_local,
         };
         derivatives::derivatives(ctx, model, &motion, &of)
     });
     Derived {
         model: model.clone(),
         params: model.parameters(),
-        mass_matrix,
-        bias,
-        generalized_forces,
-        forward_dynamics,
-        forward_dynamics_recursive,
-        inverse_dynamics,
-        joint_reactions,
+        mass_matrix: eq.mass_matrix,
+        bias: eq.bias,
+        generalized_forces: eq.generalized_forces,
+        forward_dynamics: eq.forward_dynamics,
+        forward_dynamics_recursive: eq.forward_dynamics_recursive,
+        inverse_dynamics: eq.inverse_dynamics,
+        joint_reactions: eq.joint_reactions,
         qdot: state_motion.qdot.clone(),
         kinetic_energy: energy.kinetic,
         potential_energy: energy.potential,
@@ -188,6 +153,89 @@ pub fn derive_with(model: &Model, opts: &DeriveOptions) -> Derived {
         direct,
         derivatives,
         ctx: std::mem::take(ctx),
+    }
+}
+
+/// The loads on the links, in the links' coordinates of [`Motion`].
+struct Loads {
+    /// External forces and torques of the model file, per link.
+    external: Vec<spatial::SV>,
+    /// The central field's wrenches per link (`None`: none, or uniform gravity as `a_0`).
+    gravity: Option<Vec<spatial::SV>>,
+    /// `external` plus `gravity`.
+    applied: Vec<spatial::SV>,
+    /// Joint inputs, springs and dampers, indexed like `v`.
+    joint: Vec<Expr>,
+}
+
+impl Loads {
+    fn new(ctx: &mut Ctx, model: &Model, params: &ParamTable, motion: &Motion) -> Self {
+        let external = forces::external_forces(ctx, model, motion);
+        let gravity = gravity::Field::new(ctx, model, params).wrenches(ctx, model, params, motion);
+        let applied = gravity::with_wrenches(ctx, &external, gravity.as_deref());
+        let joint = forces::joint_forces(ctx, model, params);
+        Loads { external, gravity, applied, joint }
+    }
+}
+
+/// The equations of motion in contract coordinates, with CRBA's local `M_nu`.
+struct Equations {
+    m_local: Vec<Vec<Expr>>,
+    mass_matrix: Vec<Vec<Expr>>,
+    bias: Vec<Expr>,
+    generalized_forces: Vec<Expr>,
+    inverse_dynamics: Vec<Expr>,
+    joint_reactions: Vec<[Expr; 6]>,
+    forward_dynamics: Vec<Expr>,
+    forward_dynamics_recursive: Vec<Expr>,
+}
+
+impl Equations {
+    fn new(ctx: &mut Ctx, model: &Model, motion: &Motion, loads: &Loads) -> Self {
+        let nv = model.nv();
+        let f_grav = loads.gravity.as_deref();
+        // M = Phi^T M_nu Phi (CRBA); h = Phi^T ID_nu(Phi' v); Q = tau + Phi^T J^T f_ext
+        let m_local = crba::crba(ctx, motion, nv);
+        let mass_matrix = {
+            let m = motion.contract_mass_matrix(ctx, &m_local);
+            named_matrix(ctx, m, "m")
+        };
+        let (h_local, _) = rnea::rnea(ctx, motion, &local_bias(motion, nv, ctx), f_grav);
+        let bias = {
+            let h = motion.contract_force(ctx, &h_local);
+            named(ctx, h, "h")
+        };
+        let loads_local = forces::projected_loads(ctx, motion, &loads.external, nv);
+        let projected = motion.contract_force(ctx, &loads_local);
+        let q_terms: Vec<Expr> = loads.joint.iter().zip(&projected).map(|(a, b)| ctx.add(*a, *b)).collect();
+        let generalized_forces = named(ctx, q_terms, "q");
+
+        let vdot_syms: Vec<Expr> = (0..nv).map(|i| ctx.sym(Sym::A(i as u32))).collect();
+        let nu_dot = motion.local_acceleration(ctx, &vdot_syms);
+        let (id_local, _) = rnea::rnea(ctx, motion, &nu_dot, f_grav);
+        let inverse_dynamics = {
+            let t = motion.contract_force(ctx, &id_local);
+            named(ctx, t, "tau")
+        };
+        let joint_reactions = reactions::joint_reactions(ctx, model, motion, &vdot_syms, &loads.applied);
+
+        let tau_local = motion.local_force(ctx, &loads.joint);
+        let forward_dynamics = crba_forward(ctx, motion, &m_local, &tau_local, &loads.applied);
+        let nu_dot_aba = aba::aba(ctx, motion, &tau_local, &loads.applied);
+        let forward_dynamics_recursive = {
+            let a = motion.contract_acceleration(ctx, &nu_dot_aba);
+            named(ctx, a, "vdot_aba")
+        };
+        Equations {
+            m_local,
+            mass_matrix,
+            bias,
+            generalized_forces,
+            inverse_dynamics,
+            joint_reactions,
+            forward_dynamics,
+            forward_dynamics_recursive,
+        }
     }
 }
 
