@@ -23,9 +23,10 @@
 //! forces `f_ext` are taken as fixed in their link's frame; their own
 //! dependence on `q` is the caller's (`super::derivatives`).
 
+use super::crba::back_stages;
 use super::motion::Motion;
 use super::rnea::{body_force, link_acceleration};
-use super::spatial::{Rbi, SV};
+use super::spatial::{Rbi, SV, Xform};
 use crate::symbolic::{Ctx, Expr};
 
 /// Partial derivatives of the local inverse dynamics, nv x nv, rows `tau_nu`.
@@ -100,6 +101,10 @@ pub fn rnea_derivatives(
     let nv = nu_dot.len();
     let (cols, mut comp) = forward_pass(ctx, motion, nu_dot, f_ext, rates);
     let subtree = subtrees(motion);
+    // CRBA's stages of `X^T` (one plane rotation where the joint's mounting
+    // turns about its own axis): the composite inertias and `Ycrb S` are then
+    // CRBA's own nodes, and every other carried quantity takes the cheaper stage
+    let back: Vec<Vec<Xform>> = motion.links.iter().map(|l| back_stages(ctx, &l.x)).collect();
     let mut out =
         RneaDerivatives { dtau_dtheta: vec![vec![ctx.zero(); nv]; nv], dtau_dnu: vec![vec![ctx.zero(); nv]; nv] };
     // Per velocity index, its column's `Forces` in the current link's coordinates.
@@ -125,19 +130,19 @@ pub fn rnea_derivatives(
             carried[col] = Some(Forces { dfdq: ctx.sv_add(f.dfdq, turn), ..f });
         }
         if let Some(p) = link.parent {
-            carry_inward(ctx, motion, (i, p), &subtree[i], rates, &mut carried, &mut comp);
+            carry_inward(ctx, motion, (i, p), (&subtree[i], &back[i]), rates, &mut carried, &mut comp);
         }
     }
     out
 }
 
 /// Carry link `i`'s subtree to its parent `p`: its columns' `Forces` and
-/// the `Composite` sums, through `X_i^T`.
+/// the `Composite` sums, through `X_i^T` (its stages `back`).
 fn carry_inward(
     ctx: &mut Ctx,
     motion: &Motion,
     (i, p): (usize, usize),
-    subtree: &[usize],
+    (subtree, back): (&[usize], &[Xform]),
     rates: Rates,
     carried: &mut [Option<Forces>],
     comp: &mut [Composite],
@@ -146,7 +151,7 @@ fn carry_inward(
     for &d in subtree {
         for &col in &motion.links[d].v_index {
             let f = carried[col].expect("set when its link was processed");
-            let [dfda, dytj, dfdq, dfdv] = [f.dfda, f.dytj, f.dfdq, f.dfdv].map(|x| ctx.jx_force_back(&link.x, x));
+            let [dfda, dytj, dfdq, dfdv] = [f.dfda, f.dytj, f.dfdq, f.dfdv].map(|x| force_back(ctx, back, x));
             carried[col] = Some(Forces { dfda, dytj, dfdq, dfdv });
         }
     }
@@ -157,16 +162,26 @@ fn carry_inward(
         let joint_rate = ctx.rbi_rate(&y, link.v_joint);
         r = ctx.rbi_add(&r, &joint_rate);
     }
-    let y = ctx.jx_rbi_back(&link.x, &y);
+    let y = rbi_back(ctx, back, &y);
     comp[p].y = ctx.rbi_add(&comp[p].y, &y);
     if !is_zero_rbi(ctx, &r) {
-        let r = ctx.jx_rbi_back(&link.x, &r);
+        let r = rbi_back(ctx, back, &r);
         comp[p].r = ctx.rbi_add(&comp[p].r, &r);
     }
-    let h = ctx.jx_force_back(&link.x, h);
+    let h = force_back(ctx, back, h);
     comp[p].h = ctx.sv_add(comp[p].h, h);
-    let f = ctx.jx_force_back(&link.x, f);
+    let f = force_back(ctx, back, f);
     comp[p].f = ctx.sv_add(comp[p].f, f);
+}
+
+/// `X^T f` through the stages `back` ([`back_stages`]).
+fn force_back(ctx: &mut Ctx, back: &[Xform], f: SV) -> SV {
+    back.iter().fold(f, |f, x| ctx.x_force_back(x, f))
+}
+
+/// `X^T b X` through the stages `back` ([`back_stages`]).
+fn rbi_back(ctx: &mut Ctx, back: &[Xform], b: &Rbi) -> Rbi {
+    back.iter().fold(*b, |b, x| ctx.rbi_back(x, &b))
 }
 
 /// Is every entry of `b` structurally zero?
