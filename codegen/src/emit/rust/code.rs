@@ -131,6 +131,30 @@ fn unary<'a, I: Iterator<Item = Tok<'a>>>(it: &mut std::iter::Peekable<I>, funct
     }
 }
 
+/// `l op r` as `prettyplease`'s `expr_binary` lays it out.
+fn lay_out_binary<'a>(p: &mut Layout<'a>, l: &'a Code<'_>, op: &'a str, r: &'a Code<'_>) {
+    p.ibox(INDENT);
+    p.ibox(-INDENT);
+    l.lay_out(p);
+    p.end();
+    p.space();
+    p.word(op);
+    p.nbsp();
+    r.lay_out(p);
+    p.end();
+}
+
+/// `open elems close` with the elements broken one per line when they do not fit.
+fn bracketed<'a>(p: &mut Layout<'a>, open: &'a str, elems: &'a [Code<'_>], close: &'a str) {
+    p.word(open);
+    p.cbox(INDENT);
+    p.zerobreak();
+    elements(p, elems);
+    p.shift(-INDENT);
+    p.end();
+    p.word(close);
+}
+
 impl<'c> Code<'c> {
     /// `prettyplease`'s `expr` for the kinds of expression here.
     fn lay_out<'a>(&'a self, p: &mut Layout<'a>) {
@@ -152,15 +176,7 @@ impl<'c> Code<'c> {
             }
             Code::Binary(lr, op) => {
                 let [l, r] = &**lr;
-                p.ibox(INDENT);
-                p.ibox(-INDENT);
-                l.lay_out(p);
-                p.end();
-                p.space();
-                p.word(op.text());
-                p.nbsp();
-                r.lay_out(p);
-                p.end();
+                lay_out_binary(p, l, op.text(), r);
             }
             Code::Call(path, args) => {
                 p.word(path);
@@ -178,27 +194,11 @@ impl<'c> Code<'c> {
                 p.word("&");
                 x.lay_out(p);
             }
-            Code::Tuple(elems) => {
-                // `prettyplease`'s `expr_tuple`.
-                p.word("(");
-                p.cbox(INDENT);
-                p.zerobreak();
-                elements(p, elems);
-                p.shift(-INDENT);
-                p.end();
-                p.word(")");
-            }
+            // `prettyplease`'s `expr_tuple`.
+            Code::Tuple(elems) => bracketed(p, "(", elems, ")"),
             Code::Array(elems) if elems.is_empty() => p.word("[]"),
-            Code::Array(elems) => {
-                // `prettyplease`'s `expr_array` of elements that are not simple.
-                p.word("[");
-                p.cbox(INDENT);
-                p.zerobreak();
-                elements(p, elems);
-                p.shift(-INDENT);
-                p.end();
-                p.word("]");
-            }
+            // `prettyplease`'s `expr_array` of elements that are not simple.
+            Code::Array(elems) => bracketed(p, "[", elems, "]"),
         }
     }
 
