@@ -3,7 +3,7 @@
 //! `(m, h, I)`, so a free root's translation block is exactly `m 1`.
 
 use super::motion::Motion;
-use super::spatial::{JointXform, Rbi, Xform};
+use super::spatial::{JointXform, Rbi, SV, Xform};
 use crate::symbolic::{Ctx, Expr};
 
 /// `M_nu(q)` (nv x nv, symmetric, both triangles share nodes).
@@ -13,7 +13,7 @@ pub fn crba(ctx: &mut Ctx, motion: &Motion, nv: usize) -> Vec<Vec<Expr>> {
     for (i, link) in motion.links.iter().enumerate().rev() {
         // I^c_p += X_i^T I^c_i X_i
         if let Some(p) = link.parent {
-            let moved = back[i].iter().fold(composite[i], |b, x| ctx.rbi_back(x, &b));
+            let moved = rbi_back(ctx, &back[i], &composite[i]);
             composite[p] = ctx.rbi_add(&composite[p], &moved);
         }
     }
@@ -27,7 +27,7 @@ pub fn crba(ctx: &mut Ctx, motion: &Motion, nv: usize) -> Vec<Vec<Expr>> {
             }
             let mut j = i;
             while let Some(p) = motion.links[j].parent {
-                f = back[j].iter().fold(f, |f, x| ctx.x_force_back(x, f));
+                f = force_back(ctx, &back[j], f);
                 j = p;
                 for (col2, &c) in motion.links[j].s.iter().zip(&motion.links[j].v_index) {
                     let e = ctx.sv_dot(*col2, f);
@@ -67,4 +67,14 @@ pub(super) fn back_stages(ctx: &mut Ctx, x: &JointXform) -> Vec<Xform> {
     e[k][k] = ctx.one();
     (e[i][i], e[j][j], e[i][j], e[j][i]) = (c, c, s, ctx.neg(s));
     vec![Xform { e, r: x.tree.r }]
+}
+
+/// `X^T f` through the stages `back` ([`back_stages`]).
+pub(super) fn force_back(ctx: &mut Ctx, back: &[Xform], f: SV) -> SV {
+    back.iter().fold(f, |f, x| ctx.x_force_back(x, f))
+}
+
+/// `X^T b X` through the stages `back` ([`back_stages`]).
+pub(super) fn rbi_back(ctx: &mut Ctx, back: &[Xform], b: &Rbi) -> Rbi {
+    back.iter().fold(*b, |b, x| ctx.rbi_back(x, &b))
 }

@@ -23,7 +23,7 @@
 //! forces `f_ext` are taken as fixed in their link's frame; their own
 //! dependence on `q` is the caller's (`super::derivatives`).
 
-use super::crba::back_stages;
+use super::crba::{back_stages, force_back, rbi_back};
 use super::motion::Motion;
 use super::rnea::{body_force, link_acceleration};
 use super::spatial::{Rbi, SV, Xform};
@@ -172,16 +172,6 @@ fn carry_inward(
     comp[p].h = ctx.sv_add(comp[p].h, h);
     let f = force_back(ctx, back, f);
     comp[p].f = ctx.sv_add(comp[p].f, f);
-}
-
-/// `X^T f` through the stages `back` ([`back_stages`]).
-fn force_back(ctx: &mut Ctx, back: &[Xform], f: SV) -> SV {
-    back.iter().fold(f, |f, x| ctx.x_force_back(x, f))
-}
-
-/// `X^T b X` through the stages `back` ([`back_stages`]).
-fn rbi_back(ctx: &mut Ctx, back: &[Xform], b: &Rbi) -> Rbi {
-    back.iter().fold(*b, |b, x| ctx.rbi_back(x, &b))
 }
 
 /// Is every entry of `b` structurally zero?
